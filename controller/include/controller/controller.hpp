@@ -1,0 +1,198 @@
+#pragma once
+/// The wrench-aware admittance controller: one step() per control cycle.
+///
+/// Inputs are what a UR5e's RTDE interface gives, in its units and frames; outputs are what a
+/// runner can send (a speedl twist, its acceleration, a gripper command) plus diagnostics.
+/// Construction validates the parameters (throws std::invalid_argument naming the field);
+/// step() never allocates and never throws.
+
+#include <cstdint>
+#include <string>
+
+#include "controller/admittance.hpp"
+#include "controller/com_estimator.hpp"
+#include "controller/mass_estimator.hpp"
+#include "controller/math.hpp"
+#include "controller/params.hpp"
+#include "controller/placement.hpp"
+#include "controller/wrench_conditioning.hpp"
+
+namespace wabench::controller {
+
+/// Task phases, in the order a trial passes them.
+enum class Phase : int {
+  kStartupTare = 0,  ///< still at start-up: first tare
+  kToStart,          ///< to waypoint start
+  kApproach,         ///< to waypoint approach
+  kDescend,          ///< to waypoint grasp
+  kTare,             ///< still, fingers open: tare right before the grasp
+  kGrasp,            ///< fingers closing, then settling
+  kMassWindow,       ///< lifting towards measurement; mass window (eq. 8)
+  kComWindow,        ///< compensation ramps in (eq. 9); CoM window (eqs. 14-16)
+  kToMeasurement,    ///< rest of the way to waypoint measurement
+  kPrePlace,         ///< to the corrected pre-place point (eqs. 17-18)
+  kPlace,            ///< to the corrected place point
+  kRelease,          ///< fingers opening, then settling
+  kRetreatLift,      ///< straight up from the release point
+  kRetreat,          ///< to waypoint retreat; then the next layer or done
+  kDone,
+  kFault,
+};
+constexpr int kPhaseCount = static_cast<int>(Phase::kFault) + 1;
+
+/// Name of a phase ("mass_window", ...), as written in traces.
+const char* phase_name(Phase phase);
+
+/// Fault bits: any of them stops the arm (zero twist) until reset().
+namespace fault {
+constexpr std::uint32_t kNonFiniteInput = 1u << 0;   ///< NaN or inf anywhere in the input
+constexpr std::uint32_t kBadPeriod = 1u << 1;        ///< dt <= 0, non-finite or > max_period_s
+constexpr std::uint32_t kForceLimit = 1u << 2;       ///< |F_adm| above max_external_force_N
+constexpr std::uint32_t kSegmentTimeout = 1u << 3;   ///< a phase lasted longer than allowed
+constexpr std::uint32_t kGraspFailed = 1u << 4;      ///< no object detected in time
+constexpr std::uint32_t kReleaseFailed = 1u << 5;    ///< fingers did not open in time
+constexpr std::uint32_t kPayloadLost = 1u << 6;      ///< payload force vanished in transport
+constexpr std::uint32_t kMassInvalid = 1u << 7;      ///< no usable mass sample, or mass <= 0
+}  // namespace fault
+
+/// Warning bits: reported, the task goes on.
+namespace warning {
+constexpr std::uint32_t kComUnobservable = 1u << 0;   ///< a horizontal CoM direction not observable
+constexpr std::uint32_t kCorrectionClamped = 1u << 1; ///< eq. 17 correction clamped
+constexpr std::uint32_t kSettledOutsideTolerance = 1u << 2;  ///< a segment ended by settling
+constexpr std::uint32_t kSpeedLimited = 1u << 3;      ///< the admittance hit a limit
+}  // namespace warning
+
+/// "non_finite_input|force_limit" etc.; allocates, for logs and reports only.
+std::string describe_faults(std::uint32_t faults);
+std::string describe_warnings(std::uint32_t warnings);
+
+struct GripperState {
+  double width_m = 0.0;          ///< finger opening [m]
+  bool moving = false;           ///< fingers in motion
+  bool object_detected = false;  ///< fingers stopped on an object
+};
+
+/// One cycle of RTDE outputs.
+struct ControllerInput {
+  double timestamp_s = 0.0;                 ///< controller time [s]
+  Vec6 q_rad = Vec6::Zero();                ///< actual_q
+  Vec6 qd_rad_per_s = Vec6::Zero();         ///< actual_qd
+  Vec6 tcp_pose_base = Vec6::Zero();        ///< actual_TCP_pose: x y z [m], rotation vector [rad]
+  Vec6 tcp_speed_base = Vec6::Zero();       ///< actual_TCP_speed: v [m/s], w [rad/s]
+  Vec6 ft_raw_wrench = Vec6::Zero();        ///< ft_raw_wrench [N, N m], about the sensor origin
+  Vec3 tool_accelerometer_m_per_s2 = Vec3(0.0, 0.0, 9.81);  ///< specific force, sensor frame
+  GripperState gripper;
+};
+
+struct GripperCommand {
+  bool close = false;                ///< desired state: closed on the object
+  double force_N = 0.0;              ///< grip force
+  double speed_m_per_s = 0.0;        ///< finger speed
+};
+
+/// What the controller knows, for traces and metrics (never fed back into anything).
+struct ControllerDiagnostics {
+  Phase phase = Phase::kStartupTare;
+  int layer = 0;                       ///< n of eq. 18
+  std::uint32_t faults = 0;
+  std::uint32_t warnings = 0;
+  double time_s = 0.0;                 ///< controller time (sum of dt) [s]
+  Vec3 p_ref_base = Vec3::Zero();      ///< current reference [m]
+  Vec3 p_virtual_base = Vec3::Zero();  ///< admittance state p_a [m]
+  Vec3 v_virtual_base = Vec3::Zero();  ///< admittance state v_a [m/s]
+  Vec3 p_ideal_base = Vec3::Zero();    ///< disturbance-free admittance (F = 0) [m]
+  Vec3 f_base = Vec3::Zero();          ///< conditioned force on the robot [N]
+  Vec3 tau_tcp_base = Vec3::Zero();    ///< conditioned torque about the TCP [N m]
+  Vec3 specific_force_base = Vec3::Zero();  ///< filtered a - g [m/s^2]
+  Vec3 f_exc_base = Vec3::Zero();      ///< F_exc of eq. 9 [N]
+  Vec3 f_adm_base = Vec3::Zero();      ///< admittance input F + F_exc [N]
+  double mass_kg = 0.0;                ///< current mass estimate (running, then locked)
+  double mass_spread_kg = 0.0;
+  int mass_samples = 0;
+  bool mass_locked = false;
+  Vec3 com_batch_m = Vec3::Zero();     ///< running least-squares CoM offset (eq. 15) [m]
+  Vec3 com_filtered_m = Vec3::Zero();  ///< filtered single-sample estimate [m]
+  Vec3 com_sample_m = Vec3::Zero();    ///< single-sample estimate [m]
+  Vec3 com_std_m = Vec3::Zero();       ///< sqrt of the covariance diagonal [m]
+  Vec3 com_singular_values = Vec3::Zero();
+  double com_condition_number = 0.0;
+  int com_rank = 0;
+  Vec3 com_unobservable_direction = Vec3::Zero();
+  int com_samples = 0;
+  bool com_locked = false;
+  Vec3 com_used_m = Vec3::Zero();      ///< estimate handed to eq. 17 [m]
+  Vec3 place_cmd_base = Vec3::Zero();  ///< corrected place point of this layer [m]
+};
+
+struct ControllerOutput {
+  Vec6 twist_base = Vec6::Zero();   ///< speedl xd: v [m/s], w [rad/s], base frame
+  double accel_m_per_s2 = 0.0;      ///< speedl a
+  GripperCommand gripper;
+  ControllerDiagnostics diag;
+};
+
+enum class StepStatus { kOk, kDone, kFault };
+
+/// The wrench-aware admittance controller of the paper (eqs. 1-18).
+class WrenchAwareController {
+ public:
+  /// Validates params (throws std::invalid_argument naming the field).
+  explicit WrenchAwareController(const ControllerParams& params);
+
+  /// Back to the first phase; the next step() takes its pose as the start.
+  void reset();
+
+  /// One control cycle of dt seconds. Never allocates or throws.
+  StepStatus step(const ControllerInput& in, double dt, ControllerOutput& out);
+
+  const ControllerParams& params() const { return params_; }
+  Phase phase() const { return phase_; }
+
+ private:
+  void enter(Phase phase);
+  bool reached(const Vec3& p_tcp, double tolerance_m);
+  void raise(std::uint32_t fault_bits);
+  void lock_com();
+  void advance_task(const ControllerInput& in, double dt);
+  void fill_output(ControllerOutput& out) const;
+
+  ControllerParams params_;
+  AdmittanceModel admittance_;
+  AdmittanceModel ideal_;
+  WrenchConditioner conditioner_;
+  MassEstimator mass_estimator_;
+  ComAccumulator com_accumulator_;
+
+  bool initialized_ = false;
+  Phase phase_ = Phase::kStartupTare;
+  double time_s_ = 0.0;
+  double phase_time_s_ = 0.0;
+  double settle_timer_s_ = 0.0;
+  double hold_timer_s_ = 0.0;      // tare still-time, gripper settle, payload-lost debounce
+  int layer_ = 0;
+  std::uint32_t faults_ = 0;
+  std::uint32_t warnings_ = 0;
+  Mat3 R_target_base_ = Mat3::Identity();
+  Vec3 p_ref_ = Vec3::Zero();
+  Vec3 p_tcp_ = Vec3::Zero();
+  Vec3 f_exc_ = Vec3::Zero();
+  Vec3 f_adm_ = Vec3::Zero();
+  bool gripper_close_ = false;
+  bool tare_running_ = false;
+
+  MassEstimate mass_;
+  bool mass_locked_ = false;
+  double compensation_gain_ = 0.0;
+
+  ComSolution com_;
+  Vec3 com_sample_ = Vec3::Zero();
+  Vec3 com_filtered_ = Vec3::Zero();
+  bool com_filtered_primed_ = false;
+  bool com_locked_ = false;
+  Vec3 com_used_ = Vec3::Zero();
+  Vec3 pre_place_cmd_ = Vec3::Zero();
+  Vec3 place_cmd_ = Vec3::Zero();
+};
+
+}  // namespace wabench::controller

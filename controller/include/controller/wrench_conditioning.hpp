@@ -1,0 +1,77 @@
+#pragma once
+
+#include "controller/butterworth.hpp"
+#include "controller/math.hpp"
+#include "controller/params.hpp"
+
+namespace wabench::controller {
+
+/// Wrench convention (used everywhere in this project): a wrench is what the bodies beyond the
+/// sensor (tool, payload, whatever touches them) exert ON the robot. A payload of mass m hanging
+/// at rest reads f = m g (downward); pushing the tool towards +x reads +x. In this convention a
+/// rigid payload accelerating at a gives f = -m (a - g) = -m s, with s the specific force.
+
+/// One conditioned sample, all in base axes.
+struct ConditionedWrench {
+  Vec3 f_base = Vec3::Zero();        ///< force beyond the tool on the robot [N] (tared, tool removed)
+  Vec3 tau_tcp_base = Vec3::Zero();  ///< its torque about the TCP [N m]
+  Vec3 specific_force_base = Vec3::Zero();  ///< s = a - g of the tool [m/s^2] (filtered)
+  Vec3 accel_base = Vec3::Zero();    ///< tool acceleration a [m/s^2] (filtered)
+};
+
+/// Frames of the tool at one instant, from actual_TCP_pose and the tool parameters.
+struct ToolFrames {
+  Mat3 R_base_sensor = Mat3::Identity();
+  Vec3 p_sensor_base = Vec3::Zero();
+  Vec3 p_tcp_base = Vec3::Zero();
+};
+
+/// Builds the sensor frame from the TCP pose [x y z rx ry rz] and the tool geometry.
+ToolFrames tool_frames(const Vec6& tcp_pose_base, const ToolParams& tool);
+
+/// Wrench conditioning: one 2nd-order Butterworth for force, torque and acceleration (equal
+/// delay), sensor-frame tare (mean of wrench minus tool model over a still window), removal of
+/// the tool's weight and inertial force f_tool = -m_tool s at its CoM, and the torque moved from
+/// the sensor origin to the TCP: tau_tcp = tau_sensor - (p_tcp - p_sensor) x f.
+/// Real-time safe: update() neither allocates nor throws.
+class WrenchConditioner {
+ public:
+  WrenchConditioner(const ConditioningParams& conditioning, const ToolParams& tool,
+                    double period_s);
+
+  /// Clears filters and tare (bias kept at zero until the first tare).
+  void reset();
+
+  /// Filters one raw sample and returns it conditioned. raw_wrench is ft_raw_wrench (frame per
+  /// ToolParams::raw_wrench_frame, torque about the sensor origin); accelerometer is the tool
+  /// accelerometer (specific force, sensor frame); tcp_speed_base is actual_TCP_speed.
+  const ConditionedWrench& update(const Vec6& raw_wrench, const Vec3& accelerometer,
+                                  const Vec6& tcp_speed_base, const ToolFrames& frames, double dt);
+
+  /// Starts a tare window; add_tare_sample() takes the current filtered sample.
+  void begin_tare();
+  void add_tare_sample();
+  /// Ends the window: the mean becomes the bias. Returns false if it held no sample.
+  bool finish_tare();
+  int tare_samples() const { return tare_count_; }
+  const Vec6& bias_sensor() const { return bias_sensor_; }
+
+  const ConditionedWrench& last() const { return out_; }
+
+ private:
+  Vec6 tool_model_sensor(const Vec3& specific_force_sensor) const;
+
+  ConditioningParams conditioning_;
+  ToolParams tool_;
+  Butterworth2<6> wrench_filter_;
+  Butterworth2<3> accel_filter_;
+  Vec6 bias_sensor_ = Vec6::Zero();
+  Vec6 tare_sum_ = Vec6::Zero();
+  int tare_count_ = 0;
+  Vec6 last_filtered_minus_tool_ = Vec6::Zero();
+  Vec3 prev_tcp_velocity_ = Vec3::Zero();
+  bool have_prev_velocity_ = false;
+  ConditionedWrench out_;
+};
+
+}  // namespace wabench::controller

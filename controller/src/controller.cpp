@@ -1,0 +1,397 @@
+#include "controller/controller.hpp"
+
+#include <array>
+#include <cmath>
+
+namespace wabench::controller {
+namespace {
+
+constexpr std::array<const char*, kPhaseCount> kPhaseNames = {
+    "startup_tare", "to_start", "approach",   "descend",      "tare",    "grasp",
+    "mass_window",  "com_window", "to_measurement", "pre_place", "place", "release",
+    "retreat_lift", "retreat",  "done",       "fault"};
+
+constexpr double kPayloadLostDebounce_s = 0.1;
+constexpr double kMinPayloadForLossCheck_kg = 0.05;
+constexpr double kHorizontalUnobservable = 0.1;  // |u_xy| above this: a horizontal blind spot
+
+bool finite_input(const ControllerInput& in) {
+  return std::isfinite(in.timestamp_s) && in.q_rad.allFinite() && in.qd_rad_per_s.allFinite() &&
+         in.tcp_pose_base.allFinite() && in.tcp_speed_base.allFinite() &&
+         in.ft_raw_wrench.allFinite() && in.tool_accelerometer_m_per_s2.allFinite() &&
+         std::isfinite(in.gripper.width_m);
+}
+
+std::string join_bits(std::uint32_t bits, const char* const* names, int count) {
+  std::string s;
+  for (int i = 0; i < count; ++i) {
+    if (bits & (1u << i)) {
+      if (!s.empty()) s += '|';
+      s += names[i];
+    }
+  }
+  return s;
+}
+
+const ControllerParams& validated(const ControllerParams& params) {
+  params.validate();
+  return params;
+}
+
+}  // namespace
+
+const char* phase_name(Phase phase) {
+  const int i = static_cast<int>(phase);
+  return (i >= 0 && i < kPhaseCount) ? kPhaseNames[static_cast<std::size_t>(i)] : "unknown";
+}
+
+std::string describe_faults(std::uint32_t faults) {
+  static const char* const kNames[] = {"non_finite_input", "bad_period",    "force_limit",
+                                       "segment_timeout",  "grasp_failed",  "release_failed",
+                                       "payload_lost",     "mass_invalid"};
+  return join_bits(faults, kNames, 8);
+}
+
+std::string describe_warnings(std::uint32_t warnings) {
+  static const char* const kNames[] = {"com_unobservable", "correction_clamped",
+                                       "settled_outside_tolerance", "speed_limited"};
+  return join_bits(warnings, kNames, 4);
+}
+
+WrenchAwareController::WrenchAwareController(const ControllerParams& params)
+    : params_(validated(params)),
+      admittance_(params.admittance),
+      ideal_(params.admittance),
+      conditioner_(params.conditioning, params.tool, params.safety.nominal_period_s),
+      mass_estimator_(params.mass) {}
+
+void WrenchAwareController::reset() {
+  initialized_ = false;
+  faults_ = 0;
+  warnings_ = 0;
+}
+
+void WrenchAwareController::raise(std::uint32_t fault_bits) {
+  faults_ |= fault_bits;
+  phase_ = Phase::kFault;
+}
+
+void WrenchAwareController::enter(Phase phase) {
+  phase_ = phase;
+  phase_time_s_ = 0.0;
+  settle_timer_s_ = 0.0;
+  hold_timer_s_ = 0.0;
+  const auto& w = params_.task.waypoints;
+  switch (phase) {
+    case Phase::kToStart: p_ref_ = w.start_m; break;
+    case Phase::kApproach: p_ref_ = w.approach_m; break;
+    case Phase::kDescend: p_ref_ = w.grasp_m; break;
+    case Phase::kMassWindow: p_ref_ = w.measurement_m; break;
+    case Phase::kPrePlace: p_ref_ = pre_place_cmd_; break;
+    case Phase::kPlace: p_ref_ = place_cmd_; break;
+    case Phase::kRetreatLift: p_ref_ = place_cmd_ + Vec3(0.0, 0.0, params_.task.retreat_lift_m); break;
+    case Phase::kRetreat: p_ref_ = w.retreat_m; break;
+    default: break;  // the other phases keep the current reference
+  }
+}
+
+bool WrenchAwareController::reached(const Vec3& p_tcp, double tolerance_m) {
+  if ((p_tcp - p_ref_).norm() < tolerance_m) return true;
+  if (settle_timer_s_ >= params_.task.settle_time_s) {
+    warnings_ |= warning::kSettledOutsideTolerance;
+    return true;
+  }
+  return false;
+}
+
+void WrenchAwareController::lock_com() {
+  com_ = solve_com(com_accumulator_, params_.com.torque_noise_std_Nm, params_.com.max_std_m);
+  com_locked_ = true;
+  const bool horizontal_blind =
+      com_.rank <= 1 ||
+      (com_.rank == 2 && com_.unobservable_direction.head<2>().norm() > kHorizontalUnobservable);
+  if (horizontal_blind) warnings_ |= warning::kComUnobservable;
+  com_used_ =
+      params_.com.placement_source == ComEstimateSource::kBatch ? com_.r_m : com_filtered_;
+  const auto pre = corrected_placement(params_.task.waypoints.pre_place_m, com_used_, layer_,
+                                       params_.placement);
+  const auto place =
+      corrected_placement(params_.task.waypoints.place_m, com_used_, layer_, params_.placement);
+  if (pre.clamped || place.clamped) warnings_ |= warning::kCorrectionClamped;
+  pre_place_cmd_ = pre.p_cmd_base;
+  place_cmd_ = place.p_cmd_base;
+}
+
+void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
+  const auto& task = params_.task;
+  const auto& grip = params_.gripper;
+  const double tcp_speed = in.tcp_speed_base.head<3>().norm();
+  const ConditionedWrench& cw = conditioner_.last();
+
+  switch (phase_) {
+    case Phase::kStartupTare:
+    case Phase::kTare: {
+      if (!tare_running_) {
+        conditioner_.begin_tare();
+        tare_running_ = true;
+      }
+      if (tcp_speed > params_.conditioning.still_speed_m_per_s) {
+        conditioner_.begin_tare();  // moved: start the still window again
+        hold_timer_s_ = 0.0;
+        break;
+      }
+      conditioner_.add_tare_sample();
+      hold_timer_s_ += dt;
+      if (hold_timer_s_ >= params_.conditioning.tare_window_s) {
+        conditioner_.finish_tare();
+        tare_running_ = false;
+        if (phase_ == Phase::kStartupTare) {
+          enter(Phase::kToStart);
+        } else {
+          gripper_close_ = true;
+          enter(Phase::kGrasp);
+        }
+      }
+      break;
+    }
+    case Phase::kToStart:
+      if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kApproach);
+      break;
+    case Phase::kApproach:
+      if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kDescend);
+      break;
+    case Phase::kDescend:
+      if (reached(p_tcp_, task.fine_tolerance_m)) enter(Phase::kTare);
+      break;
+    case Phase::kGrasp:
+      if (in.gripper.object_detected && !in.gripper.moving) {
+        hold_timer_s_ += dt;
+        if (hold_timer_s_ >= grip.grasp_settle_s) {
+          mass_estimator_.reset();
+          enter(Phase::kMassWindow);
+        }
+      } else if (phase_time_s_ > grip.grasp_timeout_s) {
+        raise(fault::kGraspFailed);
+      }
+      break;
+    case Phase::kMassWindow: {
+      const auto& mp = params_.mass;
+      if (phase_time_s_ >= mp.delay_s) mass_estimator_.add(cw.f_base, cw.specific_force_base);
+      mass_ = mass_estimator_.estimate();
+      if (phase_time_s_ >= mp.delay_s + mp.window_s) {
+        if (!mass_.valid || !(mass_.mass_kg > 0.0)) {
+          raise(fault::kMassInvalid);
+          break;
+        }
+        mass_locked_ = true;
+        com_accumulator_.reset();
+        com_filtered_primed_ = false;
+        enter(Phase::kComWindow);
+      }
+      break;
+    }
+    case Phase::kComWindow: {
+      const auto& cp = params_.com;
+      const double ramp = params_.mass.compensation_ramp_s;
+      const double open = ramp + cp.delay_s;
+      if (phase_time_s_ >= open && cw.f_base.norm() >= cp.min_force_N) {
+        com_accumulator_.add(cw.f_base, cw.tau_tcp_base);
+        com_sample_ = single_sample_com(cw.f_base, cw.tau_tcp_base);
+        if (!com_filtered_primed_) {
+          com_filtered_ = com_sample_;
+          com_filtered_primed_ = true;
+        }
+        com_filtered_ += (dt / (cp.filter_time_constant_s + dt)) * (com_sample_ - com_filtered_);
+        com_ = solve_com(com_accumulator_, cp.torque_noise_std_Nm, cp.max_std_m);
+      }
+      if (phase_time_s_ >= open + cp.window_s) {
+        lock_com();
+        enter(Phase::kToMeasurement);
+      }
+      break;
+    }
+    case Phase::kToMeasurement:
+      if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kPrePlace);
+      break;
+    case Phase::kPrePlace:
+      if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kPlace);
+      break;
+    case Phase::kPlace:
+      if (reached(p_tcp_, task.fine_tolerance_m)) {
+        gripper_close_ = false;
+        mass_locked_ = false;
+        compensation_gain_ = 0.0;
+        enter(Phase::kRelease);
+      }
+      break;
+    case Phase::kRelease:
+      if (!in.gripper.moving && !in.gripper.object_detected) {
+        hold_timer_s_ += dt;
+        if (hold_timer_s_ >= grip.release_settle_s) enter(Phase::kRetreatLift);
+      } else if (phase_time_s_ > grip.release_timeout_s) {
+        raise(fault::kReleaseFailed);
+      }
+      break;
+    case Phase::kRetreatLift:
+      if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kRetreat);
+      break;
+    case Phase::kRetreat:
+      if (reached(p_tcp_, task.via_tolerance_m)) {
+        if (layer_ + 1 < params_.placement.layers) {
+          ++layer_;
+          com_locked_ = false;
+          mass_ = MassEstimate{};
+          com_ = ComSolution{};
+          enter(Phase::kApproach);
+        } else {
+          enter(Phase::kDone);
+        }
+      }
+      break;
+    case Phase::kDone:
+    case Phase::kFault:
+      break;
+  }
+
+  // While carrying, a vanished payload force means the object is gone.
+  const bool carrying = phase_ == Phase::kComWindow || phase_ == Phase::kToMeasurement ||
+                        phase_ == Phase::kPrePlace;
+  if (carrying && mass_.mass_kg > kMinPayloadForLossCheck_kg) {
+    const double expected_N = mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
+    if (cw.f_base.norm() < task.payload_lost_fraction * expected_N) {
+      hold_timer_s_ += dt;
+      if (hold_timer_s_ >= kPayloadLostDebounce_s) raise(fault::kPayloadLost);
+    } else {
+      hold_timer_s_ = 0.0;
+    }
+  }
+  if (phase_ != Phase::kDone && phase_ != Phase::kFault &&
+      phase_time_s_ > task.segment_timeout_s) {
+    raise(fault::kSegmentTimeout);
+  }
+}
+
+StepStatus WrenchAwareController::step(const ControllerInput& in, double dt,
+                                       ControllerOutput& out) {
+  if (!finite_input(in)) faults_ |= fault::kNonFiniteInput;
+  if (!std::isfinite(dt) || dt <= 0.0 || dt > params_.safety.max_period_s)
+    faults_ |= fault::kBadPeriod;
+  if (faults_ != 0) {
+    phase_ = Phase::kFault;
+    out.twist_base.setZero();
+    out.accel_m_per_s2 = params_.safety.speedl_accel_m_per_s2;
+    fill_output(out);
+    return StepStatus::kFault;
+  }
+
+  p_tcp_ = in.tcp_pose_base.head<3>();
+  if (!initialized_) {
+    R_target_base_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
+    admittance_.reset(p_tcp_);
+    ideal_.reset(p_tcp_);
+    conditioner_.reset();
+    mass_estimator_.reset();
+    com_accumulator_.reset();
+    mass_ = MassEstimate{};
+    com_ = ComSolution{};
+    mass_locked_ = com_locked_ = gripper_close_ = tare_running_ = false;
+    compensation_gain_ = 0.0;
+    layer_ = 0;
+    time_s_ = 0.0;
+    p_ref_ = p_tcp_;
+    com_used_.setZero();
+    pre_place_cmd_ = params_.task.waypoints.pre_place_m;
+    place_cmd_ = params_.task.waypoints.place_m;
+    enter(Phase::kStartupTare);
+    initialized_ = true;
+  }
+  time_s_ += dt;
+  phase_time_s_ += dt;
+
+  const ToolFrames frames = tool_frames(in.tcp_pose_base, params_.tool);
+  const ConditionedWrench& cw = conditioner_.update(
+      in.ft_raw_wrench, in.tool_accelerometer_m_per_s2, in.tcp_speed_base, frames, dt);
+
+  advance_task(in, dt);
+
+  // Eq. 9: F_exc = m_hat (a - g), ramped in after the mass lock.
+  if (mass_locked_ && params_.mass.compensation) {
+    const double ramp = params_.mass.compensation_ramp_s;
+    compensation_gain_ = ramp > 0.0 ? std::min(1.0, compensation_gain_ + dt / ramp) : 1.0;
+  }
+  f_exc_ = mass_locked_ ? Vec3(compensation_gain_ * mass_.mass_kg * cw.specific_force_base)
+                        : Vec3::Zero();
+  // Eq. 2 in this project's convention: F_adm = F_measured + F_exc = F_measured - F_payload.
+  f_adm_ = cw.f_base + f_exc_;
+  if (f_adm_.norm() > params_.safety.max_external_force_N) raise(fault::kForceLimit);
+
+  // Finger transients are not interaction forces: the admittance holds while the fingers move.
+  const bool hold = phase_ == Phase::kGrasp || phase_ == Phase::kRelease ||
+                    phase_ == Phase::kTare || phase_ == Phase::kStartupTare;
+  const Vec3 f_in = hold ? Vec3::Zero() : f_adm_;
+  if (admittance_.step(f_in, p_ref_, dt)) warnings_ |= warning::kSpeedLimited;
+  ideal_.step(Vec3::Zero(), p_ref_, dt);
+
+  if (admittance_.velocity().norm() < params_.task.settle_speed_m_per_s) {
+    settle_timer_s_ += dt;
+  } else {
+    settle_timer_s_ = 0.0;
+  }
+
+  const bool stopped = phase_ == Phase::kFault || phase_ == Phase::kDone;
+  if (stopped) {
+    out.twist_base.setZero();
+  } else {
+    const Vec3 v = admittance_.velocity() +
+                   params_.safety.tracking_gain_per_s * (admittance_.position() - p_tcp_);
+    const Mat3 R_actual = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
+    const Vec3 w = params_.orientation.gain_per_s *
+                   rotvec_from_rotation(R_target_base_ * R_actual.transpose());
+    out.twist_base.head<3>() = clamp_norm(v, params_.admittance.max_speed_m_per_s);
+    out.twist_base.tail<3>() = clamp_norm(w, params_.orientation.max_angular_speed_rad_per_s);
+  }
+  out.accel_m_per_s2 = params_.safety.speedl_accel_m_per_s2;
+  fill_output(out);
+  if (phase_ == Phase::kFault) return StepStatus::kFault;
+  return phase_ == Phase::kDone ? StepStatus::kDone : StepStatus::kOk;
+}
+
+void WrenchAwareController::fill_output(ControllerOutput& out) const {
+  out.gripper.close = gripper_close_;
+  out.gripper.force_N = params_.gripper.grip_force_N;
+  out.gripper.speed_m_per_s = params_.gripper.finger_speed_m_per_s;
+  ControllerDiagnostics& d = out.diag;
+  const ConditionedWrench& cw = conditioner_.last();
+  d.phase = phase_;
+  d.layer = layer_;
+  d.faults = faults_;
+  d.warnings = warnings_;
+  d.time_s = time_s_;
+  d.p_ref_base = p_ref_;
+  d.p_virtual_base = admittance_.position();
+  d.v_virtual_base = admittance_.velocity();
+  d.p_ideal_base = ideal_.position();
+  d.f_base = cw.f_base;
+  d.tau_tcp_base = cw.tau_tcp_base;
+  d.specific_force_base = cw.specific_force_base;
+  d.f_exc_base = f_exc_;
+  d.f_adm_base = f_adm_;
+  d.mass_kg = mass_.mass_kg;
+  d.mass_spread_kg = mass_.spread_kg;
+  d.mass_samples = mass_.samples;
+  d.mass_locked = mass_locked_;
+  d.com_batch_m = com_.r_m;
+  d.com_filtered_m = com_filtered_;
+  d.com_sample_m = com_sample_;
+  d.com_std_m = com_.covariance_m2.diagonal().cwiseMax(0.0).cwiseSqrt();
+  d.com_singular_values = com_.singular_values;
+  d.com_condition_number = com_.condition_number;
+  d.com_rank = com_.rank;
+  d.com_unobservable_direction = com_.unobservable_direction;
+  d.com_samples = com_.samples;
+  d.com_locked = com_locked_;
+  d.com_used_m = com_used_;
+  d.place_cmd_base = place_cmd_;
+}
+
+}  // namespace wabench::controller

@@ -1,0 +1,92 @@
+#include "controller/wrench_conditioning.hpp"
+
+namespace wabench::controller {
+
+ToolFrames tool_frames(const Vec6& tcp_pose_base, const ToolParams& tool) {
+  ToolFrames frames;
+  const Mat3 R_base_tcp = rotation_from_rotvec(tcp_pose_base.tail<3>());
+  const Mat3 R_flange_tcp = rotation_from_rotvec(tool.tcp_rotvec_rad);
+  const Mat3 R_base_flange = R_base_tcp * R_flange_tcp.transpose();
+  frames.p_tcp_base = tcp_pose_base.head<3>();
+  const Vec3 p_flange_base = frames.p_tcp_base - R_base_flange * tool.tcp_offset_m;
+  frames.R_base_sensor = R_base_flange * rotation_from_rotvec(tool.sensor_rotvec_rad);
+  frames.p_sensor_base = p_flange_base + R_base_flange * tool.sensor_offset_m;
+  return frames;
+}
+
+WrenchConditioner::WrenchConditioner(const ConditioningParams& conditioning,
+                                     const ToolParams& tool, double period_s)
+    : conditioning_(conditioning),
+      tool_(tool),
+      wrench_filter_(conditioning.filter_cutoff_Hz, period_s),
+      accel_filter_(conditioning.filter_cutoff_Hz, period_s) {}
+
+void WrenchConditioner::reset() {
+  wrench_filter_.clear();
+  accel_filter_.clear();
+  bias_sensor_.setZero();
+  tare_sum_.setZero();
+  tare_count_ = 0;
+  have_prev_velocity_ = false;
+  out_ = ConditionedWrench{};
+}
+
+Vec6 WrenchConditioner::tool_model_sensor(const Vec3& specific_force_sensor) const {
+  Vec6 w;
+  const Vec3 f = -tool_.mass_kg * specific_force_sensor;
+  w.head<3>() = f;
+  w.tail<3>() = tool_.com_sensor_m.cross(f);
+  return w;
+}
+
+const ConditionedWrench& WrenchConditioner::update(const Vec6& raw_wrench,
+                                                   const Vec3& accelerometer,
+                                                   const Vec6& tcp_speed_base,
+                                                   const ToolFrames& frames, double dt) {
+  const Mat3& R = frames.R_base_sensor;
+  Vec6 wrench_sensor = raw_wrench;
+  if (tool_.raw_wrench_frame == WrenchFrame::kBase) {
+    wrench_sensor.head<3>() = R.transpose() * raw_wrench.head<3>();
+    wrench_sensor.tail<3>() = R.transpose() * raw_wrench.tail<3>();
+  }
+
+  // Specific force in the sensor frame, before filtering, from the chosen source.
+  Vec3 specific_force_sensor = accelerometer;
+  if (conditioning_.acceleration_source == AccelerationSource::kTcpSpeedDerivative) {
+    const Vec3 v = tcp_speed_base.head<3>();
+    const Vec3 a = have_prev_velocity_ ? Vec3((v - prev_tcp_velocity_) / dt) : Vec3::Zero();
+    prev_tcp_velocity_ = v;
+    have_prev_velocity_ = true;
+    specific_force_sensor = R.transpose() * (a - conditioning_.gravity_base_m_per_s2);
+  }
+
+  const Vec6& w = wrench_filter_.update(wrench_sensor);
+  const Vec3& s_sensor = accel_filter_.update(specific_force_sensor);
+  last_filtered_minus_tool_ = w - tool_model_sensor(s_sensor);
+  const Vec6 c = last_filtered_minus_tool_ - bias_sensor_;
+
+  out_.f_base = R * c.head<3>();
+  const Vec3 tau_sensor_base = R * c.tail<3>();
+  out_.tau_tcp_base = tau_sensor_base - (frames.p_tcp_base - frames.p_sensor_base).cross(out_.f_base);
+  out_.specific_force_base = R * s_sensor;
+  out_.accel_base = out_.specific_force_base + conditioning_.gravity_base_m_per_s2;
+  return out_;
+}
+
+void WrenchConditioner::begin_tare() {
+  tare_sum_.setZero();
+  tare_count_ = 0;
+}
+
+void WrenchConditioner::add_tare_sample() {
+  tare_sum_ += last_filtered_minus_tool_;
+  ++tare_count_;
+}
+
+bool WrenchConditioner::finish_tare() {
+  if (tare_count_ == 0) return false;
+  bias_sensor_ = tare_sum_ / static_cast<double>(tare_count_);
+  return true;
+}
+
+}  // namespace wabench::controller

@@ -1,0 +1,9 @@
+# Simulation, trial runner, sweeps and the wabench CLI.
+
+# A physics-free plant for controller tests and the demo (the Bullet world replaces it for trials).
+add_library(rigid_plant STATIC src/rigid_plant.cpp)
+target_include_directories(rigid_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(rigid_plant PUBLIC controller PRIVATE wabench_warnings)
+
+add_executable(controller_demo apps/controller_demo.cpp)
+target_link_libraries(controller_demo PRIVATE rigid_plant robot_config CLI11::CLI11 wabench_warnings)

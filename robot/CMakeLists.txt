@@ -1,0 +1,6 @@
+# The UR5e itself: its model, the controller's JSON configuration, the RTDE client, the runner.
+foreach(part model config rtde)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()

@@ -1,0 +1,171 @@
+#pragma once
+/// Strict JSON <-> struct mapping shared by every config of the project.
+///
+/// A struct lists its fields once, in a visit(visitor, struct) function; the same list reads and
+/// writes it, so reading what was written gives the struct back. Reading is strict: a key the
+/// struct does not have, a value of the wrong type or size, or a non-finite number is a
+/// ConfigError naming the full path (e.g. "controller.admittance.mass_kg[1]") and what was
+/// expected. Keys left out keep the struct's defaults.
+
+#include <Eigen/Core>
+#include <array>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace wabench::config {
+
+/// A bad config value; the message names the path, the value and what was expected.
+class ConfigError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Names of an enum's values in JSON; specialise enum_table() for each enum used in configs.
+template <typename E>
+struct EnumName {
+  E value;
+  const char* name;
+};
+
+/// Reads one JSON object into a struct through its visit() function.
+class JsonReader {
+ public:
+  JsonReader(const nlohmann::json& object, std::string path);
+
+  template <typename T>
+  void operator()(const char* key, T& field) {
+    const auto it = find(key);
+    if (it != nullptr) read(*it, field, child(key));
+  }
+
+  /// Call after visiting: any key not visited is an error.
+  void finish() const;
+
+  const std::string& path() const { return path_; }
+
+ private:
+  const nlohmann::json* find(const char* key);
+  std::string child(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  [[noreturn]] static void fail(const std::string& path, const nlohmann::json& value,
+                                const std::string& expected);
+
+  static void read(const nlohmann::json& j, double& v, const std::string& path);
+  static void read(const nlohmann::json& j, int& v, const std::string& path);
+  static void read(const nlohmann::json& j, bool& v, const std::string& path);
+  static void read(const nlohmann::json& j, std::string& v, const std::string& path);
+  template <int N>
+  static void read(const nlohmann::json& j, Eigen::Matrix<double, N, 1>& v,
+                   const std::string& path) {
+    if (!j.is_array() || j.size() != static_cast<std::size_t>(N))
+      fail(path, j, "an array of " + std::to_string(N) + " numbers");
+    for (int i = 0; i < N; ++i)
+      read(j[static_cast<std::size_t>(i)], v[i], path + "[" + std::to_string(i) + "]");
+  }
+  template <typename T>
+  static void read(const nlohmann::json& j, std::optional<T>& v, const std::string& path) {
+    if (j.is_null()) {
+      v.reset();
+      return;
+    }
+    T value{};
+    read(j, value, path);
+    v = value;
+  }
+  template <typename T>
+  static void read(const nlohmann::json& j, std::vector<T>& v, const std::string& path) {
+    if (!j.is_array()) fail(path, j, "an array");
+    v.clear();
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      T item{};
+      read(j[i], item, path + "[" + std::to_string(i) + "]");
+      v.push_back(std::move(item));
+    }
+  }
+  template <typename E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+  static void read(const nlohmann::json& j, E& v, const std::string& path) {
+    std::string names;
+    if (j.is_string()) {
+      for (const auto& entry : enum_table(E{})) {
+        if (j.get<std::string>() == entry.name) {
+          v = entry.value;
+          return;
+        }
+      }
+    }
+    for (const auto& entry : enum_table(E{})) names += std::string(names.empty() ? "" : ", ") + '"' + entry.name + '"';
+    fail(path, j, "one of " + names);
+  }
+  // A nested struct: anything with a visit() overload.
+  template <typename T, std::enable_if_t<std::is_class_v<T>, int> = 0>
+  static auto read(const nlohmann::json& j, T& v, const std::string& path)
+      -> decltype(visit(std::declval<JsonReader&>(), v), void()) {
+    if (!j.is_object()) fail(path, j, "an object");
+    JsonReader sub(j, path);
+    visit(sub, v);
+    sub.finish();
+  }
+
+  const nlohmann::json& object_;
+  std::string path_;
+  std::set<std::string> seen_;
+};
+
+/// Writes a struct into a JSON object through its visit() function.
+class JsonWriter {
+ public:
+  explicit JsonWriter(nlohmann::json& object) : object_(object) {}
+
+  template <typename T>
+  void operator()(const char* key, const T& field) {
+    object_[key] = write(field);
+  }
+
+ private:
+  static nlohmann::json write(double v) { return v; }
+  static nlohmann::json write(int v) { return v; }
+  static nlohmann::json write(bool v) { return v; }
+  static nlohmann::json write(const std::string& v) { return v; }
+  template <int N>
+  static nlohmann::json write(const Eigen::Matrix<double, N, 1>& v) {
+    nlohmann::json a = nlohmann::json::array();
+    for (int i = 0; i < N; ++i) a.push_back(v[i]);
+    return a;
+  }
+  template <typename T>
+  static nlohmann::json write(const std::optional<T>& v) {
+    return v ? write(*v) : nlohmann::json(nullptr);
+  }
+  template <typename T>
+  static nlohmann::json write(const std::vector<T>& v) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& item : v) a.push_back(write(item));
+    return a;
+  }
+  template <typename E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+  static nlohmann::json write(E v) {
+    for (const auto& entry : enum_table(E{}))
+      if (entry.value == v) return entry.name;
+    throw ConfigError("enum value without a name");
+  }
+  template <typename T, std::enable_if_t<std::is_class_v<T>, int> = 0>
+  static auto write(const T& v) -> decltype(visit(std::declval<JsonWriter&>(), const_cast<T&>(v)),
+                                             nlohmann::json()) {
+    nlohmann::json o = nlohmann::json::object();
+    JsonWriter sub(o);
+    visit(sub, const_cast<T&>(v));
+    return o;
+  }
+
+  nlohmann::json& object_;
+};
+
+/// Reads the whole JSON file at path; errors name the file (and line for syntax errors).
+nlohmann::json read_json_file(const std::string& path);
+
+}  // namespace wabench::config

@@ -1,0 +1,70 @@
+#include "robot/config/json_fields.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace wabench::config {
+
+JsonReader::JsonReader(const nlohmann::json& object, std::string path)
+    : object_(object), path_(std::move(path)) {
+  if (!object_.is_object()) fail(path_, object_, "an object");
+}
+
+const nlohmann::json* JsonReader::find(const char* key) {
+  seen_.insert(key);
+  const auto it = object_.find(key);
+  return it == object_.end() ? nullptr : &*it;
+}
+
+void JsonReader::finish() const {
+  for (const auto& item : object_.items()) {
+    if (seen_.count(item.key()) == 0) {
+      std::string known;
+      for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
+      throw ConfigError("unknown key " + child(item.key().c_str()) + " (known keys here: " +
+                        known + ")");
+    }
+  }
+}
+
+void JsonReader::fail(const std::string& path, const nlohmann::json& value,
+                      const std::string& expected) {
+  throw ConfigError("invalid value at " + path + ": got " + value.dump() + ", expected " +
+                    expected);
+}
+
+void JsonReader::read(const nlohmann::json& j, double& v, const std::string& path) {
+  if (!j.is_number()) fail(path, j, "a number");
+  v = j.get<double>();
+  if (!std::isfinite(v)) fail(path, j, "a finite number");
+}
+
+void JsonReader::read(const nlohmann::json& j, int& v, const std::string& path) {
+  if (!j.is_number_integer()) fail(path, j, "an integer");
+  const auto wide = j.get<long long>();
+  if (wide < -2147483647LL || wide > 2147483647LL) fail(path, j, "a 32-bit integer");
+  v = static_cast<int>(wide);
+}
+
+void JsonReader::read(const nlohmann::json& j, bool& v, const std::string& path) {
+  if (!j.is_boolean()) fail(path, j, "true or false");
+  v = j.get<bool>();
+}
+
+void JsonReader::read(const nlohmann::json& j, std::string& v, const std::string& path) {
+  if (!j.is_string()) fail(path, j, "a string");
+  v = j.get<std::string>();
+}
+
+nlohmann::json read_json_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError("cannot open config file " + path);
+  try {
+    return nlohmann::json::parse(in, nullptr, true, /*ignore_comments=*/false);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ConfigError("config file " + path + " is not valid JSON: " + e.what());
+  }
+}
+
+}  // namespace wabench::config

@@ -1,0 +1,3 @@
+add_executable(bench_controller bench_controller.cpp)
+target_link_libraries(bench_controller PRIVATE controller rigid_plant benchmark::benchmark
+                      wabench_warnings)

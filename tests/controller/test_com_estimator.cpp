@@ -1,0 +1,185 @@
+// CoM-offset estimation (eqs. 14-16, Lemma 1) against synthetic rigid-body wrenches.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "controller/com_estimator.hpp"
+
+namespace ctl = wabench::controller;
+using ctl::Vec3;
+
+namespace {
+
+constexpr double kMass = 1.0;
+const Vec3 kUp(0.0, 0.0, 9.81);
+
+// Payload force on the robot during a translation with acceleration a: f = -m (a - g).
+std::vector<Vec3> translational_forces(int n, double accel_amplitude, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> forces;
+  for (int k = 0; k < n; ++k) {
+    const Vec3 a(accel_amplitude * u(rng), accel_amplitude * u(rng), 0.5 * accel_amplitude * u(rng));
+    forces.push_back(-kMass * (a + kUp));
+  }
+  return forces;
+}
+
+ctl::ComAccumulator accumulate(const std::vector<Vec3>& f, const std::vector<Vec3>& tau) {
+  ctl::ComAccumulator acc;
+  for (std::size_t k = 0; k < f.size(); ++k) acc.add(f[k], tau[k]);
+  return acc;
+}
+
+}  // namespace
+
+TEST(ComEstimator, NoiseFreeRankThreeRecoversTheOffset) {
+  std::mt19937_64 rng(7);
+  const Vec3 r(-0.085, 0.012, -0.031);
+  const auto f = translational_forces(300, 3.0, rng);
+  std::vector<Vec3> tau;
+  for (const auto& fk : f) tau.push_back(r.cross(fk));
+  const auto s = ctl::solve_com(accumulate(f, tau), 1e-6, 0.002);
+  EXPECT_EQ(s.rank, 3);
+  EXPECT_LT((s.r_m - r).norm(), 1e-9);
+  EXPECT_TRUE(std::isfinite(s.condition_number));
+  EXPECT_EQ(s.unobservable_direction, Vec3::Zero());
+  // The residual comes from the normal equations: its precision is about sqrt(eps) |tau|.
+  EXPECT_LT(s.residual_rms_Nm, 1e-6);
+}
+
+TEST(ComEstimator, ParallelForcesLeaveTheComponentAlongFUnobservable) {
+  // Lemma 1: forces that never change direction (here a payload at rest, f along -z, with a
+  // varying magnitude) determine r only perpendicular to f.
+  const Vec3 r(-0.085, 0.02, -0.03);
+  const Vec3 dir = Vec3(0.1, -0.2, -1.0).normalized();
+  std::vector<Vec3> f, tau;
+  for (int k = 0; k < 200; ++k) {
+    f.push_back(dir * (8.0 + 0.01 * k));
+    tau.push_back(r.cross(f.back()));
+  }
+  const auto s = ctl::solve_com(accumulate(f, tau), 1e-6, 0.002);
+  EXPECT_EQ(s.rank, 2);
+  EXPECT_FALSE(std::isfinite(s.condition_number));
+  EXPECT_NEAR(std::abs(s.unobservable_direction.dot(dir)), 1.0, 1e-9);
+  // What is reported is the observable part, r minus its component along f.
+  const Vec3 r_perp = r - dir * dir.dot(r);
+  EXPECT_LT((s.r_m - r_perp).norm(), 1e-9);
+}
+
+TEST(ComEstimator, SingleSampleIsRankTwoAndMatchesTheClosedForm) {
+  const Vec3 r(-0.085, 0.01, 0.0);
+  const Vec3 f(0.0, 0.0, -9.81);
+  const Vec3 tau = r.cross(f);
+  const auto s = ctl::solve_com(accumulate({f}, {tau}), 1e-6, 0.002);
+  EXPECT_EQ(s.rank, 2);
+  EXPECT_LT((s.r_m - r).norm(), 1e-12);
+  // The paper's closed form r = (-tau_y / F_z, tau_x / F_z, 0).
+  const Vec3 closed(-tau.y() / f.z(), tau.x() / f.z(), 0.0);
+  EXPECT_LT((ctl::single_sample_com(f, tau) - closed).norm(), 1e-15);
+}
+
+TEST(ComEstimator, RankDecisionFollowsTheNoiseNotTheDefaultTolerance) {
+  // Nearly vertical forces: numerically rank 3, but r_z would carry centimetres of noise.
+  std::mt19937_64 rng(11);
+  const Vec3 r(-0.085, 0.0, -0.02);
+  const auto f = translational_forces(500, 0.01, rng);
+  std::vector<Vec3> tau;
+  for (const auto& fk : f) tau.push_back(r.cross(fk));
+  const auto acc = accumulate(f, tau);
+  const auto noisy_floor = ctl::solve_com(acc, 0.005, 0.002);
+  EXPECT_EQ(noisy_floor.rank, 2);
+  EXPECT_GT(std::abs(noisy_floor.unobservable_direction.z()), 0.99);
+  EXPECT_NEAR(noisy_floor.r_m.x(), r.x(), 1e-6);
+  const auto tiny_floor = ctl::solve_com(acc, 1e-9, 0.002);
+  EXPECT_EQ(tiny_floor.rank, 3);
+}
+
+TEST(ComEstimator, EmptyAccumulatorIsUnobservable) {
+  const auto s = ctl::solve_com(ctl::ComAccumulator{}, 0.005, 0.002);
+  EXPECT_EQ(s.rank, 0);
+  EXPECT_EQ(s.samples, 0);
+  EXPECT_EQ(s.r_m, Vec3::Zero());
+}
+
+TEST(ComEstimator, TorqueNoiseReachesTheCramerRaoBound) {
+  // Forces known exactly, white torque noise sigma: least squares is efficient, so the
+  // empirical covariance over many draws equals sigma^2 (A^T A)^-1.
+  const int kDraws = 1000;
+  const int kSamples = 200;
+  const double sigma = 0.01;
+  const Vec3 r(-0.085, 0.015, -0.02);
+  const std::uint64_t seed = 2024;
+  std::mt19937_64 rng(seed);
+  const auto f = translational_forces(kSamples, 3.0, rng);
+  ctl::ComAccumulator shape;
+  for (const auto& fk : f) shape.add(fk, Vec3::Zero());
+  const Eigen::Matrix3d crb = sigma * sigma * shape.ata().inverse();
+
+  std::normal_distribution<double> noise(0.0, sigma);
+  Vec3 sum = Vec3::Zero();
+  Vec3 sum2 = Vec3::Zero();
+  for (int d = 0; d < kDraws; ++d) {
+    ctl::ComAccumulator acc;
+    for (const auto& fk : f) acc.add(fk, r.cross(fk) + Vec3(noise(rng), noise(rng), noise(rng)));
+    const auto s = ctl::solve_com(acc, sigma, 1.0);
+    ASSERT_EQ(s.rank, 3) << "seed " << seed << " draw " << d;
+    const Vec3 e = s.r_m - r;
+    sum += e;
+    sum2 += e.cwiseProduct(e);
+  }
+  const Vec3 mean = sum / kDraws;
+  const Vec3 var = sum2 / kDraws - mean.cwiseProduct(mean);
+  for (int i = 0; i < 3; ++i) {
+    const double bound = crb(i, i);
+    EXPECT_NEAR(var[i] / bound, 1.0, 0.2) << "component " << i << " seed " << seed;
+    EXPECT_LT(std::abs(mean[i]), 3.0 * std::sqrt(bound / kDraws)) << "component " << i;
+  }
+}
+
+TEST(ComEstimator, ForceNoiseAttenuatesTheEstimateAsPredicted) {
+  // With noisy forces (errors in variables) least squares is biased towards zero:
+  // E[A^T A] = A0^T A0 + 2 N sigma_f^2 I while E[A^T tau] = A0^T A0 r, so
+  // E[r_hat] ~ (A0^T A0 + 2 N sigma_f^2 I)^-1 A0^T A0 r. The test checks that prediction and
+  // reports the error against the Cramer-Rao bound of the torque-only case.
+  const int kDraws = 400;
+  const int kSamples = 200;
+  const double sigma_f = 1.0;
+  const double sigma_tau = 0.01;
+  const Vec3 r(-0.085, 0.015, -0.02);
+  const std::uint64_t seed = 99;
+  std::mt19937_64 rng(seed);
+  const auto f = translational_forces(kSamples, 3.0, rng);
+  ctl::ComAccumulator shape;
+  for (const auto& fk : f) shape.add(fk, Vec3::Zero());
+  const Eigen::Matrix3d ata0 = shape.ata();
+  const Vec3 predicted =
+      (ata0 + 2.0 * kSamples * sigma_f * sigma_f * Eigen::Matrix3d::Identity()).inverse() * ata0 * r;
+  const Eigen::Matrix3d crb = sigma_tau * sigma_tau * ata0.inverse();
+
+  std::normal_distribution<double> nf(0.0, sigma_f);
+  std::normal_distribution<double> nt(0.0, sigma_tau);
+  Vec3 sum = Vec3::Zero();
+  Vec3 sum2 = Vec3::Zero();
+  for (int d = 0; d < kDraws; ++d) {
+    ctl::ComAccumulator acc;
+    for (const auto& fk : f)
+      acc.add(fk + Vec3(nf(rng), nf(rng), nf(rng)), r.cross(fk) + Vec3(nt(rng), nt(rng), nt(rng)));
+    const Vec3 e = ctl::solve_com(acc, sigma_tau, 1.0).r_m;
+    sum += e;
+    sum2 += e.cwiseProduct(e);
+  }
+  const Vec3 mean = sum / kDraws;
+  const Vec3 var = sum2 / kDraws - mean.cwiseProduct(mean);
+  for (int i = 0; i < 3; ++i) {
+    const double se = std::sqrt(var[i] / kDraws);
+    const double bias = predicted[i] - r[i];
+    EXPECT_NEAR(mean[i], predicted[i], 3.0 * se + 0.1 * std::abs(bias))
+        << "component " << i << " seed " << seed;
+    const double rms = std::sqrt(var[i] + (mean[i] - r[i]) * (mean[i] - r[i]));
+    std::printf("component %d: rms error %.3f mm, bias %.3f mm (predicted %.3f), CRB(torque) %.3f mm\n",
+                i, rms * 1e3, (mean[i] - r[i]) * 1e3, bias * 1e3, std::sqrt(crb(i, i)) * 1e3);
+    EXPECT_GT(rms, std::sqrt(crb(i, i)));  // force noise only adds error
+  }
+}

@@ -1,0 +1,217 @@
+// The whole controller: task sequence against a rigid-body plant, limits under random inputs,
+// faults on bad input, parameter validation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <random>
+#include <vector>
+
+#include "controller/controller.hpp"
+#include "harness/rigid_plant.hpp"
+
+namespace ctl = wabench::controller;
+using ctl::Phase;
+using ctl::Vec3;
+
+namespace {
+
+struct RunResult {
+  std::vector<Phase> phases;
+  std::vector<int> layers;
+  ctl::ControllerOutput last;
+  ctl::StepStatus status = ctl::StepStatus::kOk;
+  std::vector<Vec3> release_tcp;
+  double duration_s = 0.0;
+};
+
+RunResult run_task(ctl::ControllerParams params, wabench::harness::RigidPlantParams plant,
+                   double max_time_s = 200.0) {
+  params.tool.mass_kg = plant.tool_mass_kg;
+  params.tool.com_sensor_m = plant.tool_com_sensor_m;
+  params.tool.tcp_offset_m = plant.tcp_offset_m;
+  plant.start_tcp_base_m = params.task.waypoints.start_m;
+  ctl::WrenchAwareController controller(params);
+  wabench::harness::RigidPlant world(plant);
+  RunResult result;
+  const double dt = params.safety.nominal_period_s;
+  for (double t = 0.0; t < max_time_s; t += dt) {
+    result.status = controller.step(world.sense(), dt, result.last);
+    if (result.phases.empty() || result.phases.back() != result.last.diag.phase) {
+      result.phases.push_back(result.last.diag.phase);
+      result.layers.push_back(result.last.diag.layer);
+      if (result.last.diag.phase == Phase::kRelease) result.release_tcp.push_back(world.tcp_position());
+    }
+    if (result.status != ctl::StepStatus::kOk) break;
+    world.apply(result.last, dt);
+    result.duration_s = t;
+  }
+  return result;
+}
+
+const std::vector<Phase> kOneLayer = {
+    Phase::kStartupTare, Phase::kToStart,   Phase::kApproach,      Phase::kDescend,
+    Phase::kTare,        Phase::kGrasp,     Phase::kMassWindow,    Phase::kComWindow,
+    Phase::kToMeasurement, Phase::kPrePlace, Phase::kPlace,        Phase::kRelease,
+    Phase::kRetreatLift, Phase::kRetreat,   Phase::kDone};
+
+}  // namespace
+
+TEST(ControllerTask, PassesEveryPhaseInOrderAndEstimatesThePayload) {
+  wabench::harness::RigidPlantParams plant;  // 1 kg, r = (-85, 0, 0) mm, sensor bias
+  plant.payload_com_from_tcp_base_m = Vec3(-0.085, 0.004, -0.01);
+  const auto r = run_task(ctl::ControllerParams{}, plant);
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
+  EXPECT_EQ(r.phases, kOneLayer);
+  const auto& d = r.last.diag;
+  EXPECT_NEAR(d.mass_kg, 1.0, 0.01);
+  EXPECT_TRUE(d.com_locked);
+  EXPECT_NEAR(d.com_used_m.x(), -0.085, 5e-4);
+  EXPECT_NEAR(d.com_used_m.y(), 0.004, 5e-4);
+  // Eq. 17: release commanded at place - r_xy; the TCP got there within the fine tolerance.
+  EXPECT_NEAR(d.place_cmd_base.x(), -0.300 - d.com_used_m.x(), 1e-12);
+  ASSERT_EQ(r.release_tcp.size(), 1u);
+  EXPECT_LT((r.release_tcp[0] - d.place_cmd_base).norm(), ctl::TaskParams{}.fine_tolerance_m);
+  EXPECT_GT(r.duration_s, 10.0);
+  EXPECT_LT(r.duration_s, 40.0);
+}
+
+TEST(ControllerTask, StacksLayersAtIncreasingHeights) {
+  ctl::ControllerParams params;
+  params.placement.layers = 3;
+  params.placement.layer_height_m = 0.041;
+  const auto r = run_task(params, wabench::harness::RigidPlantParams{});
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
+  ASSERT_EQ(r.release_tcp.size(), 3u);
+  for (int n = 0; n < 3; ++n)
+    EXPECT_NEAR(r.release_tcp[static_cast<std::size_t>(n)].z(), 0.020 + 0.041 * n, 0.003);
+  EXPECT_EQ(r.layers.back(), 2);
+}
+
+TEST(ControllerTask, NominalPlacementIgnoresTheEstimate) {
+  ctl::ControllerParams params;
+  params.placement.correction = false;
+  const auto r = run_task(params, wabench::harness::RigidPlantParams{});
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone);
+  EXPECT_NEAR(r.release_tcp.at(0).x(), -0.300, 0.003);
+  EXPECT_NEAR(r.last.diag.com_used_m.x(), -0.085, 1e-3);  // estimated all the same
+}
+
+TEST(ControllerTask, GraspWithoutObjectFaults) {
+  wabench::harness::RigidPlantParams plant;
+  plant.object_width_m = -1.0;  // fingers close fully, never report an object
+  const auto r = run_task(ctl::ControllerParams{}, plant);
+  EXPECT_EQ(r.status, ctl::StepStatus::kFault);
+  EXPECT_TRUE(r.last.diag.faults & ctl::fault::kGraspFailed);
+  EXPECT_EQ(r.last.twist_base, ctl::Vec6::Zero());
+}
+
+TEST(ControllerSafety, NonFiniteWrenchNeverReachesTheCommand) {
+  ctl::WrenchAwareController controller(ctl::ControllerParams{});
+  wabench::harness::RigidPlant world{wabench::harness::RigidPlantParams{}};
+  ctl::ControllerOutput out;
+  for (int k = 0; k < 1000; ++k) {
+    controller.step(world.sense(), 0.002, out);
+    world.apply(out, 0.002);
+  }
+  for (const double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL}) {
+    ctl::WrenchAwareController c(ctl::ControllerParams{});
+    ctl::ControllerInput in = world.sense();
+    c.step(in, 0.002, out);
+    in.ft_raw_wrench[4] = bad;
+    EXPECT_EQ(c.step(in, 0.002, out), ctl::StepStatus::kFault);
+    EXPECT_EQ(out.twist_base, ctl::Vec6::Zero());
+    EXPECT_TRUE(out.diag.faults & ctl::fault::kNonFiniteInput);
+    // Latched: good input afterwards still commands zero until reset().
+    EXPECT_EQ(c.step(world.sense(), 0.002, out), ctl::StepStatus::kFault);
+    EXPECT_EQ(out.twist_base, ctl::Vec6::Zero());
+    c.reset();
+    EXPECT_EQ(c.step(world.sense(), 0.002, out), ctl::StepStatus::kOk);
+  }
+}
+
+TEST(ControllerSafety, BadPeriodFaults) {
+  ctl::WrenchAwareController c(ctl::ControllerParams{});
+  wabench::harness::RigidPlant world{wabench::harness::RigidPlantParams{}};
+  ctl::ControllerOutput out;
+  EXPECT_EQ(c.step(world.sense(), 0.0, out), ctl::StepStatus::kFault);
+  EXPECT_TRUE(out.diag.faults & ctl::fault::kBadPeriod);
+}
+
+TEST(ControllerSafety, CommandsRespectLimitsUnderRandomInputs) {
+  // Seeded property test; WABENCH_PROPERTY_RUNS scales the count.
+  const char* env = std::getenv("WABENCH_PROPERTY_RUNS");
+  const int runs = env ? std::atoi(env) : 200;
+  const ctl::ControllerParams params;
+  for (int run = 0; run < runs; ++run) {
+    const std::uint64_t seed = 1000u + static_cast<std::uint64_t>(run);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::bernoulli_distribution rare(0.002);
+    ctl::WrenchAwareController c(params);
+    ctl::ControllerOutput out;
+    ctl::ControllerInput in;
+    in.tcp_pose_base << 0.3 * u(rng), 0.5 + 0.2 * u(rng), 0.2 * u(rng), M_PI, 0.0, 0.0;
+    for (int k = 0; k < 400; ++k) {
+      for (int i = 0; i < 3; ++i) {
+        in.tcp_pose_base[i] += 0.001 * u(rng);
+        in.tcp_pose_base[i + 3] += 0.01 * u(rng);
+        in.tcp_speed_base[i] = 0.5 * u(rng);
+        in.ft_raw_wrench[i] = 25.0 * u(rng);
+        in.ft_raw_wrench[i + 3] = 3.0 * u(rng);
+        in.tool_accelerometer_m_per_s2[i] = 12.0 * u(rng);
+      }
+      in.gripper.moving = u(rng) > 0.0;
+      in.gripper.object_detected = u(rng) > 0.0;
+      in.gripper.width_m = 0.07 + 0.07 * u(rng);
+      if (rare(rng)) in.ft_raw_wrench[0] = std::nan("");
+      const double dt = 0.002 * (1.0 + 0.5 * u(rng));
+      const auto status = c.step(in, dt, out);
+      ASSERT_TRUE(out.twist_base.allFinite()) << "seed " << seed << " step " << k;
+      ASSERT_LE(out.twist_base.head<3>().norm(), params.admittance.max_speed_m_per_s + 1e-12)
+          << "seed " << seed;
+      ASSERT_LE(out.twist_base.tail<3>().norm(),
+                params.orientation.max_angular_speed_rad_per_s + 1e-12)
+          << "seed " << seed;
+      ASSERT_TRUE(std::isfinite(out.accel_m_per_s2) && out.accel_m_per_s2 > 0.0);
+      if (status == ctl::StepStatus::kFault) {
+        ASSERT_EQ(out.twist_base, ctl::Vec6::Zero());
+      }
+      ASSERT_TRUE(out.diag.p_virtual_base.allFinite()) << "seed " << seed;
+    }
+  }
+}
+
+TEST(ControllerParams, DefaultsValidate) { EXPECT_NO_THROW(ctl::ControllerParams{}.validate()); }
+
+TEST(ControllerParams, BadValuesAreRejectedNamingTheField) {
+  struct Case {
+    const char* field;
+    void (*spoil)(ctl::ControllerParams&);
+  };
+  const Case cases[] = {
+      {"admittance.mass_kg[1]", [](ctl::ControllerParams& p) { p.admittance.mass_kg[1] = -4.0; }},
+      {"admittance.stiffness_N_per_m[2]",
+       [](ctl::ControllerParams& p) { p.admittance.stiffness_N_per_m[2] = 0.0; }},
+      {"admittance.damping_ratio[0]",
+       [](ctl::ControllerParams& p) { p.admittance.damping_ratio[0] = std::nan(""); }},
+      {"tool.mass_kg", [](ctl::ControllerParams& p) { p.tool.mass_kg = -1.0; }},
+      {"conditioning.filter_cutoff_Hz",
+       [](ctl::ControllerParams& p) { p.conditioning.filter_cutoff_Hz = 400.0; }},
+      {"task.waypoints.place_m[0]",
+       [](ctl::ControllerParams& p) { p.task.waypoints.place_m[0] = INFINITY; }},
+      {"gripper.grip_force_N", [](ctl::ControllerParams& p) { p.gripper.grip_force_N = 200.0; }},
+      {"placement.layers", [](ctl::ControllerParams& p) { p.placement.layers = 0; }},
+      {"safety.max_period_s", [](ctl::ControllerParams& p) { p.safety.max_period_s = 0.001; }},
+  };
+  for (const auto& c : cases) {
+    ctl::ControllerParams p;
+    c.spoil(p);
+    try {
+      ctl::WrenchAwareController controller(p);
+      ADD_FAILURE() << c.field << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(c.field), std::string::npos) << e.what();
+    }
+  }
+}

@@ -1,0 +1,3 @@
+wabench_add_test(test_robot_config test_controller_config.cpp)
+target_link_libraries(test_robot_config PRIVATE robot_config)
+target_compile_definitions(test_robot_config PRIVATE WABENCH_SWEEPS_DIR="${PROJECT_SOURCE_DIR}/sweeps")
