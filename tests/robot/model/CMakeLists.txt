@@ -1,0 +1,2 @@
+wabench_add_test(test_robot_model test_ur5e_kinematics.cpp)
+target_link_libraries(test_robot_model PRIVATE robot_model PkgConfig::URDFDOM)
