@@ -7,3 +7,9 @@ target_link_libraries(rigid_plant PUBLIC controller PRIVATE wabench_warnings)
 
 add_executable(controller_demo apps/controller_demo.cpp)
 target_link_libraries(controller_demo PRIVATE rigid_plant robot_config CLI11::CLI11 wabench_warnings)
+
+# The sensor model between the physics and the controller input.
+add_subdirectory(sensor)
+
+# The Bullet world (stage 1 of the simulator).
+add_subdirectory(world)

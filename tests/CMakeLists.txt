@@ -15,6 +15,13 @@ endfunction()
 
 add_subdirectory(controller)
 add_subdirectory(robot)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/harness/CMakeLists.txt)
+  add_subdirectory(harness)
+endif()
 if(WABENCH_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/harness_world/CMakeLists.txt)
+  add_subdirectory(harness_world)
 endif()

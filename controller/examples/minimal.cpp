@@ -7,17 +7,17 @@
 
 int main() {
   using namespace wabench::controller;
-  ControllerParams params;                        // the paper's defaults
+  ControllerParams params;  // the paper's defaults
   params.admittance.stiffness_N_per_m = Vec3(500.0, 500.0, 500.0);
-  params.placement.layers = 2;                    // stack two objects
-  WrenchAwareController controller(params);       // throws std::invalid_argument if bad
+  params.placement.layers = 2;               // stack two objects
+  WrenchAwareController controller(params);  // throws std::invalid_argument if bad
 
-  ControllerInput in;                             // one RTDE output package
+  ControllerInput in;                                                 // one RTDE output package
   in.tcp_pose_base << -0.10, 0.35, 0.30, 3.14159265358979, 0.0, 0.0;  // x y z, rotation vector
-  in.ft_raw_wrench << 0.0, 0.0, -11.45, 0.0, 0.0, 0.0;               // gripper weight, raw
-  in.tool_accelerometer_m_per_s2 = Vec3(0.0, 0.0, -9.81);            // tool z points down
+  in.ft_raw_wrench << 0.0, 0.0, -11.45, 0.0, 0.0, 0.0;                // gripper weight, raw
+  in.tool_accelerometer_m_per_s2 = Vec3(0.0, 0.0, -9.81);             // tool z points down
 
-  ControllerOutput out;                           // caller-owned: step() never allocates
+  ControllerOutput out;  // caller-owned: step() never allocates
   for (int cycle = 0; cycle < 500; ++cycle) {
     if (controller.step(in, 0.002, out) == StepStatus::kFault) {
       std::printf("fault: %s\n", describe_faults(out.diag.faults).c_str());

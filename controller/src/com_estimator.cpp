@@ -58,8 +58,8 @@ ComSolution solve_com(const ComAccumulator& acc, double torque_noise_std_Nm, dou
   while (numerical_rank < 3 && lambda[numerical_rank] > eps) ++numerical_rank;
   const Vec3 r_num = partial_solve(u, lambda, acc.atb(), numerical_rank);
   // |tau - A r|^2 = b'b - 2 r'A'b + r'A'A r
-  const double rss = std::max(
-      0.0, acc.btb() - 2.0 * r_num.dot(acc.atb()) + r_num.dot(acc.ata() * r_num));
+  const double rss =
+      std::max(0.0, acc.btb() - 2.0 * r_num.dot(acc.atb()) + r_num.dot(acc.ata() * r_num));
   const int dof = std::max(1, 3 * acc.count() - numerical_rank);
   s.residual_rms_Nm = std::sqrt(rss / dof);
 
@@ -71,9 +71,8 @@ ComSolution solve_com(const ComAccumulator& acc, double torque_noise_std_Nm, dou
   s.r_m = partial_solve(u, lambda, acc.atb(), rank);
   for (int i = 0; i < rank; ++i)
     s.covariance_m2 += (sigma * sigma / lambda[i]) * u.col(i) * u.col(i).transpose();
-  s.condition_number = s.singular_values[2] > 0.0
-                           ? s.singular_values[0] / s.singular_values[2]
-                           : std::numeric_limits<double>::infinity();
+  s.condition_number = s.singular_values[2] > 0.0 ? s.singular_values[0] / s.singular_values[2]
+                                                  : std::numeric_limits<double>::infinity();
   if (rank < 3) s.unobservable_direction = u.col(2);
   return s;
 }

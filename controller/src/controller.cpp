@@ -7,9 +7,9 @@ namespace wabench::controller {
 namespace {
 
 constexpr std::array<const char*, kPhaseCount> kPhaseNames = {
-    "startup_tare", "to_start", "approach",   "descend",      "tare",    "grasp",
+    "startup_tare", "to_start",   "approach",       "descend",   "tare",  "grasp",
     "mass_window",  "com_window", "to_measurement", "pre_place", "place", "release",
-    "retreat_lift", "retreat",  "done",       "fault"};
+    "retreat_lift", "retreat",    "done",           "fault"};
 
 constexpr double kPayloadLostDebounce_s = 0.1;
 constexpr double kMinPayloadForLossCheck_kg = 0.05;
@@ -46,8 +46,8 @@ const char* phase_name(Phase phase) {
 }
 
 std::string describe_faults(std::uint32_t faults) {
-  static const char* const kNames[] = {"non_finite_input", "bad_period",    "force_limit",
-                                       "segment_timeout",  "grasp_failed",  "release_failed",
+  static const char* const kNames[] = {"non_finite_input", "bad_period",   "force_limit",
+                                       "segment_timeout",  "grasp_failed", "release_failed",
                                        "payload_lost",     "mass_invalid"};
   return join_bits(faults, kNames, 8);
 }
@@ -83,15 +83,32 @@ void WrenchAwareController::enter(Phase phase) {
   hold_timer_s_ = 0.0;
   const auto& w = params_.task.waypoints;
   switch (phase) {
-    case Phase::kToStart: p_ref_ = w.start_m; break;
-    case Phase::kApproach: p_ref_ = w.approach_m; break;
-    case Phase::kDescend: p_ref_ = w.grasp_m; break;
-    case Phase::kMassWindow: p_ref_ = w.measurement_m; break;
-    case Phase::kPrePlace: p_ref_ = pre_place_cmd_; break;
-    case Phase::kPlace: p_ref_ = place_cmd_; break;
-    case Phase::kRetreatLift: p_ref_ = place_cmd_ + Vec3(0.0, 0.0, params_.task.retreat_lift_m); break;
-    case Phase::kRetreat: p_ref_ = w.retreat_m; break;
-    default: break;  // the other phases keep the current reference
+    case Phase::kToStart:
+      p_ref_ = w.start_m;
+      break;
+    case Phase::kApproach:
+      p_ref_ = w.approach_m;
+      break;
+    case Phase::kDescend:
+      p_ref_ = w.grasp_m;
+      break;
+    case Phase::kMassWindow:
+      p_ref_ = w.measurement_m;
+      break;
+    case Phase::kPrePlace:
+      p_ref_ = pre_place_cmd_;
+      break;
+    case Phase::kPlace:
+      p_ref_ = place_cmd_;
+      break;
+    case Phase::kRetreatLift:
+      p_ref_ = place_cmd_ + Vec3(0.0, 0.0, params_.task.retreat_lift_m);
+      break;
+    case Phase::kRetreat:
+      p_ref_ = w.retreat_m;
+      break;
+    default:
+      break;  // the other phases keep the current reference
   }
 }
 
@@ -111,10 +128,9 @@ void WrenchAwareController::lock_com() {
       com_.rank <= 1 ||
       (com_.rank == 2 && com_.unobservable_direction.head<2>().norm() > kHorizontalUnobservable);
   if (horizontal_blind) warnings_ |= warning::kComUnobservable;
-  com_used_ =
-      params_.com.placement_source == ComEstimateSource::kBatch ? com_.r_m : com_filtered_;
-  const auto pre = corrected_placement(params_.task.waypoints.pre_place_m, com_used_, layer_,
-                                       params_.placement);
+  com_used_ = params_.com.placement_source == ComEstimateSource::kBatch ? com_.r_m : com_filtered_;
+  const auto pre =
+      corrected_placement(params_.task.waypoints.pre_place_m, com_used_, layer_, params_.placement);
   const auto place =
       corrected_placement(params_.task.waypoints.place_m, com_used_, layer_, params_.placement);
   if (pre.clamped || place.clamped) warnings_ |= warning::kCorrectionClamped;
@@ -254,8 +270,8 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
   }
 
   // While carrying, a vanished payload force means the object is gone.
-  const bool carrying = phase_ == Phase::kComWindow || phase_ == Phase::kToMeasurement ||
-                        phase_ == Phase::kPrePlace;
+  const bool carrying =
+      phase_ == Phase::kComWindow || phase_ == Phase::kToMeasurement || phase_ == Phase::kPrePlace;
   if (carrying && mass_.mass_kg > kMinPayloadForLossCheck_kg) {
     const double expected_N = mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
     if (cw.f_base.norm() < task.payload_lost_fraction * expected_N) {
@@ -265,8 +281,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       hold_timer_s_ = 0.0;
     }
   }
-  if (phase_ != Phase::kDone && phase_ != Phase::kFault &&
-      phase_time_s_ > task.segment_timeout_s) {
+  if (phase_ != Phase::kDone && phase_ != Phase::kFault && phase_time_s_ > task.segment_timeout_s) {
     raise(fault::kSegmentTimeout);
   }
 }

@@ -2,8 +2,8 @@
 
 namespace wabench::controller {
 
-PlacementCommand corrected_placement(const Vec3& p_nominal_base, const Vec3& r_hat_base,
-                                     int layer, const PlacementParams& params) {
+PlacementCommand corrected_placement(const Vec3& p_nominal_base, const Vec3& r_hat_base, int layer,
+                                     const PlacementParams& params) {
   PlacementCommand out;
   Vec3 correction(-r_hat_base.x(), -r_hat_base.y(), 0.0);
   if (!params.correction) correction.setZero();

@@ -14,8 +14,8 @@ ToolFrames tool_frames(const Vec6& tcp_pose_base, const ToolParams& tool) {
   return frames;
 }
 
-WrenchConditioner::WrenchConditioner(const ConditioningParams& conditioning,
-                                     const ToolParams& tool, double period_s)
+WrenchConditioner::WrenchConditioner(const ConditioningParams& conditioning, const ToolParams& tool,
+                                     double period_s)
     : conditioning_(conditioning),
       tool_(tool),
       wrench_filter_(conditioning.filter_cutoff_Hz, period_s),
@@ -67,7 +67,8 @@ const ConditionedWrench& WrenchConditioner::update(const Vec6& raw_wrench,
 
   out_.f_base = R * c.head<3>();
   const Vec3 tau_sensor_base = R * c.tail<3>();
-  out_.tau_tcp_base = tau_sensor_base - (frames.p_tcp_base - frames.p_sensor_base).cross(out_.f_base);
+  out_.tau_tcp_base =
+      tau_sensor_base - (frames.p_tcp_base - frames.p_sensor_base).cross(out_.f_base);
   out_.specific_force_base = R * s_sensor;
   out_.accel_base = out_.specific_force_base + conditioning_.gravity_base_m_per_s2;
   return out_;

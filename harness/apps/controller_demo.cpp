@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
   double max_time_s = 120.0;
   app.add_option("--config", config_path, "controller parameters (JSON); defaults if omitted")
       ->check(CLI::ExistingFile);
-  app.add_option("--mass", plant.payload_mass_kg, "payload mass [kg]")->check(CLI::Range(0.05, 5.0));
+  app.add_option("--mass", plant.payload_mass_kg, "payload mass [kg]")
+      ->check(CLI::Range(0.05, 5.0));
   app.add_option("--com-x-mm", r_x_mm, "payload CoM x from the TCP [mm]");
   app.add_option("--com-y-mm", r_y_mm, "payload CoM y from the TCP [mm]");
   app.add_option("--com-z-mm", r_z_mm, "payload CoM z from the TCP [mm]");
@@ -82,15 +83,13 @@ int main(int argc, char** argv) {
   const auto& d = out.diag;
   const ctl::Vec3 r = plant.payload_com_from_tcp_base_m * 1e3;
   std::printf("\nstatus %s%s%s, %ld steps (%.1f s of task time)\n",
-              status == ctl::StepStatus::kDone ? "done" : "fault",
-              d.faults ? " faults=" : "", ctl::describe_faults(d.faults).c_str(), steps,
-              static_cast<double>(steps) * dt);
+              status == ctl::StepStatus::kDone ? "done" : "fault", d.faults ? " faults=" : "",
+              ctl::describe_faults(d.faults).c_str(), steps, static_cast<double>(steps) * dt);
   std::printf("warnings: %s\n", d.warnings ? ctl::describe_warnings(d.warnings).c_str() : "none");
   std::printf("mass      true %.4f kg   estimate %.4f kg (spread %.4f, %d samples)\n",
               plant.payload_mass_kg, d.mass_kg, d.mass_spread_kg, d.mass_samples);
   std::printf("CoM r     true (%.2f, %.2f, %.2f) mm   estimate (%.2f, %.2f, %.2f) mm\n", r.x(),
-              r.y(), r.z(), d.com_used_m.x() * 1e3, d.com_used_m.y() * 1e3,
-              d.com_used_m.z() * 1e3);
+              r.y(), r.z(), d.com_used_m.x() * 1e3, d.com_used_m.y() * 1e3, d.com_used_m.z() * 1e3);
   std::printf("CoM std   (%.3f, %.3f, %.3f) mm, rank %d, condition %.1f, %d samples\n",
               d.com_std_m.x() * 1e3, d.com_std_m.y() * 1e3, d.com_std_m.z() * 1e3, d.com_rank,
               d.com_condition_number, d.com_samples);

@@ -22,8 +22,9 @@ double closed_form_step(double m, double b, double k, double force, double t) {
   }
   if (zeta < 1.0) {
     const double wd = wn * std::sqrt(1.0 - zeta * zeta);
-    return xs * (1.0 - std::exp(-zeta * wn * t) *
-                           (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t)));
+    return xs *
+           (1.0 - std::exp(-zeta * wn * t) *
+                      (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t)));
   }
   return xs * (1.0 - std::exp(-wn * t) * (1.0 + wn * t));
 }

@@ -20,7 +20,8 @@ std::vector<Vec3> translational_forces(int n, double accel_amplitude, std::mt199
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<Vec3> forces;
   for (int k = 0; k < n; ++k) {
-    const Vec3 a(accel_amplitude * u(rng), accel_amplitude * u(rng), 0.5 * accel_amplitude * u(rng));
+    const Vec3 a(accel_amplitude * u(rng), accel_amplitude * u(rng),
+                 0.5 * accel_amplitude * u(rng));
     forces.push_back(-kMass * (a + kUp));
   }
   return forces;
@@ -155,7 +156,8 @@ TEST(ComEstimator, ForceNoiseAttenuatesTheEstimateAsPredicted) {
   for (const auto& fk : f) shape.add(fk, Vec3::Zero());
   const Eigen::Matrix3d ata0 = shape.ata();
   const Vec3 predicted =
-      (ata0 + 2.0 * kSamples * sigma_f * sigma_f * Eigen::Matrix3d::Identity()).inverse() * ata0 * r;
+      (ata0 + 2.0 * kSamples * sigma_f * sigma_f * Eigen::Matrix3d::Identity()).inverse() * ata0 *
+      r;
   const Eigen::Matrix3d crb = sigma_tau * sigma_tau * ata0.inverse();
 
   std::normal_distribution<double> nf(0.0, sigma_f);
@@ -178,8 +180,9 @@ TEST(ComEstimator, ForceNoiseAttenuatesTheEstimateAsPredicted) {
     EXPECT_NEAR(mean[i], predicted[i], 3.0 * se + 0.1 * std::abs(bias))
         << "component " << i << " seed " << seed;
     const double rms = std::sqrt(var[i] + (mean[i] - r[i]) * (mean[i] - r[i]));
-    std::printf("component %d: rms error %.3f mm, bias %.3f mm (predicted %.3f), CRB(torque) %.3f mm\n",
-                i, rms * 1e3, (mean[i] - r[i]) * 1e3, bias * 1e3, std::sqrt(crb(i, i)) * 1e3);
+    std::printf(
+        "component %d: rms error %.3f mm, bias %.3f mm (predicted %.3f), CRB(torque) %.3f mm\n", i,
+        rms * 1e3, (mean[i] - r[i]) * 1e3, bias * 1e3, std::sqrt(crb(i, i)) * 1e3);
     EXPECT_GT(rms, std::sqrt(crb(i, i)));  // force noise only adds error
   }
 }

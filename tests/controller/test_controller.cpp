@@ -40,7 +40,8 @@ RunResult run_task(ctl::ControllerParams params, wabench::harness::RigidPlantPar
     if (result.phases.empty() || result.phases.back() != result.last.diag.phase) {
       result.phases.push_back(result.last.diag.phase);
       result.layers.push_back(result.last.diag.layer);
-      if (result.last.diag.phase == Phase::kRelease) result.release_tcp.push_back(world.tcp_position());
+      if (result.last.diag.phase == Phase::kRelease)
+        result.release_tcp.push_back(world.tcp_position());
     }
     if (result.status != ctl::StepStatus::kOk) break;
     world.apply(result.last, dt);
@@ -49,11 +50,11 @@ RunResult run_task(ctl::ControllerParams params, wabench::harness::RigidPlantPar
   return result;
 }
 
-const std::vector<Phase> kOneLayer = {
-    Phase::kStartupTare, Phase::kToStart,   Phase::kApproach,      Phase::kDescend,
-    Phase::kTare,        Phase::kGrasp,     Phase::kMassWindow,    Phase::kComWindow,
-    Phase::kToMeasurement, Phase::kPrePlace, Phase::kPlace,        Phase::kRelease,
-    Phase::kRetreatLift, Phase::kRetreat,   Phase::kDone};
+const std::vector<Phase> kOneLayer = {Phase::kStartupTare, Phase::kToStart,   Phase::kApproach,
+                                      Phase::kDescend,     Phase::kTare,      Phase::kGrasp,
+                                      Phase::kMassWindow,  Phase::kComWindow, Phase::kToMeasurement,
+                                      Phase::kPrePlace,    Phase::kPlace,     Phase::kRelease,
+                                      Phase::kRetreatLift, Phase::kRetreat,   Phase::kDone};
 
 }  // namespace
 
@@ -182,7 +183,9 @@ TEST(ControllerSafety, CommandsRespectLimitsUnderRandomInputs) {
   }
 }
 
-TEST(ControllerParams, DefaultsValidate) { EXPECT_NO_THROW(ctl::ControllerParams{}.validate()); }
+TEST(ControllerParams, DefaultsValidate) {
+  EXPECT_NO_THROW(ctl::ControllerParams{}.validate());
+}
 
 TEST(ControllerParams, BadValuesAreRejectedNamingTheField) {
   struct Case {

@@ -78,9 +78,9 @@ double estimate_mass(const Scene& sc, const ctl::ToolParams& tool_in_controller,
   Vec3 worst = Vec3::Zero();
   for (int k = 0; k < 3000; ++k) {
     const Vec3 a = accel_profile(k * 0.002);
-    const auto& c = cond.update(raw_wrench(sc, fr, a, true),
-                                fr.R_base_sensor.transpose() * (a - kGravity), Vec6::Zero(), fr,
-                                0.002);
+    const auto& c =
+        cond.update(raw_wrench(sc, fr, a, true), fr.R_base_sensor.transpose() * (a - kGravity),
+                    Vec6::Zero(), fr, 0.002);
     if (k < 250) continue;  // the filter's response to the payload appearing as a step
     est.add(c.f_base, c.specific_force_base);
     const Vec3 expected_tau = sc.r_tcp_base.cross(c.f_base);

@@ -28,16 +28,16 @@ class ComAccumulator {
 
 /// Solution of the CoM system with its quality.
 struct ComSolution {
-  Vec3 r_m = Vec3::Zero();            ///< CoM offset from the TCP, base axes [m]; zero along
-                                      ///< unobservable directions
-  Mat3 covariance_m2 = Mat3::Zero();  ///< sigma^2 sum_i u_i u_i^T / lambda_i over observable i
+  Vec3 r_m = Vec3::Zero();              ///< CoM offset from the TCP, base axes [m]; zero along
+                                        ///< unobservable directions
+  Mat3 covariance_m2 = Mat3::Zero();    ///< sigma^2 sum_i u_i u_i^T / lambda_i over observable i
   Vec3 singular_values = Vec3::Zero();  ///< of A, descending [N]
-  double condition_number = 0.0;      ///< sigma_max / sigma_min of A (inf when rank < 3)
-  int rank = 0;                       ///< number of observable directions
+  double condition_number = 0.0;        ///< sigma_max / sigma_min of A (inf when rank < 3)
+  int rank = 0;                         ///< number of observable directions
   Vec3 unobservable_direction = Vec3::Zero();  ///< unit vector of the least observable
                                                ///< direction when rank < 3 (Lemma 1), else 0
-  double noise_std_Nm = 0.0;          ///< torque noise used for the decision [N m]
-  double residual_rms_Nm = 0.0;       ///< rms of tau - r x f per component [N m]
+  double noise_std_Nm = 0.0;                   ///< torque noise used for the decision [N m]
+  double residual_rms_Nm = 0.0;                ///< rms of tau - r x f per component [N m]
   int samples = 0;
 };
 

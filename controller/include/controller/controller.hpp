@@ -45,22 +45,22 @@ const char* phase_name(Phase phase);
 
 /// Fault bits: any of them stops the arm (zero twist) until reset().
 namespace fault {
-constexpr std::uint32_t kNonFiniteInput = 1u << 0;   ///< NaN or inf anywhere in the input
-constexpr std::uint32_t kBadPeriod = 1u << 1;        ///< dt <= 0, non-finite or > max_period_s
-constexpr std::uint32_t kForceLimit = 1u << 2;       ///< |F_adm| above max_external_force_N
-constexpr std::uint32_t kSegmentTimeout = 1u << 3;   ///< a phase lasted longer than allowed
-constexpr std::uint32_t kGraspFailed = 1u << 4;      ///< no object detected in time
-constexpr std::uint32_t kReleaseFailed = 1u << 5;    ///< fingers did not open in time
-constexpr std::uint32_t kPayloadLost = 1u << 6;      ///< payload force vanished in transport
-constexpr std::uint32_t kMassInvalid = 1u << 7;      ///< no usable mass sample, or mass <= 0
+constexpr std::uint32_t kNonFiniteInput = 1u << 0;  ///< NaN or inf anywhere in the input
+constexpr std::uint32_t kBadPeriod = 1u << 1;       ///< dt <= 0, non-finite or > max_period_s
+constexpr std::uint32_t kForceLimit = 1u << 2;      ///< |F_adm| above max_external_force_N
+constexpr std::uint32_t kSegmentTimeout = 1u << 3;  ///< a phase lasted longer than allowed
+constexpr std::uint32_t kGraspFailed = 1u << 4;     ///< no object detected in time
+constexpr std::uint32_t kReleaseFailed = 1u << 5;   ///< fingers did not open in time
+constexpr std::uint32_t kPayloadLost = 1u << 6;     ///< payload force vanished in transport
+constexpr std::uint32_t kMassInvalid = 1u << 7;     ///< no usable mass sample, or mass <= 0
 }  // namespace fault
 
 /// Warning bits: reported, the task goes on.
 namespace warning {
-constexpr std::uint32_t kComUnobservable = 1u << 0;   ///< a horizontal CoM direction not observable
-constexpr std::uint32_t kCorrectionClamped = 1u << 1; ///< eq. 17 correction clamped
+constexpr std::uint32_t kComUnobservable = 1u << 0;  ///< a horizontal CoM direction not observable
+constexpr std::uint32_t kCorrectionClamped = 1u << 1;        ///< eq. 17 correction clamped
 constexpr std::uint32_t kSettledOutsideTolerance = 1u << 2;  ///< a segment ended by settling
-constexpr std::uint32_t kSpeedLimited = 1u << 3;      ///< the admittance hit a limit
+constexpr std::uint32_t kSpeedLimited = 1u << 3;             ///< the admittance hit a limit
 }  // namespace warning
 
 /// "non_finite_input|force_limit" etc.; allocates, for logs and reports only.
@@ -75,39 +75,39 @@ struct GripperState {
 
 /// One cycle of RTDE outputs.
 struct ControllerInput {
-  double timestamp_s = 0.0;                 ///< controller time [s]
-  Vec6 q_rad = Vec6::Zero();                ///< actual_q
-  Vec6 qd_rad_per_s = Vec6::Zero();         ///< actual_qd
-  Vec6 tcp_pose_base = Vec6::Zero();        ///< actual_TCP_pose: x y z [m], rotation vector [rad]
-  Vec6 tcp_speed_base = Vec6::Zero();       ///< actual_TCP_speed: v [m/s], w [rad/s]
-  Vec6 ft_raw_wrench = Vec6::Zero();        ///< ft_raw_wrench [N, N m], about the sensor origin
+  double timestamp_s = 0.0;            ///< controller time [s]
+  Vec6 q_rad = Vec6::Zero();           ///< actual_q
+  Vec6 qd_rad_per_s = Vec6::Zero();    ///< actual_qd
+  Vec6 tcp_pose_base = Vec6::Zero();   ///< actual_TCP_pose: x y z [m], rotation vector [rad]
+  Vec6 tcp_speed_base = Vec6::Zero();  ///< actual_TCP_speed: v [m/s], w [rad/s]
+  Vec6 ft_raw_wrench = Vec6::Zero();   ///< ft_raw_wrench [N, N m], about the sensor origin
   Vec3 tool_accelerometer_m_per_s2 = Vec3(0.0, 0.0, 9.81);  ///< specific force, sensor frame
   GripperState gripper;
 };
 
 struct GripperCommand {
-  bool close = false;                ///< desired state: closed on the object
-  double force_N = 0.0;              ///< grip force
-  double speed_m_per_s = 0.0;        ///< finger speed
+  bool close = false;          ///< desired state: closed on the object
+  double force_N = 0.0;        ///< grip force
+  double speed_m_per_s = 0.0;  ///< finger speed
 };
 
 /// What the controller knows, for traces and metrics (never fed back into anything).
 struct ControllerDiagnostics {
   Phase phase = Phase::kStartupTare;
-  int layer = 0;                       ///< n of eq. 18
+  int layer = 0;  ///< n of eq. 18
   std::uint32_t faults = 0;
   std::uint32_t warnings = 0;
-  double time_s = 0.0;                 ///< controller time (sum of dt) [s]
-  Vec3 p_ref_base = Vec3::Zero();      ///< current reference [m]
-  Vec3 p_virtual_base = Vec3::Zero();  ///< admittance state p_a [m]
-  Vec3 v_virtual_base = Vec3::Zero();  ///< admittance state v_a [m/s]
-  Vec3 p_ideal_base = Vec3::Zero();    ///< disturbance-free admittance (F = 0) [m]
-  Vec3 f_base = Vec3::Zero();          ///< conditioned force on the robot [N]
-  Vec3 tau_tcp_base = Vec3::Zero();    ///< conditioned torque about the TCP [N m]
+  double time_s = 0.0;                      ///< controller time (sum of dt) [s]
+  Vec3 p_ref_base = Vec3::Zero();           ///< current reference [m]
+  Vec3 p_virtual_base = Vec3::Zero();       ///< admittance state p_a [m]
+  Vec3 v_virtual_base = Vec3::Zero();       ///< admittance state v_a [m/s]
+  Vec3 p_ideal_base = Vec3::Zero();         ///< disturbance-free admittance (F = 0) [m]
+  Vec3 f_base = Vec3::Zero();               ///< conditioned force on the robot [N]
+  Vec3 tau_tcp_base = Vec3::Zero();         ///< conditioned torque about the TCP [N m]
   Vec3 specific_force_base = Vec3::Zero();  ///< filtered a - g [m/s^2]
-  Vec3 f_exc_base = Vec3::Zero();      ///< F_exc of eq. 9 [N]
-  Vec3 f_adm_base = Vec3::Zero();      ///< admittance input F + F_exc [N]
-  double mass_kg = 0.0;                ///< current mass estimate (running, then locked)
+  Vec3 f_exc_base = Vec3::Zero();           ///< F_exc of eq. 9 [N]
+  Vec3 f_adm_base = Vec3::Zero();           ///< admittance input F + F_exc [N]
+  double mass_kg = 0.0;                     ///< current mass estimate (running, then locked)
   double mass_spread_kg = 0.0;
   int mass_samples = 0;
   bool mass_locked = false;
@@ -126,8 +126,8 @@ struct ControllerDiagnostics {
 };
 
 struct ControllerOutput {
-  Vec6 twist_base = Vec6::Zero();   ///< speedl xd: v [m/s], w [rad/s], base frame
-  double accel_m_per_s2 = 0.0;      ///< speedl a
+  Vec6 twist_base = Vec6::Zero();  ///< speedl xd: v [m/s], w [rad/s], base frame
+  double accel_m_per_s2 = 0.0;     ///< speedl a
   GripperCommand gripper;
   ControllerDiagnostics diag;
 };
@@ -169,7 +169,7 @@ class WrenchAwareController {
   double time_s_ = 0.0;
   double phase_time_s_ = 0.0;
   double settle_timer_s_ = 0.0;
-  double hold_timer_s_ = 0.0;      // tare still-time, gripper settle, payload-lost debounce
+  double hold_timer_s_ = 0.0;  // tare still-time, gripper settle, payload-lost debounce
   int layer_ = 0;
   std::uint32_t faults_ = 0;
   std::uint32_t warnings_ = 0;

@@ -29,10 +29,10 @@ class MassEstimator {
  private:
   MassParams params_;
   int count_ = 0;
-  double mean_ = 0.0;   // Welford over per-sample estimates (z form: eq. 8 per sample)
+  double mean_ = 0.0;  // Welford over per-sample estimates (z form: eq. 8 per sample)
   double m2_ = 0.0;
-  double num_ = 0.0;    // least squares: -sum f.s
-  double den_ = 0.0;    //                 sum |s|^2
+  double num_ = 0.0;  // least squares: -sum f.s
+  double den_ = 0.0;  //                 sum |s|^2
 };
 
 }  // namespace wabench::controller

@@ -13,10 +13,10 @@ namespace wabench::controller {
 
 /// One conditioned sample, all in base axes.
 struct ConditionedWrench {
-  Vec3 f_base = Vec3::Zero();        ///< force beyond the tool on the robot [N] (tared, tool removed)
-  Vec3 tau_tcp_base = Vec3::Zero();  ///< its torque about the TCP [N m]
+  Vec3 f_base = Vec3::Zero();  ///< force beyond the tool on the robot [N] (tared, tool removed)
+  Vec3 tau_tcp_base = Vec3::Zero();         ///< its torque about the TCP [N m]
   Vec3 specific_force_base = Vec3::Zero();  ///< s = a - g of the tool [m/s^2] (filtered)
-  Vec3 accel_base = Vec3::Zero();    ///< tool acceleration a [m/s^2] (filtered)
+  Vec3 accel_base = Vec3::Zero();           ///< tool acceleration a [m/s^2] (filtered)
 };
 
 /// Frames of the tool at one instant, from actual_TCP_pose and the tool parameters.

@@ -19,16 +19,16 @@ using controller::Vec6;
 struct RigidPlantParams {
   double payload_mass_kg = 1.0;
   Vec3 payload_com_from_tcp_base_m{-0.085, 0.0, 0.0};  ///< true r, base axes [m]
-  double tool_mass_kg = 1.167;                          ///< gripper beyond the sensor [kg]
-  Vec3 tool_com_sensor_m{0.0, 0.0, 0.06};               ///< its CoM in the sensor frame [m]
-  Vec3 tcp_offset_m{0.0, 0.0, 0.2};                     ///< TCP in the flange frame [m]
+  double tool_mass_kg = 1.167;                         ///< gripper beyond the sensor [kg]
+  Vec3 tool_com_sensor_m{0.0, 0.0, 0.06};              ///< its CoM in the sensor frame [m]
+  Vec3 tcp_offset_m{0.0, 0.0, 0.2};                    ///< TCP in the flange frame [m]
   Vec3 start_tcp_base_m{-0.10, 0.35, 0.30};
-  Vec3 tcp_rotvec_rad{M_PI, 0.0, 0.0};                  ///< tool pointing down
+  Vec3 tcp_rotvec_rad{M_PI, 0.0, 0.0};  ///< tool pointing down
   double object_width_m = 0.04;
   double open_width_m = 0.14;
   double finger_speed_m_per_s = 0.1;
-  double servo_time_constant_s = 0.008;                 ///< speedl tracking lag [s]
-  Vec6 wrench_bias{0.5, -0.3, 1.0, 0.02, -0.01, 0.005}; ///< constant sensor bias [N, N m]
+  double servo_time_constant_s = 0.008;                  ///< speedl tracking lag [s]
+  Vec6 wrench_bias{0.5, -0.3, 1.0, 0.02, -0.01, 0.005};  ///< constant sensor bias [N, N m]
   double force_noise_std_N = 0.0;
   double torque_noise_std_Nm = 0.0;
   double accel_noise_std_m_per_s2 = 0.0;

@@ -22,8 +22,8 @@ void JsonReader::finish() const {
     if (seen_.count(item.key()) == 0) {
       std::string known;
       for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
-      throw ConfigError("unknown key " + child(item.key().c_str()) + " (known keys here: " +
-                        known + ")");
+      throw ConfigError("unknown key " + child(item.key().c_str()) + " (known keys here: " + known +
+                        ")");
     }
   }
 }

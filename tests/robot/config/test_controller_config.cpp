@@ -49,7 +49,8 @@ TEST(ControllerConfig, RoundTripKeepsEveryField) {
 TEST(ControllerConfig, ShippedDefaultsEqualTheStructDefaults) {
   const json file = cfg::read_json_file(WABENCH_SWEEPS_DIR "/controller_defaults.json");
   EXPECT_EQ(file, cfg::to_json(ctl::ControllerParams{}))
-      << "regenerate with: build/bin/controller_demo --dump-config > sweeps/controller_defaults.json";
+      << "regenerate with: build/bin/controller_demo --dump-config > "
+         "sweeps/controller_defaults.json";
   EXPECT_EQ(cfg::to_json(cfg::controller_params_from_json(file)),
             cfg::to_json(ctl::ControllerParams{}));
 }
@@ -86,7 +87,8 @@ TEST(ControllerConfig, WrongTypesAndSizesAreNamed) {
 }
 
 TEST(ControllerConfig, OutOfRangeValuesAreRejectedAfterParsing) {
-  const auto msg = error_of(json::parse(R"({"admittance": {"stiffness_N_per_m": [300, -1, 300]}})"));
+  const auto msg =
+      error_of(json::parse(R"({"admittance": {"stiffness_N_per_m": [300, -1, 300]}})"));
   EXPECT_NE(msg.find("admittance.stiffness_N_per_m[1]"), std::string::npos) << msg;
   const auto neg = error_of(json::parse(R"({"tool": {"mass_kg": -0.5}})"));
   EXPECT_NE(neg.find("tool.mass_kg"), std::string::npos) << neg;

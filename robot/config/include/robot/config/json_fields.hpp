@@ -98,7 +98,8 @@ class JsonReader {
         }
       }
     }
-    for (const auto& entry : enum_table(E{})) names += std::string(names.empty() ? "" : ", ") + '"' + entry.name + '"';
+    for (const auto& entry : enum_table(E{}))
+      names += std::string(names.empty() ? "" : ", ") + '"' + entry.name + '"';
     fail(path, j, "one of " + names);
   }
   // A nested struct: anything with a visit() overload.
@@ -154,8 +155,8 @@ class JsonWriter {
     throw ConfigError("enum value without a name");
   }
   template <typename T, std::enable_if_t<std::is_class_v<T>, int> = 0>
-  static auto write(const T& v) -> decltype(visit(std::declval<JsonWriter&>(), const_cast<T&>(v)),
-                                             nlohmann::json()) {
+  static auto write(const T& v)
+      -> decltype(visit(std::declval<JsonWriter&>(), const_cast<T&>(v)), nlohmann::json()) {
     nlohmann::json o = nlohmann::json::object();
     JsonWriter sub(o);
     visit(sub, const_cast<T&>(v));
