@@ -11,5 +11,7 @@ target_link_libraries(controller_demo PRIVATE rigid_plant robot_config CLI11::CL
 # The sensor model between the physics and the controller input.
 add_subdirectory(sensor)
 
-# The Bullet world (stage 1 of the simulator).
-add_subdirectory(world)
+# The Bullet world (being built).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/world/CMakeLists.txt)
+  add_subdirectory(world)
+endif()

@@ -13,6 +13,7 @@ function(wabench_add_test name)
                        PROPERTIES LABELS ${ARG_LABEL})
 endfunction()
 
+add_subdirectory(support)
 add_subdirectory(controller)
 add_subdirectory(robot)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/harness/CMakeLists.txt)

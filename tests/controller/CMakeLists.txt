@@ -8,7 +8,7 @@ target_link_libraries(test_controller PRIVATE controller rigid_plant)
 
 # Own binary: it replaces the global operator new to count allocations.
 wabench_add_test(test_step_allocation test_step_allocation.cpp)
-target_link_libraries(test_step_allocation PRIVATE controller rigid_plant)
+target_link_libraries(test_step_allocation PRIVATE controller rigid_plant allocation_counter)
 
 add_test(NAME controller_example COMMAND controller_example)
 set_tests_properties(controller_example PROPERTIES PASS_REGULAR_EXPRESSION "phase after 1 s: approach")
