@@ -3,6 +3,12 @@
 #include <cstdlib>
 #include <new>
 
+// These are the replacement operators themselves: pairing malloc with new and free with delete
+// is their job, which GCC's -Wmismatched-new-delete cannot tell from a caller's mistake.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 namespace {
 thread_local long t_allocations = 0;
 thread_local int t_depth = 0;
