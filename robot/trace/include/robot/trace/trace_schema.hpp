@@ -1,0 +1,59 @@
+#pragma once
+/// The time-series trace written at the control rate by `wabench run` (simulation) and by the
+/// UR5e runner (hardware): one schema for both, so the same plots and comparisons read either.
+/// Simulation-only ground truth and hardware-only robot status are columns too, left empty where
+/// a source has no value.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "controller/controller.hpp"
+
+namespace wabench::trace {
+
+inline constexpr int kTraceSchemaVersion = 1;
+
+/// Ground truth a simulator knows (metrics only; never fed to the controller).
+struct TraceTruth {
+  double payload_mass_kg = 0.0;
+  controller::Vec3 com_from_tcp_base_m = controller::Vec3::Zero();  ///< true r [m]
+  controller::Vec3 payload_com_base_m = controller::Vec3::Zero();   ///< payload CoM position [m]
+  double slip_rotation_deg = 0.0;   ///< payload rotation relative to the pads since the grasp
+  double slip_translation_m = 0.0;  ///< payload translation relative to the pads since the grasp
+  controller::Vec6 wrench_sensor = controller::Vec6::Zero();  ///< noise-free wrench on the robot
+  bool payload_held = false;                                  ///< payload in contact with both pads
+};
+
+/// What a real controller reports beside the controller input (hardware only).
+struct RobotStatus {
+  double speed_scaling = 1.0;  ///< speed_scaling; below 1 the arm moves slower than commanded
+  int robot_mode = 0;          ///< robot_mode (7 = running)
+  int safety_mode = 0;         ///< safety_mode (1 = normal)
+  int echoed_counter = 0;      ///< sequence counter echoed by the robot program
+};
+
+/// One row's sources; truth and robot may be null.
+struct TraceSample {
+  const controller::ControllerInput* input = nullptr;
+  const controller::ControllerOutput* output = nullptr;
+  const TraceTruth* truth = nullptr;
+  const RobotStatus* robot = nullptr;
+};
+
+struct TraceColumn {
+  std::string name;         ///< CSV header, unit as suffix
+  std::string description;  ///< one line for results/README.md
+  std::function<void(std::string&, const TraceSample&)> append;
+};
+
+/// Every column, in file order.
+const std::vector<TraceColumn>& trace_columns();
+
+/// The header names.
+std::vector<std::string> trace_header();
+
+/// Appends one row (no newline) for sample.
+void append_trace_row(std::string& line, const TraceSample& sample);
+
+}  // namespace wabench::trace

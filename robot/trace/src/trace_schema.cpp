@@ -1,0 +1,238 @@
+#include "robot/trace/trace_schema.hpp"
+
+#include "robot/trace/csv.hpp"
+
+namespace wabench::trace {
+namespace {
+
+using controller::ControllerDiagnostics;
+using controller::ControllerInput;
+using controller::ControllerOutput;
+using controller::Vec3;
+using controller::Vec6;
+
+using Sample = TraceSample;
+using Columns = std::vector<TraceColumn>;
+
+const char* const kXyz[] = {"x", "y", "z"};
+const char* const kPose[] = {"x_m", "y_m", "z_m", "rx_rad", "ry_rad", "rz_rad"};
+const char* const kTwist[] = {"vx_m_per_s",   "vy_m_per_s",   "vz_m_per_s",
+                              "wx_rad_per_s", "wy_rad_per_s", "wz_rad_per_s"};
+const char* const kWrench[] = {"fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"};
+
+void number(Columns& c, std::string name, std::string description,
+            std::function<double(const Sample&)> get) {
+  c.push_back({std::move(name), std::move(description),
+               [get = std::move(get)](std::string& line, const Sample& s) {
+                 append_double(line, get(s));
+               }});
+}
+
+void integer(Columns& c, std::string name, std::string description,
+             std::function<long long(const Sample&)> get) {
+  c.push_back(
+      {std::move(name), std::move(description),
+       [get = std::move(get)](std::string& line, const Sample& s) { append_int(line, get(s)); }});
+}
+
+// A column present only when `present` holds; empty otherwise.
+void optional_number(Columns& c, std::string name, std::string description,
+                     std::function<bool(const Sample&)> present,
+                     std::function<double(const Sample&)> get) {
+  c.push_back(
+      {std::move(name), std::move(description),
+       [present = std::move(present), get = std::move(get)](std::string& line, const Sample& s) {
+         if (present(s)) append_double(line, get(s));
+       }});
+}
+
+template <int N>
+void vector_of(Columns& c, const std::string& prefix, const char* const (&suffixes)[6],
+               const std::string& description,
+               std::function<Eigen::Matrix<double, N, 1>(const Sample&)> get) {
+  static_assert(N == 6, "six-component vectors");
+  for (int i = 0; i < N; ++i)
+    number(c, prefix + "_" + suffixes[i], description + " (" + suffixes[i] + ")",
+           [get, i](const Sample& s) { return get(s)[i]; });
+}
+
+void vec3(Columns& c, const std::string& prefix, const std::string& unit,
+          const std::string& description, std::function<Vec3(const Sample&)> get) {
+  for (int i = 0; i < 3; ++i)
+    number(c, prefix + "_" + kXyz[i] + unit, description + " (" + kXyz[i] + ")",
+           [get, i](const Sample& s) { return get(s)[i]; });
+}
+
+const ControllerDiagnostics& diag(const Sample& s) {
+  return s.output->diag;
+}
+
+Columns build() {
+  Columns c;
+  number(c, "time_s", "controller time, sum of dt [s]",
+         [](const Sample& s) { return diag(s).time_s; });
+  number(c, "timestamp_s", "robot timestamp of the input package [s]",
+         [](const Sample& s) { return s.input->timestamp_s; });
+  c.push_back(
+      {"phase", "task phase name (controller::phase_name)",
+       [](std::string& line, const Sample& s) { line += controller::phase_name(diag(s).phase); }});
+  integer(c, "phase_id", "task phase number (controller::Phase)",
+          [](const Sample& s) { return static_cast<long long>(diag(s).phase); });
+  integer(c, "layer", "stacking layer n of eq. 18", [](const Sample& s) { return diag(s).layer; });
+
+  // Controller input, as RTDE gives it.
+  for (int j = 0; j < 6; ++j) {
+    number(c, "q" + std::to_string(j) + "_rad", "actual_q joint " + std::to_string(j),
+           [j](const Sample& s) { return s.input->q_rad[j]; });
+  }
+  for (int j = 0; j < 6; ++j) {
+    number(c, "qd" + std::to_string(j) + "_rad_per_s", "actual_qd joint " + std::to_string(j),
+           [j](const Sample& s) { return s.input->qd_rad_per_s[j]; });
+  }
+  vector_of<6>(c, "tcp", kPose, "actual_TCP_pose, base frame, rotation vector",
+               [](const Sample& s) { return s.input->tcp_pose_base; });
+  vector_of<6>(c, "tcp_speed", kTwist, "actual_TCP_speed, base frame",
+               [](const Sample& s) { return s.input->tcp_speed_base; });
+  vector_of<6>(c, "ft_raw", kWrench, "ft_raw_wrench as received, about the sensor origin",
+               [](const Sample& s) { return s.input->ft_raw_wrench; });
+  vec3(c, "accel", "_m_per_s2", "tool accelerometer, specific force, sensor frame",
+       [](const Sample& s) { return s.input->tool_accelerometer_m_per_s2; });
+  number(c, "gripper_width_m", "finger opening [m]",
+         [](const Sample& s) { return s.input->gripper.width_m; });
+  integer(c, "gripper_moving", "fingers in motion (0/1)",
+          [](const Sample& s) { return s.input->gripper.moving ? 1 : 0; });
+  integer(c, "gripper_object_detected", "fingers stopped on an object (0/1)",
+          [](const Sample& s) { return s.input->gripper.object_detected ? 1 : 0; });
+
+  // Controller output.
+  vector_of<6>(c, "cmd", kTwist, "speedl twist commanded, base frame",
+               [](const Sample& s) { return s.output->twist_base; });
+  number(c, "cmd_accel_m_per_s2", "speedl acceleration argument",
+         [](const Sample& s) { return s.output->accel_m_per_s2; });
+  integer(c, "cmd_gripper_close", "gripper commanded closed (0/1)",
+          [](const Sample& s) { return s.output->gripper.close ? 1 : 0; });
+  number(c, "cmd_grip_force_N", "grip force commanded [N]",
+         [](const Sample& s) { return s.output->gripper.force_N; });
+
+  // Diagnostics.
+  vec3(c, "p_ref", "_m", "admittance reference p_ref, base",
+       [](const Sample& s) { return diag(s).p_ref_base; });
+  vec3(c, "p_virtual", "_m", "admittance state p_a, base",
+       [](const Sample& s) { return diag(s).p_virtual_base; });
+  vec3(c, "v_virtual", "_m_per_s", "admittance state v_a, base",
+       [](const Sample& s) { return diag(s).v_virtual_base; });
+  vec3(c, "p_ideal", "_m", "disturbance-free admittance trajectory (F = 0), base",
+       [](const Sample& s) { return diag(s).p_ideal_base; });
+  vec3(c, "f", "_N", "conditioned force on the robot (tared, tool removed), base",
+       [](const Sample& s) { return diag(s).f_base; });
+  vec3(c, "tau_tcp", "_Nm", "conditioned torque about the TCP, base",
+       [](const Sample& s) { return diag(s).tau_tcp_base; });
+  vec3(c, "specific_force", "_m_per_s2", "filtered a - g of the tool, base",
+       [](const Sample& s) { return diag(s).specific_force_base; });
+  vec3(c, "f_exc", "_N", "F_exc of eq. 9, base",
+       [](const Sample& s) { return diag(s).f_exc_base; });
+  vec3(c, "f_adm", "_N", "admittance input F + F_exc, base",
+       [](const Sample& s) { return diag(s).f_adm_base; });
+  number(c, "mass_kg", "mass estimate (running in the window, then locked) [kg]",
+         [](const Sample& s) { return diag(s).mass_kg; });
+  number(c, "mass_spread_kg", "spread of the per-sample mass estimates [kg]",
+         [](const Sample& s) { return diag(s).mass_spread_kg; });
+  integer(c, "mass_samples", "samples in the mass estimate",
+          [](const Sample& s) { return diag(s).mass_samples; });
+  integer(c, "mass_locked", "mass locked and compensation active (0/1)",
+          [](const Sample& s) { return diag(s).mass_locked ? 1 : 0; });
+  vec3(c, "com_batch", "_m", "running least-squares CoM offset r from the TCP, base (eq. 15)",
+       [](const Sample& s) { return diag(s).com_batch_m; });
+  vec3(c, "com_filtered", "_m", "filtered single-sample CoM estimate, base",
+       [](const Sample& s) { return diag(s).com_filtered_m; });
+  vec3(c, "com_sample", "_m", "single-sample CoM estimate (f x tau)/|f|^2, base",
+       [](const Sample& s) { return diag(s).com_sample_m; });
+  vec3(c, "com_std", "_m", "standard deviation of the CoM estimate, base",
+       [](const Sample& s) { return diag(s).com_std_m; });
+  for (int i = 0; i < 3; ++i) {
+    number(c, "com_sv" + std::to_string(i) + "_N", "singular value " + std::to_string(i) + " of A",
+           [i](const Sample& s) { return diag(s).com_singular_values[i]; });
+  }
+  number(c, "com_condition_number", "sigma_max / sigma_min of A (empty when infinite)",
+         [](const Sample& s) { return diag(s).com_condition_number; });
+  integer(c, "com_rank", "observable directions of r",
+          [](const Sample& s) { return diag(s).com_rank; });
+  vec3(c, "com_unobservable", "", "least observable direction when rank < 3, base (unit)",
+       [](const Sample& s) { return diag(s).com_unobservable_direction; });
+  integer(c, "com_samples", "samples in the CoM system",
+          [](const Sample& s) { return diag(s).com_samples; });
+  integer(c, "com_locked", "CoM estimate locked (0/1)",
+          [](const Sample& s) { return diag(s).com_locked ? 1 : 0; });
+  vec3(c, "com_used", "_m", "CoM estimate handed to eq. 17, base",
+       [](const Sample& s) { return diag(s).com_used_m; });
+  vec3(c, "place_cmd", "_m", "corrected place point of this layer (eqs. 17-18), base",
+       [](const Sample& s) { return diag(s).place_cmd_base; });
+  integer(c, "faults", "fault bits (controller::fault)",
+          [](const Sample& s) { return diag(s).faults; });
+  integer(c, "warnings", "warning bits (controller::warning)",
+          [](const Sample& s) { return diag(s).warnings; });
+
+  // Simulation ground truth (empty on hardware).
+  const auto sim = [](const Sample& s) { return s.truth != nullptr; };
+  optional_number(c, "true_mass_kg", "simulation: payload mass [kg]", sim,
+                  [](const Sample& s) { return s.truth->payload_mass_kg; });
+  for (int i = 0; i < 3; ++i) {
+    optional_number(
+        c, std::string("true_com_") + kXyz[i] + "_m",
+        std::string("simulation: true CoM offset r from the TCP, base (") + kXyz[i] + ")", sim,
+        [i](const Sample& s) { return s.truth->com_from_tcp_base_m[i]; });
+  }
+  for (int i = 0; i < 3; ++i) {
+    optional_number(c, std::string("payload_com_") + kXyz[i] + "_m",
+                    std::string("simulation: payload CoM position, base (") + kXyz[i] + ")", sim,
+                    [i](const Sample& s) { return s.truth->payload_com_base_m[i]; });
+  }
+  optional_number(c, "slip_rotation_deg", "simulation: payload rotation in the grasp since closing",
+                  sim, [](const Sample& s) { return s.truth->slip_rotation_deg; });
+  optional_number(c, "slip_translation_m",
+                  "simulation: payload translation in the grasp since closing", sim,
+                  [](const Sample& s) { return s.truth->slip_translation_m; });
+  for (int i = 0; i < 6; ++i) {
+    optional_number(c, std::string("true_wrench_") + kWrench[i],
+                    std::string("simulation: noise-free wrench on the robot, sensor frame (") +
+                        kWrench[i] + ")",
+                    sim, [i](const Sample& s) { return s.truth->wrench_sensor[i]; });
+  }
+  optional_number(c, "payload_held", "simulation: payload touches both pads (0/1)", sim,
+                  [](const Sample& s) { return s.truth->payload_held ? 1.0 : 0.0; });
+
+  // Hardware robot status (empty in simulation).
+  const auto hw = [](const Sample& s) { return s.robot != nullptr; };
+  optional_number(c, "speed_scaling", "hardware: speed_scaling", hw,
+                  [](const Sample& s) { return s.robot->speed_scaling; });
+  optional_number(c, "robot_mode", "hardware: robot_mode", hw,
+                  [](const Sample& s) { return s.robot->robot_mode; });
+  optional_number(c, "safety_mode", "hardware: safety_mode", hw,
+                  [](const Sample& s) { return s.robot->safety_mode; });
+  optional_number(c, "echoed_counter", "hardware: sequence counter echoed by the robot program", hw,
+                  [](const Sample& s) { return s.robot->echoed_counter; });
+  return c;
+}
+
+}  // namespace
+
+const std::vector<TraceColumn>& trace_columns() {
+  static const std::vector<TraceColumn> columns = build();
+  return columns;
+}
+
+std::vector<std::string> trace_header() {
+  std::vector<std::string> names;
+  for (const auto& c : trace_columns()) names.push_back(c.name);
+  return names;
+}
+
+void append_trace_row(std::string& line, const TraceSample& sample) {
+  const auto& columns = trace_columns();
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i > 0) line += ',';
+    columns[i].append(line, sample);
+  }
+}
+
+}  // namespace wabench::trace

@@ -1,0 +1,132 @@
+// CSV primitives and the shared trace schema.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "robot/trace/csv.hpp"
+#include "robot/trace/trace_schema.hpp"
+
+namespace tr = wabench::trace;
+namespace ctl = wabench::controller;
+
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> fields;
+  std::stringstream ss(line);
+  std::string f;
+  while (std::getline(ss, f, ',')) fields.push_back(f);
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+}  // namespace
+
+TEST(Csv, DoublesReadBackBitIdentically) {
+  std::mt19937_64 rng(5);
+  std::uniform_int_distribution<std::uint64_t> bits;
+  int checked = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const std::uint64_t b = bits(rng);
+    double v;
+    std::memcpy(&v, &b, sizeof v);
+    if (!std::isfinite(v)) continue;
+    std::string s;
+    tr::append_double(s, v);
+    const double back = std::strtod(s.c_str(), nullptr);
+    ASSERT_EQ(std::memcmp(&back, &v, sizeof v), 0) << s;
+    ++checked;
+  }
+  EXPECT_GT(checked, 19000);
+  std::string s;
+  tr::append_double(s, 0.1);
+  EXPECT_EQ(s, "0.1");  // shortest form when it round-trips
+}
+
+TEST(Csv, NonFiniteIsAnEmptyField) {
+  std::string s;
+  tr::append_double(s, std::nan(""));
+  tr::append_double(s, HUGE_VAL);
+  EXPECT_EQ(s, "");
+}
+
+TEST(Csv, TextIsQuotedOnlyWhenNeeded) {
+  std::string s;
+  tr::append_text(s, "plain");
+  s += ',';
+  tr::append_text(s, "a,\"b\"");
+  EXPECT_EQ(s, "plain,\"a,\"\"b\"\"\"");
+}
+
+TEST(Csv, FileHasHeaderAndWholeRows) {
+  const std::string path = testing::TempDir() + "csv_test.csv";
+  {
+    tr::CsvFile f(path, {"a", "b"});
+    f.write_row("1,2");
+    // Flushed as it goes: readable before the file is closed.
+    std::ifstream in(path);
+    std::string header, row;
+    std::getline(in, header);
+    std::getline(in, row);
+    EXPECT_EQ(header, "a,b");
+    EXPECT_EQ(row, "1,2");
+  }
+  try {
+    tr::CsvFile bad("/nonexistent-dir/x.csv", {"a"});
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-dir/x.csv"), std::string::npos);
+  }
+}
+
+TEST(TraceSchema, NamesAreUniqueAndRowsMatchTheHeader) {
+  const auto header = tr::trace_header();
+  EXPECT_EQ(std::set<std::string>(header.begin(), header.end()).size(), header.size());
+  ctl::ControllerInput in;
+  in.tcp_pose_base << 0.1, 0.2, 0.3, 3.0, 0.0, 0.1;
+  ctl::ControllerOutput out;
+  out.diag.phase = ctl::Phase::kComWindow;
+  out.diag.com_batch_m = ctl::Vec3(-0.085, 0.001, 0.0);
+  std::string hw_row;
+  tr::append_trace_row(hw_row, {&in, &out, nullptr, nullptr});
+  const auto fields = split(hw_row);
+  ASSERT_EQ(fields.size(), header.size());
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  EXPECT_EQ(fields[col("phase")], "com_window");
+  EXPECT_EQ(fields[col("tcp_y_m")], "0.2");
+  EXPECT_EQ(fields[col("com_batch_x_m")], "-0.085");
+  EXPECT_EQ(fields[col("true_mass_kg")], "");  // no truth on hardware
+  EXPECT_EQ(fields[col("speed_scaling")], "");
+
+  tr::TraceTruth truth;
+  truth.payload_mass_kg = 1.25;
+  tr::RobotStatus robot;
+  robot.speed_scaling = 0.5;
+  std::string sim_row;
+  tr::append_trace_row(sim_row, {&in, &out, &truth, &robot});
+  const auto sim_fields = split(sim_row);
+  ASSERT_EQ(sim_fields.size(), header.size());
+  EXPECT_EQ(sim_fields[col("true_mass_kg")], "1.25");
+  EXPECT_EQ(sim_fields[col("speed_scaling")], "0.5");
+}
+
+TEST(TraceSchema, EveryColumnIsDocumentedInResultsReadme) {
+  std::ifstream in(WABENCH_RESULTS_DIR "/README.md");
+  ASSERT_TRUE(in) << "results/README.md missing";
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  std::string missing;
+  for (const auto& c : tr::trace_columns()) {
+    if (doc.find("| `" + c.name + "` |") == std::string::npos)
+      missing += "| `" + c.name + "` | " + c.description + " |\n";
+  }
+  EXPECT_TRUE(missing.empty()) << "add to results/README.md:\n" << missing;
+}
