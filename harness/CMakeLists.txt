@@ -11,6 +11,9 @@ target_link_libraries(controller_demo PRIVATE rigid_plant robot_config CLI11::CL
 # The sensor model between the physics and the controller input.
 add_subdirectory(sensor)
 
+# Result statistics and writers.
+add_subdirectory(results)
+
 # The Bullet world (being built).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/world/CMakeLists.txt)
   add_subdirectory(world)
