@@ -1,2 +1,2 @@
-wabench_add_test(test_results test_stats.cpp)
+wabench_add_test(test_results test_stats.cpp test_run_files.cpp)
 target_link_libraries(test_results PRIVATE results)
