@@ -14,6 +14,9 @@ add_subdirectory(sensor)
 # Result statistics and writers.
 add_subdirectory(results)
 
+# Analytic models the simulation is validated against.
+add_subdirectory(analysis)
+
 # The Bullet world (being built).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/world/CMakeLists.txt)
   add_subdirectory(world)
