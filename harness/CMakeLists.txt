@@ -17,6 +17,9 @@ add_subdirectory(results)
 # Analytic models the simulation is validated against.
 add_subdirectory(analysis)
 
+# The closed-loop trial.
+add_subdirectory(trial)
+
 # The Bullet world (being built).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/world/CMakeLists.txt)
   add_subdirectory(world)

@@ -1,0 +1,108 @@
+#pragma once
+/// The paper's metrics of one trial, accumulated step by step from the controller's output, the
+/// measured TCP and the simulator's ground truth. Definitions (SI units, unit as name suffix):
+///
+/// - mass_error_kg: locked m_hat minus the true mass (layer 0).
+/// - com_error_x_m, com_error_y_m, com_error_norm_m: r_hat handed to eq. 17 minus the true r
+///   (base axes, from the TCP), and the horizontal norm (layer 0).
+/// - com_x_rmse_m: rms of (running CoM estimate x - true r_x) from the start of the CoM window
+///   to the end of the gripping interval (the release) - the paper's 3.5 mm (layer 0).
+/// - tcp_x_rmse_m: rms of (TCP x - ideal disturbance-free admittance x) over the same interval -
+///   the paper's 1.2 mm.
+/// - correction_command_error_m: horizontal distance between the commanded release point and
+///   the ideal corrected one p_place - r_xy (true r) - Table 1's 2.73 mm.
+/// - release_error_m: actual TCP at release vs the ideal corrected point - 3.38 mm.
+/// - execution_error_m: actual TCP at release vs the commanded release point - 1.03 mm.
+/// - release_com_to_line_m: |x| distance of the object's true CoM from the equilibrium line
+///   (the bar's centre line) at the moment of release.
+/// - placed_com_to_line_m: the same after settling; NaN unless balanced.
+/// - balanced: 1 if every layer rests on the support after settling (decided by the physics).
+/// - transport_sag_m: largest downward deviation of the TCP below the ideal admittance
+///   trajectory during transport (after the estimation windows, up to the release).
+/// - slip_rotation_deg, slip_translation_m: largest payload motion in the grasp while held
+///   (mass window to release).
+/// - com_condition_number: of the CoM system at its lock (layer 0; NaN if infinite).
+
+#include <string>
+#include <vector>
+
+#include "controller/controller.hpp"
+#include "robot/trace/trace_schema.hpp"
+
+namespace wabench::harness {
+
+/// Per layer (the paper's Table 2): CoM x relative to the TCP.
+struct LayerResult {
+  double actual_com_x_m = 0.0;       ///< true r_x
+  double estimated_com_x_m = 0.0;    ///< r_hat_x used by eq. 17
+  double implemented_com_x_m = 0.0;  ///< x_nominal - x_TCP_at_release
+  double release_com_to_line_m = 0.0;
+  double placed_com_to_line_m = 0.0;  ///< NaN unless balanced
+  bool balanced = false;
+  bool released = false;
+};
+
+struct TrialMetricsRow {
+  double mass_error_kg;
+  double com_error_x_m;
+  double com_error_y_m;
+  double com_error_norm_m;
+  double com_x_rmse_m;
+  double tcp_x_rmse_m;
+  double correction_command_error_m;
+  double release_error_m;
+  double execution_error_m;
+  double release_com_to_line_m;
+  double placed_com_to_line_m;
+  double balanced;
+  double transport_sag_m;
+  double slip_rotation_deg;
+  double slip_translation_m;
+  double com_condition_number;
+  double duration_s;
+};
+
+/// Column names of TrialMetricsRow, in order, and its values in the same order.
+const std::vector<std::string>& metric_names();
+std::vector<double> metric_values(const TrialMetricsRow& row);
+
+class TrialMetrics {
+ public:
+  /// equilibrium_line_x_m: base x of the support's centre line.
+  TrialMetrics(const controller::ControllerParams& params, double equilibrium_line_x_m);
+
+  /// One control step: what the controller output, where the TCP is, the ground truth.
+  void add(const controller::ControllerOutput& out, const controller::Vec3& p_tcp_base,
+           const trace::TraceTruth& truth);
+
+  /// After settling: whether layer n rests on the support, and where its CoM ended (base x).
+  void set_outcome(int layer, bool balanced, double placed_com_x_base_m);
+
+  const std::vector<LayerResult>& layers() const { return layers_; }
+  TrialMetricsRow finish() const;
+
+ private:
+  controller::ControllerParams params_;
+  double line_x_m_;
+  controller::Phase last_phase_ = controller::Phase::kStartupTare;
+  std::vector<LayerResult> layers_;
+  // layer 0 quantities
+  double true_mass_kg_ = 0.0;
+  controller::Vec3 true_r_ = controller::Vec3::Zero();
+  double mass_hat_kg_ = 0.0;
+  controller::Vec3 r_hat_ = controller::Vec3::Zero();
+  double condition_ = 0.0;
+  controller::Vec3 place_cmd_ = controller::Vec3::Zero();
+  controller::Vec3 release_tcp_ = controller::Vec3::Zero();
+  bool released0_ = false;
+  bool in_interval_ = false;
+  double com_se_sum_ = 0.0;
+  double tcp_se_sum_ = 0.0;
+  int interval_samples_ = 0;
+  double sag_m_ = 0.0;
+  double slip_rotation_deg_ = 0.0;
+  double slip_translation_m_ = 0.0;
+  double duration_s_ = 0.0;
+};
+
+}  // namespace wabench::harness

@@ -1,0 +1,161 @@
+#include "harness/trial/metrics.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace wabench::harness {
+namespace {
+
+using controller::Phase;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Transport: carrying the payload after the estimation windows, towards the place point.
+bool transporting(Phase p) {
+  return p == Phase::kToMeasurement || p == Phase::kPrePlace || p == Phase::kPlace;
+}
+
+bool holding(Phase p) {
+  return p == Phase::kMassWindow || p == Phase::kComWindow || transporting(p);
+}
+
+}  // namespace
+
+const std::vector<std::string>& metric_names() {
+  static const std::vector<std::string> names = {"mass_error_kg",
+                                                 "com_error_x_m",
+                                                 "com_error_y_m",
+                                                 "com_error_norm_m",
+                                                 "com_x_rmse_m",
+                                                 "tcp_x_rmse_m",
+                                                 "correction_command_error_m",
+                                                 "release_error_m",
+                                                 "execution_error_m",
+                                                 "release_com_to_line_m",
+                                                 "placed_com_to_line_m",
+                                                 "balanced",
+                                                 "transport_sag_m",
+                                                 "slip_rotation_deg",
+                                                 "slip_translation_m",
+                                                 "com_condition_number",
+                                                 "duration_s"};
+  return names;
+}
+
+std::vector<double> metric_values(const TrialMetricsRow& r) {
+  return {r.mass_error_kg,
+          r.com_error_x_m,
+          r.com_error_y_m,
+          r.com_error_norm_m,
+          r.com_x_rmse_m,
+          r.tcp_x_rmse_m,
+          r.correction_command_error_m,
+          r.release_error_m,
+          r.execution_error_m,
+          r.release_com_to_line_m,
+          r.placed_com_to_line_m,
+          r.balanced,
+          r.transport_sag_m,
+          r.slip_rotation_deg,
+          r.slip_translation_m,
+          r.com_condition_number,
+          r.duration_s};
+}
+
+TrialMetrics::TrialMetrics(const controller::ControllerParams& params, double equilibrium_line_x_m)
+    : params_(params), line_x_m_(equilibrium_line_x_m) {
+  layers_.resize(static_cast<std::size_t>(params.placement.layers));
+}
+
+void TrialMetrics::add(const controller::ControllerOutput& out, const controller::Vec3& p_tcp,
+                       const trace::TraceTruth& truth) {
+  const auto& d = out.diag;
+  const Phase phase = d.phase;
+  duration_s_ = d.time_s;
+  const bool first_layer = d.layer == 0;
+  auto& layer = layers_.at(static_cast<std::size_t>(std::max(0, d.layer)));
+
+  if (phase == Phase::kComWindow && last_phase_ != Phase::kComWindow && first_layer) {
+    in_interval_ = true;
+  }
+  if (in_interval_ && d.com_samples > 0) {
+    const double e = d.com_batch_m.x() - truth.com_from_tcp_base_m.x();
+    const double t = p_tcp.x() - d.p_ideal_base.x();
+    com_se_sum_ += e * e;
+    tcp_se_sum_ += t * t;
+    ++interval_samples_;
+  }
+  if (transporting(phase) && truth.payload_held) {
+    sag_m_ = std::max(sag_m_, d.p_ideal_base.z() - p_tcp.z());
+  }
+  if (holding(phase) && truth.payload_held) {
+    slip_rotation_deg_ = std::max(slip_rotation_deg_, truth.slip_rotation_deg);
+    slip_translation_m_ = std::max(slip_translation_m_, truth.slip_translation_m);
+  }
+  if (phase == Phase::kRelease && last_phase_ != Phase::kRelease) {
+    // The moment of release: the fingers are commanded open in this step.
+    layer.actual_com_x_m = truth.com_from_tcp_base_m.x();
+    layer.estimated_com_x_m = d.com_used_m.x();
+    layer.implemented_com_x_m = params_.task.waypoints.place_m.x() - p_tcp.x();
+    layer.release_com_to_line_m = std::abs(truth.payload_com_base_m.x() - line_x_m_);
+    layer.released = true;
+    if (first_layer) {
+      in_interval_ = false;
+      released0_ = true;
+      true_mass_kg_ = truth.payload_mass_kg;
+      true_r_ = truth.com_from_tcp_base_m;
+      mass_hat_kg_ = d.mass_kg;
+      r_hat_ = d.com_used_m;
+      condition_ = d.com_condition_number;
+      place_cmd_ = d.place_cmd_base;
+      release_tcp_ = p_tcp;
+    }
+  }
+  last_phase_ = phase;
+}
+
+void TrialMetrics::set_outcome(int layer, bool balanced, double placed_com_x_base_m) {
+  auto& l = layers_.at(static_cast<std::size_t>(layer));
+  l.balanced = balanced;
+  l.placed_com_to_line_m = balanced ? std::abs(placed_com_x_base_m - line_x_m_) : kNaN;
+}
+
+TrialMetricsRow TrialMetrics::finish() const {
+  TrialMetricsRow r{};
+  const double nan = kNaN;
+  r.duration_s = duration_s_;
+  r.transport_sag_m = sag_m_;
+  r.slip_rotation_deg = slip_rotation_deg_;
+  r.slip_translation_m = slip_translation_m_;
+  bool all_balanced = !layers_.empty();
+  for (const auto& l : layers_) all_balanced = all_balanced && l.released && l.balanced;
+  r.balanced = all_balanced ? 1.0 : 0.0;
+  if (!released0_) {
+    r.mass_error_kg = r.com_error_x_m = r.com_error_y_m = r.com_error_norm_m = nan;
+    r.com_x_rmse_m = r.tcp_x_rmse_m = r.correction_command_error_m = nan;
+    r.release_error_m = r.execution_error_m = r.release_com_to_line_m = nan;
+    r.placed_com_to_line_m = r.com_condition_number = nan;
+    return r;
+  }
+  r.mass_error_kg = mass_hat_kg_ - true_mass_kg_;
+  r.com_error_x_m = r_hat_.x() - true_r_.x();
+  r.com_error_y_m = r_hat_.y() - true_r_.y();
+  r.com_error_norm_m = std::hypot(r.com_error_x_m, r.com_error_y_m);
+  r.com_x_rmse_m = interval_samples_ > 0 ? std::sqrt(com_se_sum_ / interval_samples_) : nan;
+  r.tcp_x_rmse_m = interval_samples_ > 0 ? std::sqrt(tcp_se_sum_ / interval_samples_) : nan;
+  // The ideal corrected release point: eq. 17 with the true r, whether or not the trial corrects.
+  controller::PlacementParams ideal_placement = params_.placement;
+  ideal_placement.correction = true;
+  ideal_placement.max_correction_m = HUGE_VAL;
+  const auto ideal =
+      controller::corrected_placement(params_.task.waypoints.place_m, true_r_, 0, ideal_placement)
+          .p_cmd_base;
+  r.correction_command_error_m = (place_cmd_ - ideal).head<2>().norm();
+  r.release_error_m = (release_tcp_ - ideal).head<2>().norm();
+  r.execution_error_m = (release_tcp_ - place_cmd_).head<2>().norm();
+  r.release_com_to_line_m = layers_.front().release_com_to_line_m;
+  r.placed_com_to_line_m = layers_.front().placed_com_to_line_m;
+  r.com_condition_number = std::isfinite(condition_) ? condition_ : nan;
+  return r;
+}
+
+}  // namespace wabench::harness

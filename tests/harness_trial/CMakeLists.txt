@@ -1,0 +1,2 @@
+wabench_add_test(test_trial_metrics test_metrics.cpp)
+target_link_libraries(test_trial_metrics PRIVATE trial_metrics rigid_plant)
