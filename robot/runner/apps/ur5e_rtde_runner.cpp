@@ -1,0 +1,76 @@
+// ur5e_rtde_runner: drives a UR5e (or the virtual UR5e of `wabench serve`) through the task with
+// the same controller library and JSON config as `wabench run`.
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <iostream>
+
+#include "robot/config/controller_config.hpp"
+#include "robot/rtde/error.hpp"
+#include "robot/runner/runner.hpp"
+
+namespace {
+wabench::runner::Ur5eRunner* g_runner = nullptr;
+void on_signal(int) {
+  if (g_runner != nullptr) g_runner->request_stop();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Runs the wrench-aware admittance task on a UR5e over RTDE"};
+  std::string config_path;
+  std::string host;
+  int rtde_port = 0;
+  int script_port = 0;
+  wabench::runner::RunnerOptions options;
+  app.add_option("config", config_path, "trial config (JSON): its controller and runner sections")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--host", host, "robot address (overrides runner.robot_host)");
+  app.add_option("--rtde-port", rtde_port, "RTDE port (overrides runner.rtde_port)");
+  app.add_option("--script-port", script_port, "script port (overrides runner.script_port)");
+  app.add_option("--trace", options.trace_path, "trace.csv to write as it goes");
+  app.add_flag("--dry-run", options.dry_run, "read and compute, but command zero");
+  app.add_option("--max-duration", options.max_duration_s, "stop after this robot time [s]");
+  CLI11_PARSE(app, argc, argv);
+
+  wabench::controller::ControllerParams controller;
+  wabench::runner::RunnerParams runner;
+  try {
+    const auto j = wabench::config::read_json_file(config_path);
+    for (const auto& item : j.items()) {
+      // The simulator's sections are read by wabench; the runner needs controller and runner.
+      static const char* const kKnown[] = {"controller", "runner", "scene",          "sensor",
+                                           "trial",      "sweep",  "schema_version", "description"};
+      bool known = false;
+      for (const char* k : kKnown) known = known || item.key() == k;
+      if (!known)
+        throw wabench::config::ConfigError("unknown key " + item.key() + " in " + config_path);
+    }
+    if (j.contains("controller"))
+      controller = wabench::config::controller_params_from_json(j.at("controller"));
+    if (j.contains("runner")) runner = wabench::runner::runner_params_from_json(j.at("runner"));
+    if (!host.empty()) runner.robot_host = host;
+    if (rtde_port != 0) runner.rtde_port = rtde_port;
+    if (script_port != 0) runner.script_port = script_port;
+    runner.validate();
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+
+  try {
+    wabench::runner::Ur5eRunner r(controller, runner, options);
+    g_runner = &r;
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    const auto result = r.run();
+    g_runner = nullptr;
+    std::cerr << "ended: " << wabench::runner::stop_reason_name(result.reason) << " ("
+              << result.message << ") after " << result.cycles << " cycles, arm "
+              << (result.arm_still ? "still" : "NOT confirmed still") << "\n";
+    return result.reason == wabench::runner::StopReason::kDone ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 3;
+  }
+}

@@ -1,0 +1,101 @@
+#pragma once
+/// Parameters of ur5e_rtde_runner: where the robot is, the robot-side program, the safety
+/// limits checked every cycle, and the trace. Read from the "runner" section of the same JSON
+/// config `wabench run` reads (its "controller" section configures the controller).
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "controller/params.hpp"
+#include "robot/config/json_fields.hpp"
+
+namespace wabench::runner {
+
+/// How the robot program drives the gripper.
+enum class GripperInterface {
+  kRobotiqUrcap,       ///< the Robotiq URCap's script functions (preamble file required)
+  kToolDigitalOutput,  ///< a tool digital output (closed = high); no width or object feedback
+};
+
+struct GripperScriptParams {
+  GripperInterface interface = GripperInterface::kToolDigitalOutput;
+  std::string urcap_preamble_file;  ///< Robotiq URCap script preamble to include (robotiq_urcap)
+  int tool_output = 0;              ///< tool digital output index (tool_digital_output)
+  double assumed_travel_s = 1.0;    ///< without feedback: time after which a grasp counts as done
+};
+
+struct SafetyLimits {
+  double max_speed_m_per_s = 0.5;  ///< TCP speed command clamp
+  double max_angular_speed_rad_per_s = 0.5;
+  double max_accel_m_per_s2 = 4.0;                    ///< speedl acceleration clamp
+  double stop_decel_m_per_s2 = 2.0;                   ///< stopl deceleration
+  Eigen::Vector3d workspace_min_m{-0.7, 0.1, -0.05};  ///< TCP box, base frame; outside: stop
+  Eigen::Vector3d workspace_max_m{0.4, 0.85, 0.45};
+  double max_force_N = 45.0;           ///< |ft_raw force| above this: stop
+  int max_missed_packages = 2;         ///< packages missed in a row before a stop
+  double package_timeout_s = 0.004;    ///< a package later than this after the previous is missed
+  double still_speed_m_per_s = 0.001;  ///< the arm counts as stopped below this
+  double stop_timeout_s = 2.0;         ///< give up waiting for the arm to be still
+};
+
+struct RunnerParams {
+  std::string robot_host = "192.168.1.10";  ///< the robot's IP address
+  int rtde_port = 30004;
+  int script_port = 30002;      ///< secondary interface (Remote Control mode)
+  double frequency_hz = 500.0;  ///< RTDE output rate (e-Series: 500)
+  int watchdog_hz = 250;        ///< rtde_set_watchdog minimum update rate
+  int stale_cycles = 3;         ///< counter unchanged this many cycles: stopl
+  GripperScriptParams gripper;
+  SafetyLimits safety;
+  std::string script_file;  ///< robot program template; empty = the shipped one
+
+  void validate() const;
+};
+
+/// The runner section from JSON (strict; ConfigError names the path).
+RunnerParams runner_params_from_json(const nlohmann::json& j, const std::string& path = "runner");
+nlohmann::json to_json(const RunnerParams& params);
+
+/// Template visits (ADL) and enum names for the JSON form.
+template <typename V>
+void visit(V& v, GripperScriptParams& p) {
+  v("interface", p.interface);
+  v("urcap_preamble_file", p.urcap_preamble_file);
+  v("tool_output", p.tool_output);
+  v("assumed_travel_s", p.assumed_travel_s);
+}
+template <typename V>
+void visit(V& v, SafetyLimits& p) {
+  v("max_speed_m_per_s", p.max_speed_m_per_s);
+  v("max_angular_speed_rad_per_s", p.max_angular_speed_rad_per_s);
+  v("max_accel_m_per_s2", p.max_accel_m_per_s2);
+  v("stop_decel_m_per_s2", p.stop_decel_m_per_s2);
+  v("workspace_min_m", p.workspace_min_m);
+  v("workspace_max_m", p.workspace_max_m);
+  v("max_force_N", p.max_force_N);
+  v("max_missed_packages", p.max_missed_packages);
+  v("package_timeout_s", p.package_timeout_s);
+  v("still_speed_m_per_s", p.still_speed_m_per_s);
+  v("stop_timeout_s", p.stop_timeout_s);
+}
+template <typename V>
+void visit(V& v, RunnerParams& p) {
+  v("robot_host", p.robot_host);
+  v("rtde_port", p.rtde_port);
+  v("script_port", p.script_port);
+  v("frequency_hz", p.frequency_hz);
+  v("watchdog_hz", p.watchdog_hz);
+  v("stale_cycles", p.stale_cycles);
+  v("gripper", p.gripper);
+  v("safety", p.safety);
+  v("script_file", p.script_file);
+}
+inline const std::array<config::EnumName<GripperInterface>, 2>& enum_table(GripperInterface) {
+  static const std::array<config::EnumName<GripperInterface>, 2> t{
+      {{GripperInterface::kRobotiqUrcap, "robotiq_urcap"},
+       {GripperInterface::kToolDigitalOutput, "tool_digital_output"}}};
+  return t;
+}
+
+}  // namespace wabench::runner

@@ -1,0 +1,50 @@
+#pragma once
+/// Per-cycle safety of the runner: command clamps, workspace box, force limit, robot safety
+/// state, missed package deadlines. Pure logic (no I/O), so it is tested alone.
+
+#include <cstdint>
+#include <string>
+
+#include "controller/controller.hpp"
+#include "robot/runner/runner_params.hpp"
+
+namespace wabench::runner {
+
+enum class StopReason {
+  kNone = 0,
+  kSafetyMode,       ///< safety_mode other than normal (e.g. protective stop)
+  kMissedDeadline,   ///< too many packages missed in a row
+  kControllerFault,  ///< the controller raised a fault
+  kWorkspace,        ///< TCP outside the workspace box
+  kForceLimit,       ///< measured force above the limit
+  kSignal,           ///< SIGINT / SIGTERM
+  kDone,             ///< the task finished
+  kDisconnected,     ///< the connection to the robot broke
+};
+
+const char* stop_reason_name(StopReason reason);
+
+class SafetySupervisor {
+ public:
+  explicit SafetySupervisor(const SafetyLimits& limits) : limits_(limits) {}
+
+  /// Checks one cycle's input and the robot's safety_mode (1 = normal); a reason to stop, or
+  /// kNone.
+  StopReason check_input(const controller::ControllerInput& in, int safety_mode) const;
+
+  /// Counts a package deadline: `arrived` false for a missed one. kMissedDeadline once more
+  /// than max_missed_packages were missed in a row.
+  StopReason count_package(bool arrived);
+
+  /// Clamps a command to the speed and acceleration limits (in place).
+  void clamp(controller::ControllerOutput& out) const;
+
+  const SafetyLimits& limits() const { return limits_; }
+  int missed_in_a_row() const { return missed_in_a_row_; }
+
+ private:
+  SafetyLimits limits_;
+  int missed_in_a_row_ = 0;
+};
+
+}  // namespace wabench::runner

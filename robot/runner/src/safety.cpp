@@ -1,0 +1,59 @@
+#include "robot/runner/safety.hpp"
+
+#include <algorithm>
+
+namespace wabench::runner {
+
+const char* stop_reason_name(StopReason reason) {
+  switch (reason) {
+    case StopReason::kNone:
+      return "none";
+    case StopReason::kSafetyMode:
+      return "safety_mode";
+    case StopReason::kMissedDeadline:
+      return "missed_deadline";
+    case StopReason::kControllerFault:
+      return "controller_fault";
+    case StopReason::kWorkspace:
+      return "workspace";
+    case StopReason::kForceLimit:
+      return "force_limit";
+    case StopReason::kSignal:
+      return "signal";
+    case StopReason::kDone:
+      return "done";
+    case StopReason::kDisconnected:
+      return "disconnected";
+  }
+  return "unknown";
+}
+
+StopReason SafetySupervisor::check_input(const controller::ControllerInput& in,
+                                         int safety_mode) const {
+  if (safety_mode != 1) return StopReason::kSafetyMode;
+  const Eigen::Vector3d p = in.tcp_pose_base.head<3>();
+  if (!p.allFinite() || (p.array() < limits_.workspace_min_m.array()).any() ||
+      (p.array() > limits_.workspace_max_m.array()).any())
+    return StopReason::kWorkspace;
+  const double f = in.ft_raw_wrench.head<3>().norm();
+  if (!(f <= limits_.max_force_N)) return StopReason::kForceLimit;
+  return StopReason::kNone;
+}
+
+StopReason SafetySupervisor::count_package(bool arrived) {
+  missed_in_a_row_ = arrived ? 0 : missed_in_a_row_ + 1;
+  return missed_in_a_row_ > limits_.max_missed_packages ? StopReason::kMissedDeadline
+                                                        : StopReason::kNone;
+}
+
+void SafetySupervisor::clamp(controller::ControllerOutput& out) const {
+  if (!out.twist_base.allFinite()) out.twist_base.setZero();
+  out.twist_base.head<3>() =
+      controller::clamp_norm(out.twist_base.head<3>(), limits_.max_speed_m_per_s);
+  out.twist_base.tail<3>() =
+      controller::clamp_norm(out.twist_base.tail<3>(), limits_.max_angular_speed_rad_per_s);
+  if (!(out.accel_m_per_s2 > 0.0)) out.accel_m_per_s2 = limits_.stop_decel_m_per_s2;
+  out.accel_m_per_s2 = std::min(out.accel_m_per_s2, limits_.max_accel_m_per_s2);
+}
+
+}  // namespace wabench::runner
