@@ -20,6 +20,9 @@ add_subdirectory(analysis)
 # The closed-loop trial.
 add_subdirectory(trial)
 
+# Monte Carlo sweeps.
+add_subdirectory(sweep)
+
 # The Bullet world (being built).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/world/CMakeLists.txt)
   add_subdirectory(world)

@@ -1,0 +1,2 @@
+wabench_add_test(test_sweep test_sweep_spec.cpp)
+target_link_libraries(test_sweep PRIVATE sweep robot_config)

@@ -1,0 +1,133 @@
+// Sweep specs: path addressing, planning reproducible from (spec, index), up-front errors.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "harness/sweep/json_path.hpp"
+#include "harness/sweep/sweep_spec.hpp"
+#include "robot/config/controller_config.hpp"
+
+namespace hs = wabench::harness;
+namespace cfg = wabench::config;
+using nlohmann::json;
+
+namespace {
+
+// A trial config holding just the controller, resolved through its strict parser.
+json resolve(const json& j) {
+  json out = json::object();
+  out["controller"] =
+      cfg::to_json(cfg::controller_params_from_json(j.value("controller", json::object())));
+  return out;
+}
+
+hs::SweepSpec parse(const std::string& text) {
+  return hs::parse_sweep(json::parse(text), ".", resolve);
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse(text);
+  } catch (const cfg::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(JsonPath, GetAndSet) {
+  json j = json::parse(R"({"a": {"b": [1.5, 2.5], "c": true}})");
+  EXPECT_EQ(hs::json_at(j, "a.b[1]"), 2.5);
+  hs::json_set(j, "a.b[0]", 7);
+  EXPECT_EQ(j["a"]["b"][0], 7);
+  EXPECT_THROW(hs::json_set(j, "a.c", 1.0), cfg::ConfigError);  // bool field, number value
+  EXPECT_THROW(hs::json_at(j, "a.d"), cfg::ConfigError);
+  EXPECT_THROW(hs::json_at(j, "a.b[2]"), cfg::ConfigError);
+  EXPECT_THROW(hs::parse_json_path("a..b"), cfg::ConfigError);
+  EXPECT_THROW(hs::parse_json_path("a[x]"), cfg::ConfigError);
+}
+
+TEST(SweepSpec, GridCellsAndReproduciblePlans) {
+  const auto spec = parse(R"({
+    "base": {"controller": {"placement": {"layers": 1}}},
+    "axes": [
+      {"paths": ["controller.admittance.stiffness_N_per_m[0]",
+                 "controller.admittance.stiffness_N_per_m[1]",
+                 "controller.admittance.stiffness_N_per_m[2]"], "values": [100, 300, 1000]},
+      {"path": "controller.placement.correction", "values": [true, false]},
+      {"path": "controller.admittance.mass_kg[2]", "uniform": [2.0, 6.0]}],
+    "trials_per_cell": 4, "master_seed": 42})");
+  EXPECT_EQ(spec.cell_count(), 6);
+  EXPECT_EQ(spec.trial_count(), 24);
+  std::set<std::uint64_t> seeds;
+  for (long k = 0; k < spec.trial_count(); ++k) {
+    const auto p = hs::plan_trial(spec, k);
+    EXPECT_EQ(p.cell, k / 4);
+    seeds.insert(p.seed);
+    // Linked paths carry one value; the last grid axis varies fastest.
+    const auto& K = p.config["controller"]["admittance"]["stiffness_N_per_m"];
+    EXPECT_EQ(K[0], K[2]);
+    EXPECT_EQ(p.axis_values[1].get<bool>(), (p.cell % 2) == 0);
+    const double m = p.axis_values[2].get<double>();
+    EXPECT_GE(m, 2.0);
+    EXPECT_LE(m, 6.0);
+    // Same (spec, index): the same plan, whatever else ran before.
+    EXPECT_EQ(hs::plan_trial(spec, k).config, p.config);
+  }
+  EXPECT_EQ(seeds.size(), 24u);
+  EXPECT_EQ(hs::plan_trial(spec, 0).axis_values[0], 100);
+  EXPECT_EQ(hs::plan_trial(spec, 23).axis_values[0], 1000);
+}
+
+TEST(SweepSpec, LatinHypercubeStratifiesEachCell) {
+  const auto spec = parse(R"({
+    "base": {},
+    "axes": [{"path": "controller.placement.correction", "values": [true, false]},
+             {"latin_hypercube": [{"path": "controller.admittance.mass_kg[0]", "range": [1.0, 9.0]},
+                                  {"path": "controller.admittance.mass_kg[1]", "range": [1.0, 9.0]}]}],
+    "trials_per_cell": 8, "master_seed": 3})");
+  for (long cell = 0; cell < 2; ++cell) {
+    for (int dim = 1; dim <= 2; ++dim) {
+      std::set<int> strata;
+      for (int r = 0; r < 8; ++r) {
+        const double v =
+            hs::plan_trial(spec, cell * 8 + r).axis_values[static_cast<std::size_t>(dim)];
+        strata.insert(static_cast<int>((v - 1.0) / 1.0));
+      }
+      EXPECT_EQ(strata.size(), 8u) << "cell " << cell << " dimension " << dim;
+    }
+  }
+}
+
+TEST(SweepSpec, ErrorsNameThePathBeforeAnyTrial) {
+  EXPECT_NE(
+      error_of(
+          R"({"base": {}, "axes": [{"path": "controller.admittance.stifness_N_per_m[0]", "values": [1]}]})")
+          .find("unknown path controller.admittance.stifness_N_per_m[0]"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(
+          R"({"base": {}, "axes": [{"path": "controller.placement.correction", "values": [3]}]})")
+          .find("wrong type for controller.placement.correction"),
+      std::string::npos);
+  const auto range = error_of(
+      R"({"base": {}, "axes": [{"path": "controller.admittance.stiffness_N_per_m[0]", "values": [300, -5]}]})");
+  EXPECT_NE(range.find("sweep axis controller.admittance.stiffness_N_per_m[0] = -5"),
+            std::string::npos)
+      << range;
+  EXPECT_NE(range.find("admittance.stiffness_N_per_m[0]"), std::string::npos);
+  EXPECT_NE(
+      error_of(
+          R"({"base": {}, "axes": [{"path": "controller.admittance.mass_kg[0]", "uniform": [-1, 2]}]})")
+          .find("= -1"),
+      std::string::npos);
+  EXPECT_NE(error_of(R"({"base": {}, "axs": []})").find("unknown key sweep.axs"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"axes": []})").find("exactly one of"), std::string::npos);
+  EXPECT_NE(error_of(R"({"base": {}, "trials_per_cell": 0})").find("trials_per_cell"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"base": {"controller": {"admittance": {"mass_kg": [1, 2]}}}})")
+                .find("controller.admittance.mass_kg"),
+            std::string::npos);
+}
