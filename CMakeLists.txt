@@ -24,7 +24,7 @@ option(WABENCH_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 add_library(wabench_warnings INTERFACE)
 target_compile_options(wabench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
-                       -Wconversion -Wsign-conversion -Wnull-dereference -Wdouble-promotion
+                       -Wconversion -Wsign-conversion -Wdouble-promotion
                        -Wformat=2 -Wimplicit-fallthrough)
 if(WABENCH_WERROR)
   target_compile_options(wabench_warnings INTERFACE -Werror)

@@ -1,0 +1,154 @@
+#pragma once
+/// The Bullet world: a UR5e built from the URDF (urdfdom; frame-only links merged, fixed-joint
+/// chains merged into one body, the sensor mount kept as a joint) as a btMultiBody, a UR-like
+/// speedl servo, a 2F-140-class gripper with coupled force-limited pads, an off-centre box
+/// payload, a table and a narrow support bar; double precision (BT_USE_DOUBLE_PRECISION).
+///
+/// Servo: every physics step the commanded twist ramps toward the speedl target at the given
+/// acceleration, damped least squares on the TCP Jacobian at the joint setpoint gives joint
+/// speeds, which are limited in acceleration and speed (uniform scaling keeps the direction),
+/// and the setpoint is integrated. ArmMode says how the arm follows it (kKinematic by default).
+///
+/// Wrench convention (README): the sensor reports what the bodies beyond it (gripper body, pads
+/// and whatever touches them) exert ON the robot, in the sensor (= flange, tool0) frame, torque
+/// about the sensor origin. It is computed from the physics: the contact impulses on the
+/// gripper's bodies (lever arm at the object-side contact point) plus Newton-Euler of those bodies
+/// (their momentum change over each step), not from btMultiBodyJointFeedback, which is kept only
+/// as a static cross-check. The accelerometer is the specific force a - g of the sensor origin.
+///
+/// Defaults (physics_dt_s 2 ms, 40 iterations, articulated warm starting, kinematic arm) are the
+/// fastest setting that passes every test in tests/harness_world (with 20 iterations the pads
+/// never settle on the block and the stick threshold of an off-centre hold more than doubles;
+/// 30 shift it by 4-16 %); bench_world measures them.
+///
+/// Throws std::invalid_argument from the constructor (bad parameters, unreadable URDF,
+/// unreachable start pose). Stepping does not throw; it is not real-time safe (Bullet allocates).
+/// Deterministic: the same parameters and commands give the same trajectory bit for bit. One
+/// World per thread.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "harness/world/world_params.hpp"
+
+namespace wabench::harness {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+/// What the gripper reports (like a Robotiq status).
+struct GripperState {
+  /// gap between the pad faces [m]
+  double width_m = 0.0;
+  /// no object detected, and a pad moves faster than 1 mm/s or the setpoint still travels
+  bool moving = false;
+  /// the pads stopped on an object before closing fully
+  bool object_detected = false;
+  /// last command was close
+  bool closing = false;
+};
+
+/// Ground truth of the payload (for metrics only, never for the controller).
+struct PayloadTruth {
+  /// pose of the block frame (geometric centre, block axes) in base
+  Eigen::Isometry3d T_base_block = Eigen::Isometry3d::Identity();
+  /// pose of the block frame in the pad frame (midpoint of the pad centres, gripper axes): slip
+  Eigen::Isometry3d T_pads_block = Eigen::Isometry3d::Identity();
+  /// CoM in base [m]
+  Eigen::Vector3d com_base_m = Eigen::Vector3d::Zero();
+  /// linear velocity of the CoM in base [m/s]
+  Eigen::Vector3d velocity_base_m_per_s = Eigen::Vector3d::Zero();
+  /// true mass [kg]
+  double mass_kg = 0.0;
+  /// true CoM minus geometric centre, block axes [m]
+  Eigen::Vector3d com_offset_block_m = Eigen::Vector3d::Zero();
+  /// inertia about the CoM, block axes, as the physics uses it [kg m^2]
+  Eigen::Matrix3d inertia_com_block_kg_m2 = Eigen::Matrix3d::Zero();
+};
+
+/// A point mass summary of one rigid body (ground truth).
+struct MassPoint {
+  double mass_kg = 0.0;
+  Eigen::Vector3d com_base_m = Eigen::Vector3d::Zero();
+};
+
+class World {
+ public:
+  explicit World(const WorldParams& params);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// UR speedl: track twist_base = [v (m/s); omega (rad/s)] of the TCP in base axes, ramping the
+  /// commanded twist at accel_m_per_s2 (m/s^2 on v, rad/s^2 on omega). Stays until replaced.
+  void set_speedl(const Vector6d& twist_base, double accel_m_per_s2);
+  /// Closes (true) or opens (false) the gripper at the finger speed, with the grip force limit.
+  void set_gripper(bool close);
+  /// The same with a new grip force, clamped to 10-125 N [N] (a non-finite force is ignored).
+  void set_gripper(bool close, double grip_force_N);
+  /// One control period: control_period_s / physics_dt_s physics steps, the joint setpoint
+  /// integrated in every one.
+  void step_control();
+  /// One physics step.
+  void step_physics();
+
+  /// simulated time [s]
+  double time_s() const { return time_s_; }
+  /// actual joint angles [rad] and speeds [rad/s], shoulder_pan first
+  Vector6d q_rad() const;
+  Vector6d qd_rad_per_s() const;
+  /// the servo's joint setpoint [rad]
+  const Vector6d& q_setpoint_rad() const { return q_setpoint_rad_; }
+  /// true TCP pose in base, from the physics
+  Eigen::Isometry3d tcp_pose_base() const;
+  /// true sensor (flange) pose in base, from the physics
+  Eigen::Isometry3d sensor_pose_base() const;
+  /// true TCP twist [v; omega] in base axes [m/s; rad/s]
+  Vector6d tcp_twist_base() const;
+  /// wrench ON the robot [f (N); tau about the sensor origin (N m)], sensor axes, noise-free:
+  /// mean over the physics steps of the last step_control() (after a lone step_physics(), that
+  /// step's)
+  const Vector6d& wrench_sensor() const { return wrench_sensor_mean_; }
+  /// the same from btMultiBodyJointFeedback at the sensor mount: a static cross-check only,
+  /// right only while the pads' joint axis is horizontal (Bullet does not write motor and gear
+  /// forces back); zero in kinematic mode, where no joint carries the gripper
+  Vector6d joint_feedback_wrench_sensor() const;
+  /// true specific force (a - g) of the sensor origin, sensor axes [m/s^2], averaged like
+  /// wrench_sensor()
+  const Eigen::Vector3d& specific_force_sensor() const { return specific_force_sensor_; }
+  /// gripper status
+  GripperState gripper_state() const;
+  /// normal contact force on the left and right pad [N], last physics step (ground truth of the
+  /// grip force)
+  const std::array<double, 2>& pad_normal_forces() const { return pad_normal_force_N_; }
+  /// whether a payload exists
+  bool has_payload() const;
+  /// payload ground truth; zeros without a payload
+  PayloadTruth payload_truth() const;
+  /// gripper body and the two pads (everything beyond the sensor but the payload); empty
+  /// without the gripper
+  std::vector<MassPoint> gripper_mass_points() const;
+  /// the parameters in use
+  const WorldParams& params() const { return params_; }
+
+ private:
+  struct Impl;
+  void servo_step(double dt_s);
+  void update_wrench(double dt_s);
+
+  WorldParams params_;
+  std::unique_ptr<Impl> impl_;
+  double time_s_ = 0.0;
+  Vector6d q_setpoint_rad_ = Vector6d::Zero();
+  Vector6d qd_setpoint_rad_per_s_ = Vector6d::Zero();
+  Vector6d twist_target_base_ = Vector6d::Zero();
+  Vector6d twist_cmd_base_ = Vector6d::Zero();
+  double accel_m_per_s2_ = 1.0;
+  Vector6d wrench_sensor_mean_ = Vector6d::Zero();
+  Eigen::Vector3d specific_force_sensor_ = Eigen::Vector3d::Zero();
+  std::array<double, 2> pad_normal_force_N_{};
+};
+
+}  // namespace wabench::harness

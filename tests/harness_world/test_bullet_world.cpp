@@ -1,0 +1,675 @@
+// Oracle tests of the Bullet world: the simulated wrist wrench against the analytic static wrench
+// (weight of everything beyond the sensor, r x f from the true poses), and speedl tracking.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <utility>
+
+#include "harness/world/world.hpp"
+#ifdef WABENCH_HAVE_GRASP_ANALYSIS
+#include "harness/analysis/grasp_friction.hpp"
+#endif
+#include "robot/model/ur5e_kinematics.hpp"
+
+namespace wabench::harness {
+namespace {
+
+constexpr double kControlPeriodS = 0.002;
+
+// The physics settings under test: the default (2 ms, 40 iterations, articulated warm starting)
+// and the 1 ms / 50-iteration baseline of bullet-notes.md, in both arm modes.
+struct Setting {
+  const char* name;
+  ArmMode mode;
+  double dt_s;
+  int iterations;
+  bool warm_starting;
+};
+
+const Setting kSettings[] = {
+    {"Multibody2ms40it", ArmMode::kMultibody, 0.002, 40, true},
+    {"Multibody1ms50it", ArmMode::kMultibody, 0.001, 50, false},
+    {"Kinematic2ms40it", ArmMode::kKinematic, 0.002, 40, true},
+    {"Kinematic1ms50it", ArmMode::kKinematic, 0.001, 50, false},
+};
+
+WorldParams params_for(const Setting& setting) {
+  WorldParams params = WorldParams::defaults();
+  params.arm_mode = setting.mode;
+  params.physics_dt_s = setting.dt_s;
+  params.solver_iterations = setting.iterations;
+  params.articulated_warm_starting = setting.warm_starting;
+  return params;
+}
+
+// gtest prints the setting by its name (gtest's spelling)
+// NOLINTNEXTLINE(readability-identifier-naming)
+void PrintTo(const Setting& setting, std::ostream* out) {
+  *out << setting.name;
+}
+
+class BulletWorldPhysics : public ::testing::TestWithParam<Setting> {};
+
+// The setting of the running test ("Multibody2ms40it"), for the printed figures.
+std::string setting_label() {
+  const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::size_t slash = name.rfind('/');
+  return slash == std::string::npos ? std::string() : name.substr(slash + 1);
+}
+
+// Tool-down orientation turned by yaw about base z and then tilted by tilt about base x.
+Eigen::Vector3d tool_down_rotvec(double yaw_rad, double tilt_rad) {
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(tilt_rad, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(robot::kPi, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  const Eigen::AngleAxisd aa(R);
+  return aa.axis() * aa.angle();
+}
+
+// The analytic wrench on the robot of rigid bodies in pure translation with specific force
+// s_base = a - g: each mass pushes with -m s at its CoM. Sensor axes, torque about its origin.
+Vector6d analytic_translation_wrench(const World& world, bool with_payload,
+                                     const Eigen::Vector3d& s_base) {
+  const Eigen::Vector3d g = -s_base;
+  const Eigen::Isometry3d T_base_sensor = world.sensor_pose_base();
+  const Eigen::Vector3d origin = T_base_sensor.translation();
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tau = Eigen::Vector3d::Zero();
+  auto add = [&](double mass_kg, const Eigen::Vector3d& com_base_m) {
+    f += mass_kg * g;
+    tau += (com_base_m - origin).cross(mass_kg * g);
+  };
+  for (const MassPoint& body : world.gripper_mass_points()) add(body.mass_kg, body.com_base_m);
+  if (with_payload) {
+    const PayloadTruth truth = world.payload_truth();
+    add(truth.mass_kg, truth.com_base_m);
+  }
+  Vector6d w;
+  w.head<3>() = T_base_sensor.linear().transpose() * f;
+  w.tail<3>() = T_base_sensor.linear().transpose() * tau;
+  return w;
+}
+
+// The analytic static wrench: weight of everything beyond the sensor and r x f.
+Vector6d analytic_static_wrench(const World& world, bool with_payload) {
+  return analytic_translation_wrench(world, with_payload,
+                                     Eigen::Vector3d(0.0, 0.0, world.params().gravity_m_per_s2));
+}
+
+struct HoldCase {
+  const char* name;
+  Eigen::Vector3d tcp_position_base_m;
+  Eigen::Vector3d tcp_rotvec_base_rad;
+  Eigen::Vector3d com_offset_block_m;
+  double grasp_point_m;
+  bool pad_axis_horizontal;  // where the joint-feedback cross-check holds
+};
+
+struct HoldResult {
+  Vector6d simulated = Vector6d::Zero();
+  Vector6d analytic = Vector6d::Zero();
+  Vector6d joint_feedback = Vector6d::Zero();
+  double slip_m = 0.0;  // payload motion in the pad frame over the averaging window
+};
+
+HoldResult static_hold(const HoldCase& c, const WorldParams& base) {
+  WorldParams params = base;
+  params.start_tcp_position_base_m = c.tcp_position_base_m;
+  params.start_tcp_rotvec_base_rad = c.tcp_rotvec_base_rad;
+  params.payload.start = PayloadStart::kInGripper;
+  params.payload.com_offset_block_m = c.com_offset_block_m;
+  params.payload.grasp_point_m = c.grasp_point_m;
+  World world(params);
+  const int settle_ticks = static_cast<int>(0.5 / kControlPeriodS);
+  const int window_ticks = static_cast<int>(0.5 / kControlPeriodS);
+  for (int i = 0; i < settle_ticks; ++i) world.step_control();
+  HoldResult r;
+  const Eigen::Vector3d p0 = world.payload_truth().T_pads_block.translation();
+  for (int i = 0; i < window_ticks; ++i) {
+    world.step_control();
+    r.simulated += world.wrench_sensor();
+    r.analytic += analytic_static_wrench(world, true);
+    r.joint_feedback += world.joint_feedback_wrench_sensor();
+  }
+  r.simulated /= window_ticks;
+  r.analytic /= window_ticks;
+  r.joint_feedback /= window_ticks;
+  r.slip_m = (world.payload_truth().T_pads_block.translation() - p0).norm();
+  return r;
+}
+
+void expect_wrench_near(const Vector6d& simulated, const Vector6d& analytic, const char* name) {
+  const double f_err = (simulated.head<3>() - analytic.head<3>()).norm();
+  const double t_err = (simulated.tail<3>() - analytic.tail<3>()).norm();
+  const double f_tol = 0.005 * analytic.head<3>().norm() + 0.01;
+  const double t_tol = 0.01 * analytic.tail<3>().norm() + 0.001;
+  std::printf(
+      "%-18s %-28s |f| %8.4f N err %.2e N (tol %.2e) |tau| %7.4f N m err %.2e N m (tol %.2e)\n",
+      setting_label().c_str(), name, analytic.head<3>().norm(), f_err, f_tol,
+      analytic.tail<3>().norm(), t_err, t_tol);
+  EXPECT_LE(f_err, f_tol) << name;
+  EXPECT_LE(t_err, t_tol) << name;
+}
+
+TEST_P(BulletWorldPhysics, TcpPoseMatchesKinematicsAndStartPose) {
+  const WorldParams params = params_for(GetParam());
+  const World world(params);
+  const Eigen::Isometry3d T_fk =
+      robot::forward_kinematics(world.q_rad(), robot::gripper_flange_to_tcp());
+  const Eigen::Isometry3d T = world.tcp_pose_base();
+  EXPECT_LT((T.translation() - T_fk.translation()).norm(), 1e-9);
+  EXPECT_LT((T.linear() - T_fk.linear()).norm(), 1e-9);
+  EXPECT_LT((T.translation() - params.start_tcp_position_base_m).norm(), 1e-6);
+  // tool pointing down: TCP z along -base z
+  EXPECT_LT((T.linear().col(2) + Eigen::Vector3d::UnitZ()).norm(), 1e-9);
+  // the bare arm (no gripper) keeps the same TCP, and tracks speedl
+  WorldParams bare = params;
+  bare.gripper_enabled = false;
+  World arm(bare);
+  EXPECT_LT((arm.tcp_pose_base().translation() - T.translation()).norm(), 1e-9);
+  EXPECT_TRUE(arm.gripper_mass_points().empty());
+  Vector6d twist = Vector6d::Zero();
+  twist[2] = -0.05;
+  arm.set_speedl(twist, 1.0);
+  for (int i = 0; i < 100; ++i) arm.step_control();
+  EXPECT_NEAR(arm.tcp_twist_base()[2], -0.05, 5e-4);
+  EXPECT_LT((arm.tcp_pose_base().translation() -
+             robot::forward_kinematics(arm.q_rad(), robot::gripper_flange_to_tcp()).translation())
+                .norm(),
+            1e-6);
+}
+
+// Same parameters, same trajectory, bit for bit: trials are reproducible from their config.
+TEST_P(BulletWorldPhysics, RunsAreDeterministic) {
+  WorldParams params = params_for(GetParam());
+  params.payload.start = PayloadStart::kInGripper;
+  params.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
+  Vector6d twist;
+  twist << 0.1, 0.05, -0.02, 0.0, 0.0, 0.2;
+  auto run = [&]() {
+    World world(params);
+    for (int i = 0; i < 200; ++i) {
+      if (i == 50) world.set_speedl(twist, 2.0);
+      world.step_control();
+    }
+    return std::make_pair(world.payload_truth().T_base_block.matrix(), world.wrench_sensor());
+  };
+  const auto a = run();
+  const auto b = run();
+  EXPECT_TRUE(a.first == b.first);
+  EXPECT_TRUE(a.second == b.second);
+}
+
+TEST_P(BulletWorldPhysics, StaticGripperWithoutPayloadMatchesAnalytic) {
+  World world(params_for(GetParam()));
+  for (int i = 0; i < 250; ++i) world.step_control();
+  Vector6d sim = Vector6d::Zero(), an = Vector6d::Zero();
+  for (int i = 0; i < 250; ++i) {
+    world.step_control();
+    sim += world.wrench_sensor();
+    an += analytic_static_wrench(world, false);
+  }
+  expect_wrench_near(sim / 250.0, an / 250.0, "gripper only");
+  // the accelerometer reads +g along the axis pointing up (tool z points down)
+  EXPECT_NEAR(world.specific_force_sensor().z(), -9.81, 1e-3);
+}
+
+TEST_P(BulletWorldPhysics, StaticHoldMatchesAnalyticWrench) {
+  const WorldParams params = params_for(GetParam());
+  const HoldCase cases[] = {
+      {"centred, start pose", Eigen::Vector3d(0.0, 0.68, 0.10), tool_down_rotvec(0.0, 0.0),
+       Eigen::Vector3d::Zero(), 0.0, true},
+      {"r = (-85, 0, 0) mm, start", Eigen::Vector3d(0.0, 0.68, 0.10), tool_down_rotvec(0.0, 0.0),
+       Eigen::Vector3d(-0.085, 0.0, 0.0), 0.0, true},
+      {"r = (50, 5, -8) mm, yaw 90", Eigen::Vector3d(0.133, 0.492, 0.2446),
+       tool_down_rotvec(robot::kPi / 2.0, 0.0), Eigen::Vector3d(0.050, 0.005, -0.008), 0.030, true},
+      {"r = (-60, 0, 5) mm, tilt 20", Eigen::Vector3d(-0.30, 0.40, 0.20),
+       tool_down_rotvec(0.3, 20.0 * robot::kPi / 180.0), Eigen::Vector3d(-0.060, 0.0, 0.005),
+       -0.020, false},
+  };
+  for (const HoldCase& c : cases) {
+    const HoldResult r = static_hold(c, params);
+    expect_wrench_near(r.simulated, r.analytic, c.name);
+    EXPECT_LT(r.slip_m, 1e-4) << c.name;
+    if (params.arm_mode != ArmMode::kMultibody) continue;  // no joint at the sensor there
+    // btMultiBodyJointFeedback as the static cross-check (misses motor and gear forces, so
+    // only with the pad axis horizontal)
+    const Vector6d jf_err = r.joint_feedback - r.analytic;
+    std::printf("%-18s %-28s joint feedback err |f| %.2e N |tau| %.2e N m; slip %.2e m\n",
+                setting_label().c_str(), c.name, jf_err.head<3>().norm(), jf_err.tail<3>().norm(),
+                r.slip_m);
+    if (c.pad_axis_horizontal) {
+      EXPECT_LT(jf_err.head<3>().norm(), 0.01) << c.name;
+      EXPECT_LT(jf_err.tail<3>().norm(), 0.01) << c.name;
+    }
+  }
+}
+
+// speedl: a constant twist is tracked with < 1 % steady-state error (true TCP twist from the
+// physics), with a gripped off-centre payload on the arm.
+TEST_P(BulletWorldPhysics, SpeedlTracksConstantTwist) {
+  WorldParams params = params_for(GetParam());
+  params.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.50, 0.25);
+  params.payload.start = PayloadStart::kInGripper;
+  params.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
+  World world(params);
+  for (int i = 0; i < 100; ++i) world.step_control();  // grasp
+  const Eigen::Vector3d p_pads0 = world.payload_truth().T_pads_block.translation();
+  Vector6d twist;
+  twist << 0.10, -0.05, 0.04, 0.0, 0.0, 0.3;
+  world.set_speedl(twist, 1.0);
+  for (int i = 0; i < 150; ++i) world.step_control();  // ramp (0.1 s at 1 m/s^2) and settle
+  Vector6d mean = Vector6d::Zero();
+  const int ticks = 250;
+  for (int i = 0; i < ticks; ++i) {
+    world.step_control();
+    mean += world.tcp_twist_base();
+  }
+  mean /= ticks;
+  const double v_err = (mean.head<3>() - twist.head<3>()).norm() / twist.head<3>().norm();
+  const double w_err = (mean.tail<3>() - twist.tail<3>()).norm() / twist.tail<3>().norm();
+  std::printf("%-18s speedl steady-state error: linear %.3e, angular %.3e (relative)\n",
+              setting_label().c_str(), v_err, w_err);
+  EXPECT_LT(v_err, 0.01);
+  EXPECT_LT(w_err, 0.01);
+  // the payload stays in the grasp while the arm moves
+  EXPECT_TRUE(world.gripper_state().object_detected);
+  const double slip_m = (world.payload_truth().T_pads_block.translation() - p_pads0).norm();
+  std::printf("%-18s payload slip in the pads over the move %.2e m\n", setting_label().c_str(),
+              slip_m);
+  EXPECT_LT(slip_m, 2e-4);
+}
+
+// Newton-Euler part of the reading: while speedl ramps a pure translation at 2 m/s^2 the
+// wrench is -m s per body (s = a - g, from the true specific force), and the accelerometer reads
+// s. Averaged over the ramp, within 1 % + 0.02 N and 1 % + 0.002 N m.
+TEST_P(BulletWorldPhysics, AcceleratingTranslationMatchesNewtonEuler) {
+  WorldParams params = params_for(GetParam());
+  params.start_tcp_position_base_m = Eigen::Vector3d(0.1, 0.50, 0.25);
+  params.payload.start = PayloadStart::kInGripper;
+  params.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
+  World world(params);
+  for (int i = 0; i < 250; ++i) world.step_control();
+  Vector6d twist = Vector6d::Zero();
+  twist[0] = -0.3;
+  twist[1] = 0.2;
+  const double accel = 2.0;
+  world.set_speedl(twist, accel);
+  const double ramp_s = twist.head<3>().norm() / accel;
+  const int ticks = static_cast<int>(ramp_s / kControlPeriodS);
+  Vector6d sim = Vector6d::Zero(), an = Vector6d::Zero();
+  Eigen::Vector3d s_mean = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (int i = 0; i < ticks - 2; ++i) {
+    world.step_control();
+    if (i < 10) continue;  // skip the onset of the ramp
+    const Eigen::Vector3d s_base =
+        world.sensor_pose_base().linear() * world.specific_force_sensor();
+    sim += world.wrench_sensor();
+    an += analytic_translation_wrench(world, true, s_base);
+    s_mean += s_base;
+    ++n;
+  }
+  sim /= n;
+  an /= n;
+  s_mean /= n;
+  const Eigen::Vector3d a_expected = accel * twist.head<3>().normalized();
+  std::printf("%-18s ramp: mean a - g = (%.4f %.4f %.4f), expected (%.4f %.4f %.4f)\n",
+              setting_label().c_str(), s_mean.x(), s_mean.y(), s_mean.z(), a_expected.x(),
+              a_expected.y(), a_expected.z() + 9.81);
+  EXPECT_LT((s_mean - a_expected - Eigen::Vector3d(0.0, 0.0, 9.81)).norm(), 0.02 * accel);
+  const double f_err = (sim.head<3>() - an.head<3>()).norm();
+  const double t_err = (sim.tail<3>() - an.tail<3>()).norm();
+  std::printf("%-18s ramp: wrench err |f| %.2e N of %.3f, |tau| %.2e N m of %.4f\n",
+              setting_label().c_str(), f_err, an.head<3>().norm(), t_err, an.tail<3>().norm());
+  EXPECT_LE(f_err, 0.01 * an.head<3>().norm() + 0.02);
+  EXPECT_LE(t_err, 0.01 * an.tail<3>().norm() + 0.002);
+}
+
+// The commanded twist ramps at the requested acceleration, the joint speed limit holds.
+TEST_P(BulletWorldPhysics, SpeedlRespectsAccelerationAndJointSpeedLimits) {
+  WorldParams params = params_for(GetParam());
+  params.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.50, 0.25);
+  World world(params);
+  Vector6d twist = Vector6d::Zero();
+  twist[0] = 0.2;
+  world.set_speedl(twist, 0.5);
+  for (int i = 0; i < 100; ++i) world.step_control();  // 0.2 s: half of the 0.4 s ramp
+  EXPECT_NEAR(world.tcp_twist_base()[0], 0.1, 0.005);
+  twist.setZero();
+  twist[5] = 10.0;  // far beyond 180 deg/s on wrist 3
+  world.set_speedl(twist, 100.0);
+  for (int i = 0; i < 250; ++i) {
+    world.step_control();
+    EXPECT_LE(world.qd_rad_per_s().cwiseAbs().maxCoeff(), params.joint_speed_max_rad_s * 1.01);
+  }
+}
+
+// The gripper closes on a block lying on the table, detects it, lifts it and lets it go.
+TEST_P(BulletWorldPhysics, GripperGraspsLiftsAndReleases) {
+  WorldParams params = params_for(GetParam());
+  params.payload.start = PayloadStart::kOnTable;
+  params.payload.table_position_base_m = Eigen::Vector3d(0.0, 0.68, 0.0);
+  params.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.68, -0.013);
+  World world(params);
+  EXPECT_NEAR(world.gripper_state().width_m, 0.140, 1e-9);
+  EXPECT_FALSE(world.gripper_state().object_detected);
+  world.set_gripper(true);
+  for (int i = 0; i < 400; ++i) world.step_control();  // 50 mm per pad at 0.1 m/s, then settle
+  GripperState g = world.gripper_state();
+  EXPECT_TRUE(g.object_detected);
+  EXPECT_FALSE(g.moving);
+  EXPECT_NEAR(g.width_m, 0.040, 0.002);
+  Vector6d up = Vector6d::Zero();
+  up[2] = 0.1;
+  world.set_speedl(up, 1.0);
+  for (int i = 0; i < 250; ++i) world.step_control();
+  world.set_speedl(Vector6d::Zero(), 1.0);
+  for (int i = 0; i < 100; ++i) world.step_control();
+  const PayloadTruth lifted = world.payload_truth();
+  EXPECT_GT(lifted.com_base_m.z(), params.table_top_z_m + 0.06);
+  // released, the block falls back on the table and comes to rest there
+  world.set_gripper(false);
+  for (int i = 0; i < 500; ++i) world.step_control();
+  g = world.gripper_state();
+  EXPECT_FALSE(g.object_detected);
+  EXPECT_NEAR(g.width_m, 0.140, 1e-3);
+  const PayloadTruth dropped = world.payload_truth();
+  EXPECT_NEAR(dropped.T_base_block.translation().z(), params.table_top_z_m + 0.020, 2e-3);
+  EXPECT_LT(dropped.velocity_base_m_per_s.norm(), 1e-2);
+}
+
+// The pads squeeze with the grip force (force-limited motors), and the pad-object friction
+// decides whether the grasp holds: mu 0.8 holds the 1 kg block, mu 0.02 (4 N of friction for
+// 9.81 N of weight) lets it slide out.
+TEST_P(BulletWorldPhysics, GripForceAndFrictionDecideTheGrasp) {
+  for (const double mu : {0.8, 0.02}) {
+    WorldParams params = params_for(GetParam());
+    params.payload.start = PayloadStart::kInGripper;
+    params.grip_force_N = 100.0;
+    params.pad_friction = mu;
+    World world(params);
+    const Eigen::Vector3d p0 = world.payload_truth().T_pads_block.translation();
+    double force_sum_N = 0.0;
+    int n = 0;
+    for (int i = 0; i < 250; ++i) {
+      world.step_control();
+      if (i >= 100) {
+        force_sum_N += world.pad_normal_forces()[0] + world.pad_normal_forces()[1];
+        ++n;
+      }
+    }
+    const double slip_m = (world.payload_truth().T_pads_block.translation() - p0).norm();
+    const double mean_force_N = force_sum_N / (2.0 * n);
+    std::printf("%-18s mu %.2f: mean pad normal force %.2f N, slip %.2e m\n",
+                setting_label().c_str(), mu, mean_force_N, slip_m);
+    if (mu > 0.5) {
+      EXPECT_NEAR(mean_force_N, params.grip_force_N, 0.02 * params.grip_force_N);
+      EXPECT_LT(slip_m, 1e-3);
+    } else {
+      EXPECT_GT(slip_m, 0.01);
+    }
+  }
+}
+
+// Drives the TCP to p_target_base (tool down) with speedl under proportional control, like a
+// simple trajectory layer would; false if not reached within timeout_s.
+bool move_to(World& world, const Eigen::Vector3d& p_target_base, double timeout_s) {
+  const Eigen::Matrix3d R_target =
+      Eigen::AngleAxisd(robot::kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const double v_max = 0.25;
+  for (double t = 0.0; t < timeout_s; t += kControlPeriodS) {
+    const Eigen::Isometry3d T = world.tcp_pose_base();
+    const Eigen::Vector3d err = p_target_base - T.translation();
+    if (err.norm() < 2e-4) {
+      world.set_speedl(Vector6d::Zero(), 2.0);
+      for (int i = 0; i < 50; ++i) world.step_control();
+      return true;
+    }
+    Vector6d twist;
+    Eigen::Vector3d v = 5.0 * err;
+    if (v.norm() > v_max) v *= v_max / v.norm();
+    const Eigen::AngleAxisd rot(R_target * T.linear().transpose());
+    twist.head<3>() = v;
+    twist.tail<3>() = 5.0 * rot.angle() * rot.axis();
+    world.set_speedl(twist, 2.0);
+    world.step_control();
+  }
+  return false;
+}
+
+// The whole pick and place the controller will run, with the ideal correction: grasp the
+// off-centre block on the table, lift, carry it to the bar, put the CoM (not the TCP) over the
+// bar, release, retreat. The block balances on the bar.
+TEST_P(BulletWorldPhysics, PickAndPlaceWithCorrectionBalancesOnTheBar) {
+  WorldParams params = params_for(GetParam());
+  params.payload.start = PayloadStart::kOnTable;
+  params.payload.table_position_base_m = Eigen::Vector3d(0.0, 0.68, 0.0);
+  params.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
+  params.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.68, 0.05);
+  World world(params);
+  const double grasp_z = params.table_top_z_m + 0.5 * params.payload.size_m.z();
+  ASSERT_TRUE(move_to(world, Eigen::Vector3d(0.0, 0.68, grasp_z), 2.0));
+  world.set_gripper(true);
+  for (int i = 0; i < 400 && !world.gripper_state().object_detected; ++i) world.step_control();
+  ASSERT_TRUE(world.gripper_state().object_detected);
+  const Eigen::Vector3d r_base =
+      world.payload_truth().com_base_m - world.tcp_pose_base().translation();
+  const Eigen::Vector3d p_place(params.bar_center_xy_base_m.x() - r_base.x(),
+                                params.bar_center_xy_base_m.y() - r_base.y(),
+                                params.bar_top_z_m + 0.5 * params.payload.size_m.z() + 0.001);
+  ASSERT_TRUE(move_to(world, Eigen::Vector3d(0.0, 0.68, 0.15), 3.0));
+  ASSERT_TRUE(move_to(world, p_place + Eigen::Vector3d(0.0, 0.0, 0.10), 5.0));
+  ASSERT_TRUE(move_to(world, p_place, 2.0));
+  EXPECT_TRUE(world.gripper_state().object_detected);  // still held after transport
+  world.set_gripper(false);
+  for (int i = 0; i < 400 && world.gripper_state().width_m < 0.08; ++i) world.step_control();
+  ASSERT_TRUE(move_to(world, p_place + Eigen::Vector3d(0.0, 0.0, 0.10), 2.0));
+  for (int i = 0; i < 500; ++i) world.step_control();
+  const PayloadTruth t = world.payload_truth();
+  const double tilt_rad = std::acos(std::clamp(t.T_base_block.linear()(2, 2), -1.0, 1.0));
+  const double com_error_m = std::abs(t.com_base_m.x() - params.bar_center_xy_base_m.x());
+  std::printf("%-18s placed: CoM %.2f mm from the bar centre line, tilt %.3f deg, t = %.2f s\n",
+              setting_label().c_str(), com_error_m * 1e3, tilt_rad * 180.0 / robot::kPi,
+              world.time_s());
+  EXPECT_LT(com_error_m, 0.5 * params.bar_width_m);
+  EXPECT_LT(tilt_rad, robot::kPi / 180.0);
+  EXPECT_LT(t.velocity_base_m_per_s.norm(), 1e-3);
+}
+
+// Whether a block placed across the narrow bar balances is decided by the physics: with its
+// CoM over the bar it stays, 85 mm off it topples.
+TEST_P(BulletWorldPhysics, BlockOnBarBalancesOnlyWithComOverTheBar) {
+  for (const bool com_over_bar : {true, false}) {
+    WorldParams params = params_for(GetParam());
+    params.payload.start = PayloadStart::kOnTable;
+    params.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
+    const double shift = com_over_bar ? 0.085 : 0.0;
+    params.payload.table_position_base_m = Eigen::Vector3d(params.bar_center_xy_base_m.x() + shift,
+                                                           params.bar_center_xy_base_m.y(), 0.0);
+    World world(params);
+    const Eigen::Vector3d com0 = world.payload_truth().com_base_m;
+    if (com_over_bar) {
+      EXPECT_NEAR(com0.x(), params.bar_center_xy_base_m.x(), 1e-9);
+    }
+    for (int i = 0; i < 750; ++i) world.step_control();
+    const PayloadTruth t = world.payload_truth();
+    const double tilt_rad = std::acos(std::clamp(t.T_base_block.linear()(2, 2), -1.0, 1.0));
+    std::printf("%-18s CoM over bar %d: tilt after 1.5 s %.2f deg\n", setting_label().c_str(),
+                com_over_bar ? 1 : 0, tilt_rad * 180.0 / robot::kPi);
+    if (com_over_bar) {
+      EXPECT_LT(tilt_rad, 0.5 * robot::kPi / 180.0);
+      EXPECT_LT((t.com_base_m - com0).norm(), 1e-3);
+    } else {
+      EXPECT_GT(tilt_rad, 10.0 * robot::kPi / 180.0);
+    }
+  }
+}
+
+// Rotation of an 80 mm off-centre 1 kg block held 1 s at 100 N with pad friction mu [rad].
+double hold_rotation_rad(const WorldParams& base, double mu) {
+  WorldParams params = base;
+  params.payload.start = PayloadStart::kInGripper;
+  params.payload.com_offset_block_m = Eigen::Vector3d(0.080, 0.0, 0.0);
+  params.grip_force_N = 100.0;
+  params.pad_friction = mu;
+  World world(params);
+  for (int i = 0; i < 50; ++i) world.step_control();  // close and load
+  const Eigen::Matrix3d R0 = world.payload_truth().T_pads_block.linear();
+  for (int i = 0; i < 500; ++i) world.step_control();
+  const Eigen::Matrix3d R1 = world.payload_truth().T_pads_block.linear();
+  return Eigen::AngleAxisd(R0.transpose() * R1).angle();
+}
+
+// Smallest pad friction that holds the block (rotation < 1 deg over 1 s), by bisection.
+double stick_threshold(const WorldParams& params) {
+  double lo = 0.02, hi = 1.0;
+  for (int i = 0; i < 7; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (hold_rotation_rad(params, mid) < robot::kPi / 180.0) {
+      hi = mid;
+    } else {
+      lo = mid;
+    }
+  }
+  return hi;
+}
+
+// The faster settings must not change the grasp: the stick threshold of the off-centre hold at
+// the default 2 ms / 40 iterations with warm starting equals the 1 ms / 50-iteration baseline's
+// (bullet-notes.md's criterion), in both arm modes.
+TEST(BulletWorld, StickThresholdMatchesTheBaseline) {
+  for (const ArmMode mode : {ArmMode::kKinematic, ArmMode::kMultibody}) {
+    const Setting baseline{"baseline", mode, 0.001, 50, false};
+    const Setting fast{"default", mode, 0.002, 40, true};
+    const double mu_baseline = stick_threshold(params_for(baseline));
+    const double mu_fast = stick_threshold(params_for(fast));
+    std::printf("%s arm: stick threshold mu %.3f at 1 ms / 50 it, %.3f at 2 ms / 40 it + warm\n",
+                mode == ArmMode::kKinematic ? "kinematic" : "multibody", mu_baseline, mu_fast);
+    EXPECT_NEAR(mu_fast, mu_baseline, 0.03);
+#ifdef WABENCH_HAVE_GRASP_ANALYSIS
+    // Bullet's pads touch at their four corners: the threshold lies between the elliptic limit
+    // surface with the corner radius and the linear bound f + tau / rho_corner <= mu N; a real
+    // uniform-pressure pad (the elliptic model with its mean radius) needs more friction.
+    const double pad_length_m = 0.038, pad_width_m = 0.022, weight_N = 9.81;
+    const double k = corner_contact_torsion_ratio(pad_length_m, pad_width_m);
+    const double rho_corner_m = 0.5 * std::hypot(pad_length_m, pad_width_m);
+    const PayloadLoad load{1.0, 0.080, weight_N};
+    const double mu_elliptic_corner =
+        slip_threshold_mu(TwoPadGrasp{100.0, k * pad_length_m, k * pad_width_m}, load);
+    const double mu_linear_corner = 0.5 * weight_N * (1.0 + 0.080 / rho_corner_m) / 100.0;
+    const double mu_uniform_pad =
+        slip_threshold_mu(TwoPadGrasp{100.0, pad_length_m, pad_width_m}, load);
+    std::printf("  analytic: corner contacts %.3f (elliptic) .. %.3f (linear); uniform pad %.3f\n",
+                mu_elliptic_corner, mu_linear_corner, mu_uniform_pad);
+    EXPECT_GT(mu_fast, 0.95 * mu_elliptic_corner);
+    EXPECT_LT(mu_fast, 1.05 * mu_linear_corner);
+    // With the pad footprint shrunk by the corner ratio the corners sit at the mean radius of
+    // the real pad: the threshold moves from 38 % below the uniform-pressure pad's to within
+    // about a quarter above it (Bullet's corner friction is not an elliptic limit surface).
+    WorldParams calibrated = params_for(fast);
+    calibrated.pad_footprint_scale = 1.0 / k;
+    const double mu_calibrated = stick_threshold(calibrated);
+    std::printf("  footprint x %.3f: threshold %.3f (uniform pad %.3f)\n", 1.0 / k, mu_calibrated,
+                mu_uniform_pad);
+    EXPECT_LT(std::abs(mu_calibrated / mu_uniform_pad - 1.0), 0.3);
+    EXPECT_LT(std::abs(mu_calibrated - mu_uniform_pad), std::abs(mu_fast - mu_uniform_pad));
+#endif
+  }
+}
+
+// One world per thread: two worlds stepped concurrently give exactly what they give alone (no
+// process-wide Bullet state leaks between them).
+TEST(BulletWorld, ConcurrentWorldsMatchSequentialRuns) {
+  auto run = [](double com_x_m) {
+    WorldParams params = WorldParams::defaults();
+    params.payload.start = PayloadStart::kInGripper;
+    params.payload.com_offset_block_m = Eigen::Vector3d(com_x_m, 0.0, 0.0);
+    World world(params);
+    Vector6d twist;
+    twist << -0.1, 0.1, 0.05, 0.0, 0.0, -0.3;
+    for (int i = 0; i < 300; ++i) {
+      if (i == 100) world.set_speedl(twist, 2.0);
+      world.step_control();
+    }
+    return world.wrench_sensor();
+  };
+  const Vector6d alone_a = run(-0.085);
+  const Vector6d alone_b = run(0.05);
+  Vector6d together_a, together_b;
+  std::thread thread_a([&] { together_a = run(-0.085); });
+  std::thread thread_b([&] { together_b = run(0.05); });
+  thread_a.join();
+  thread_b.join();
+  EXPECT_TRUE(together_a == alone_a);
+  EXPECT_TRUE(together_b == alone_b);
+  EXPECT_FALSE(alone_a == alone_b);
+}
+
+// The payload's mass distribution: a uniform box plus a point mass that puts the CoM at the
+// requested offset; the inertia Bullet integrates with is that body's, about its CoM.
+TEST(BulletWorld, PayloadInertiaIsConsistentWithItsMassDistribution) {
+  const Eigen::Vector3d offsets[] = {Eigen::Vector3d::Zero(),
+                                     Eigen::Vector3d(-0.085, 0.004, 0.006)};
+  for (const Eigen::Vector3d& c : offsets) {
+    WorldParams params = WorldParams::defaults();
+    params.payload.start = PayloadStart::kOnTable;
+    params.payload.com_offset_block_m = c;
+    params.payload.mass_kg = 1.3;
+    const World world(params);
+    const PayloadTruth t = world.payload_truth();
+    EXPECT_EQ(t.mass_kg, 1.3);
+    EXPECT_LT((t.com_offset_block_m - c).norm(), 1e-12);
+    EXPECT_LT((t.T_base_block * c - t.com_base_m).norm(), 1e-12);
+    const Eigen::Vector3d size = params.payload.size_m;
+    const Eigen::Vector3d half = 0.5 * size;
+    const double a =
+        std::max({std::abs(c.x()) / (0.9 * half.x()), std::abs(c.y()) / (0.9 * half.y()),
+                  std::abs(c.z()) / (0.9 * half.z())});
+    // about the geometric centre: the box part plus the point mass at c / a
+    const double m_box = (1.0 - a) * 1.3;
+    Eigen::Matrix3d I_centre = Eigen::Vector3d(size.y() * size.y() + size.z() * size.z(),
+                                               size.x() * size.x() + size.z() * size.z(),
+                                               size.x() * size.x() + size.y() * size.y())
+                                   .asDiagonal() *
+                               (m_box / 12.0);
+    if (a > 0.0) {
+      const Eigen::Vector3d p = c / a;
+      I_centre += a * 1.3 * (p.squaredNorm() * Eigen::Matrix3d::Identity() - p * p.transpose());
+    }
+    // moved to the CoM (parallel axes)
+    const Eigen::Matrix3d I_com =
+        I_centre - 1.3 * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    EXPECT_LT((t.inertia_com_block_kg_m2 - I_com).norm(), 1e-12 * (1.0 + I_com.norm()));
+  }
+}
+
+// A missing or bad field names itself.
+TEST(BulletWorld, ParamsValidationNamesTheField) {
+  WorldParams params = WorldParams::defaults();
+  params.grip_force_N = 200.0;
+  try {
+    World world(params);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("grip_force_N"), std::string::npos) << e.what();
+  }
+  params = WorldParams::defaults();
+  params.physics_dt_s = 0.0015;
+  EXPECT_THROW(World{params}, std::invalid_argument);
+}
+
+INSTANTIATE_TEST_SUITE_P(Settings, BulletWorldPhysics, ::testing::ValuesIn(kSettings),
+                         [](const ::testing::TestParamInfo<Setting>& param_info) {
+                           return std::string(param_info.param.name);
+                         });
+
+}  // namespace
+}  // namespace wabench::harness
