@@ -130,3 +130,20 @@ TEST(TraceSchema, EveryColumnIsDocumentedInResultsReadme) {
   }
   EXPECT_TRUE(missing.empty()) << "add to results/README.md:\n" << missing;
 }
+
+TEST(Csv, ReadBackDropsTornAndMalformedRows) {
+  const std::string path = testing::TempDir() + "csv_read_test.csv";
+  {
+    std::ofstream out(path);
+    out << "index,status,value\n0,ok,1.5\n1,\"a,b\",\n2,ok\n3,ok,2";  // row 2 short, row 3 torn
+  }
+  const auto t = tr::read_csv(path);
+  ASSERT_EQ(t.header.size(), 3u);
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(t.rows[1][1], "a,b");
+  EXPECT_EQ(t.rows[1][2], "");
+  EXPECT_EQ(t.dropped_rows, 2);
+  EXPECT_EQ(t.column("value"), 2u);
+  EXPECT_EQ(tr::join_csv_line(t.rows[1]), "1,\"a,b\",");
+  EXPECT_THROW(tr::read_csv("/nonexistent.csv"), std::runtime_error);
+}

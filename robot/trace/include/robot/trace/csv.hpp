@@ -38,4 +38,23 @@ class CsvFile {
   std::FILE* file_ = nullptr;
 };
 
+/// A CSV file read back: its header and complete rows. A last line without its newline (a
+/// write torn by a kill) and rows whose field count differs from the header's are dropped and
+/// counted. Throws std::runtime_error naming the path if it cannot be read.
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int dropped_rows = 0;
+
+  /// Column position of name, or throws std::runtime_error naming it.
+  std::size_t column(const std::string& name) const;
+};
+CsvTable read_csv(const std::string& path);
+
+/// Splits one CSV line (RFC 4180 quoting) into fields.
+std::vector<std::string> split_csv_line(const std::string& line);
+
+/// Joins fields into one CSV line, quoting where needed.
+std::string join_csv_line(const std::vector<std::string>& fields);
+
 }  // namespace wabench::trace

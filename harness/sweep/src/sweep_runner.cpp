@@ -1,0 +1,341 @@
+#include "harness/sweep/sweep_runner.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "harness/results/run_files.hpp"
+#include "harness/results/stats.hpp"
+#include "robot/config/json_fields.hpp"
+#include "robot/trace/csv.hpp"
+
+namespace wabench::harness {
+namespace {
+
+namespace fs = std::filesystem;
+using config::ConfigError;
+using Clock = std::chrono::steady_clock;
+
+const char* const kTimingsHeader[] = {"index", "trial_wall_s", "sim_time_s", "physics_steps"};
+
+std::vector<std::string> trials_header(const SweepSpec& spec,
+                                       const std::vector<std::string>& metrics) {
+  std::vector<std::string> h = {"index", "cell", "replicate", "seed"};
+  for (const auto& a : spec.axes) h.push_back(a.name());
+  h.push_back("status");
+  h.insert(h.end(), metrics.begin(), metrics.end());
+  return h;
+}
+
+std::string number_text(double v) {
+  std::string s;
+  trace::append_double(s, v);
+  return s;
+}
+
+std::string trials_row(const TrialPlan& plan, const TrialOutcome& outcome) {
+  std::vector<std::string> f = {std::to_string(plan.index), std::to_string(plan.cell),
+                                std::to_string(plan.replicate), std::to_string(plan.seed)};
+  for (const auto& v : plan.axis_values) f.push_back(v.dump());
+  f.push_back(outcome.status);
+  for (const double m : outcome.metrics) f.push_back(number_text(m));
+  return trace::join_csv_line(f);
+}
+
+std::string timings_row(long index, double wall_s, const TrialOutcome& outcome) {
+  return trace::join_csv_line({std::to_string(index), number_text(wall_s),
+                               number_text(outcome.sim_time_s),
+                               std::to_string(outcome.physics_steps)});
+}
+
+// Rewrites path with header and rows sorted by their first field (the trial index).
+void write_sorted(const std::string& path, const std::vector<std::string>& header,
+                  std::vector<std::vector<std::string>> rows) {
+  std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+    return std::stol(a.front()) < std::stol(b.front());
+  });
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << trace::join_csv_line(header) << '\n';
+    for (const auto& r : rows) out << trace::join_csv_line(r) << '\n';
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+// Appends rows to a CSV file that already holds its header.
+class Appender {
+ public:
+  explicit Appender(const std::string& path) : path_(path), file_(std::fopen(path.c_str(), "a")) {
+    if (file_ == nullptr) throw std::runtime_error("cannot append to " + path);
+  }
+  ~Appender() { std::fclose(file_); }
+  Appender(const Appender&) = delete;
+  Appender& operator=(const Appender&) = delete;
+  void write(const std::string& row) {
+    const std::string line = row + '\n';
+    if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
+      throw std::runtime_error("cannot write " + path_);
+  }
+
+ private:
+  std::string path_;
+  std::FILE* file_;
+};
+
+std::vector<std::string> timings_header() {
+  return {std::begin(kTimingsHeader), std::end(kTimingsHeader)};
+}
+
+nlohmann::json read_json(const std::string& path) {
+  return config::read_json_file(path);
+}
+
+}  // namespace
+
+SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
+                      const std::vector<std::string>& metric_names, const TrialFunction& trial,
+                      const SweepOptions& options) {
+  if (options.shard_count < 1 || options.shard_index < 1 ||
+      options.shard_index > options.shard_count)
+    throw ConfigError("--shard K/N needs 1 <= K <= N");
+  const std::string dir = options.out_dir;
+  const std::string hash = config_hash(config);
+  const std::string shard =
+      std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
+  const std::string trials_path = dir + "/trials.csv";
+  const std::string timings_path = dir + "/timings.csv";
+  const auto header = trials_header(spec, metric_names);
+
+  std::set<long> done;
+  if (fs::exists(dir + "/manifest.json")) {
+    if (!options.resume)
+      throw ConfigError("run folder " + dir +
+                        " already holds a run; use --resume or another --out");
+    const auto manifest = read_json(dir + "/manifest.json");
+    if (manifest.value("config_hash", "") != hash)
+      throw ConfigError("run folder " + dir + " belongs to another config (hash " +
+                        manifest.value("config_hash", "?") + ", this config " + hash + ")");
+    if (manifest.value("shard", "1/1") != shard)
+      throw ConfigError("run folder " + dir + " holds shard " + manifest.value("shard", "?") +
+                        ", not " + shard);
+    // Keep the complete rows; a row torn by a kill is dropped and its trial runs again.
+    auto trials = trace::read_csv(trials_path);
+    if (trials.header != header) throw ConfigError(trials_path + " has another header");
+    for (const auto& r : trials.rows) done.insert(std::stol(r.front()));
+    std::vector<std::vector<std::string>> timing_rows;
+    if (fs::exists(timings_path)) {
+      for (auto& r : trace::read_csv(timings_path).rows)
+        if (done.count(std::stol(r.front())) != 0) timing_rows.push_back(std::move(r));
+    }
+    write_sorted(trials_path, header, std::move(trials.rows));
+    write_sorted(timings_path, timings_header(), std::move(timing_rows));
+  } else {
+    if (fs::exists(dir) && !fs::is_empty(dir))
+      throw ConfigError("run folder " + dir + " exists and is not a run; choose another --out");
+    fs::create_directories(dir);
+    write_json_atomic(dir + "/config.json", config);
+    write_sorted(trials_path, header, {});
+    write_sorted(timings_path, timings_header(), {});
+  }
+
+  std::vector<long> pending;
+  long shard_trials = 0;
+  for (long k = 0; k < spec.trial_count(); ++k) {
+    if (shard_of(k, options.shard_count) != options.shard_index) continue;
+    ++shard_trials;
+    if (done.count(k) == 0) pending.push_back(k);
+  }
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  nlohmann::json manifest = {{"schema_version", kResultSchemaVersion},
+                             {"kind", "sweep"},
+                             {"config_hash", hash},
+                             {"program_version", build_info().version},
+                             {"build_type", build_info().build_type},
+                             {"compiler", build_info().compiler},
+                             {"master_seed", spec.master_seed},
+                             {"trial_count", spec.trial_count()},
+                             {"shard", shard},
+                             {"shard_trials", shard_trials},
+                             {"threads", threads},
+                             {"completed", false}};
+  write_json_atomic(dir + "/manifest.json", manifest);
+
+  Appender trials_out(trials_path);
+  Appender timings_out(timings_path);
+  std::mutex mutex;
+  std::exception_ptr failure;
+  long finished = 0;
+  const bool show = options.progress && isatty(STDERR_FILENO) != 0;
+  const auto start = Clock::now();
+  const std::set<long> traced(spec.trace_trials.begin(), spec.trace_trials.end());
+
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (failure) continue;
+    }
+    try {
+      const TrialPlan plan = plan_trial(spec, pending[i]);
+      const std::string trace_path = traced.count(plan.index) != 0
+                                         ? dir + "/trace_" + std::to_string(plan.index) + ".csv"
+                                         : "";
+      const auto t0 = Clock::now();
+      TrialOutcome outcome = trial(plan, trace_path);
+      const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+      if (outcome.metrics.size() != metric_names.size())
+        throw std::logic_error("trial returned " + std::to_string(outcome.metrics.size()) +
+                               " metrics, expected " + std::to_string(metric_names.size()));
+      const std::lock_guard<std::mutex> lock(mutex);
+      // Timing first: a kill between the two leaves a timing without a trial, which resume drops.
+      timings_out.write(timings_row(plan.index, wall, outcome));
+      trials_out.write(trials_row(plan, outcome));
+      ++finished;
+      if (show) {
+        const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+        const double rate = static_cast<double>(finished) / elapsed;
+        std::fprintf(
+            stderr, "\r%ld/%zu trials, %.2f trials/s, ETA %.0f s   ", finished, pending.size(),
+            rate, static_cast<double>(pending.size() - static_cast<std::size_t>(finished)) / rate);
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (!failure) failure = std::current_exception();
+    }
+  }
+  if (show) std::fprintf(stderr, "\n");
+  if (failure) std::rethrow_exception(failure);
+
+  SweepReport report;
+  report.shard_trials = shard_trials;
+  report.ran = static_cast<long>(pending.size());
+  report.resumed = static_cast<long>(done.size());
+  report.threads = threads;
+  report.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  report.trials_per_s = report.wall_s > 0.0 ? static_cast<double>(report.ran) / report.wall_s : 0.0;
+
+  // Complete: sort the files by index and write the summary.
+  write_sorted(trials_path, header, trace::read_csv(trials_path).rows);
+  write_sorted(timings_path, timings_header(), trace::read_csv(timings_path).rows);
+  write_json_atomic(dir + "/summary.json", summarize_folder(dir));
+  manifest["completed"] = true;
+  manifest["wall_time_s"] = report.wall_s;
+  manifest["trials_per_s"] = report.trials_per_s;
+  manifest["trials_run"] = report.ran;
+  manifest["trials_resumed"] = report.resumed;
+  write_json_atomic(dir + "/manifest.json", manifest);
+  return report;
+}
+
+nlohmann::json summarize_folder(const std::string& dir) {
+  const auto table = trace::read_csv(dir + "/trials.csv");
+  const auto config = read_json(dir + "/config.json");
+  const std::size_t status_col = table.column("status");
+  const std::size_t cell_col = table.column("cell");
+  std::map<long, std::vector<const std::vector<std::string>*>> cells;
+  for (const auto& r : table.rows) cells[std::stol(r[cell_col])].push_back(&r);
+  nlohmann::json out = {{"schema_version", kResultSchemaVersion},
+                        {"cells", nlohmann::json::array()}};
+  for (const auto& [cell, rows] : cells) {
+    nlohmann::json c = {{"cell", cell}, {"count", rows.size()}};
+    nlohmann::json axes = nlohmann::json::object();
+    for (std::size_t col = 4; col < status_col; ++col) {
+      // Grid axes hold one value per cell; sampled axes vary, and are summarized as metrics.
+      std::set<std::string> distinct;
+      for (const auto* r : rows) distinct.insert((*r)[col]);
+      if (distinct.size() == 1) axes[table.header[col]] = nlohmann::json::parse(*distinct.begin());
+    }
+    c["axes"] = axes;
+    long ok = 0;
+    for (const auto* r : rows) ok += (*r)[status_col] == "ok" ? 1 : 0;
+    c["ok_rate"] = static_cast<double>(ok) / static_cast<double>(rows.size());
+    nlohmann::json metrics = nlohmann::json::object();
+    for (std::size_t col = status_col + 1; col < table.header.size(); ++col) {
+      std::vector<double> values;
+      for (const auto* r : rows)
+        values.push_back((*r)[col].empty() ? std::nan("") : std::stod((*r)[col]));
+      const Summary s = summarize(values);
+      const auto num = [](double v) {
+        return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+      };
+      metrics[table.header[col]] = {{"count", s.count},
+                                    {"mean", num(s.mean)},
+                                    {"std", num(s.std)},
+                                    {"median", num(s.median)},
+                                    {"p95", num(s.p95)},
+                                    {"min", num(s.min)},
+                                    {"max", num(s.max)},
+                                    {"ci95_low", num(s.ci95_low)},
+                                    {"ci95_high", num(s.ci95_high)}};
+    }
+    c["metrics"] = metrics;
+    if (metrics.contains("balanced")) c["balanced_rate"] = metrics["balanced"]["mean"];
+    out["cells"].push_back(c);
+  }
+  (void)config;
+  return out;
+}
+
+void merge_sweeps(const std::vector<std::string>& shard_dirs, const std::string& out_dir) {
+  if (shard_dirs.empty()) throw ConfigError("merge: no shard folders given");
+  std::string hash;
+  nlohmann::json manifest;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<std::string>> timing_rows;
+  std::set<long> seen;
+  long trial_count = -1;
+  for (const auto& d : shard_dirs) {
+    const auto m = read_json(d + "/manifest.json");
+    if (!m.value("completed", false)) throw ConfigError("merge: " + d + " is not a completed run");
+    if (hash.empty()) {
+      hash = m.at("config_hash").get<std::string>();
+      manifest = m;
+      trial_count = m.at("trial_count").get<long>();
+    } else if (m.at("config_hash").get<std::string>() != hash) {
+      throw ConfigError("merge: " + d + " comes from another config than " + shard_dirs.front());
+    }
+    auto t = trace::read_csv(d + "/trials.csv");
+    if (header.empty()) header = t.header;
+    if (t.header != header) throw ConfigError("merge: " + d + "/trials.csv has another header");
+    for (auto& r : t.rows) {
+      if (!seen.insert(std::stol(r.front())).second)
+        throw ConfigError("merge: trial " + r.front() + " appears twice (in " + d + ")");
+      rows.push_back(std::move(r));
+    }
+    for (auto& r : trace::read_csv(d + "/timings.csv").rows) timing_rows.push_back(std::move(r));
+  }
+  if (static_cast<long>(seen.size()) != trial_count)
+    throw ConfigError("merge: the shards hold " + std::to_string(seen.size()) + " of " +
+                      std::to_string(trial_count) + " trials");
+  if (fs::exists(out_dir) && !fs::is_empty(out_dir))
+    throw ConfigError("merge: output folder " + out_dir + " exists and is not empty");
+  fs::create_directories(out_dir);
+  fs::copy_file(shard_dirs.front() + "/config.json", out_dir + "/config.json");
+  write_sorted(out_dir + "/trials.csv", header, std::move(rows));
+  write_sorted(out_dir + "/timings.csv", timings_header(), std::move(timing_rows));
+  for (const auto& d : shard_dirs)
+    for (const auto& entry : fs::directory_iterator(d))
+      if (entry.path().filename().string().rfind("trace_", 0) == 0)
+        fs::copy_file(entry.path(), out_dir + "/" + entry.path().filename().string());
+  write_json_atomic(out_dir + "/summary.json", summarize_folder(out_dir));
+  manifest["shard"] = "1/1";
+  manifest["shard_trials"] = trial_count;
+  manifest["merged_from"] = shard_dirs;
+  manifest.erase("wall_time_s");
+  manifest.erase("trials_per_s");
+  write_json_atomic(out_dir + "/manifest.json", manifest);
+}
+
+}  // namespace wabench::harness
