@@ -17,13 +17,20 @@ add_subdirectory(results)
 # Analytic models the simulation is validated against.
 add_subdirectory(analysis)
 
+# The Bullet world.
+add_subdirectory(world)
+
 # The closed-loop trial.
 add_subdirectory(trial)
 
 # Monte Carlo sweeps.
 add_subdirectory(sweep)
 
-# The Bullet world (being built).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/world/CMakeLists.txt)
-  add_subdirectory(world)
+# The virtual UR5e: RTDE server and script port for the hardware runner.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/virtual_robot/CMakeLists.txt)
+  add_subdirectory(virtual_robot)
 endif()
+
+# The wabench command line.
+add_executable(wabench apps/wabench.cpp)
+target_link_libraries(wabench PRIVATE trial sweep CLI11::CLI11 wabench_warnings)

@@ -107,6 +107,13 @@ void WrenchAwareController::enter(Phase phase) {
     case Phase::kRetreat:
       p_ref_ = w.retreat_m;
       break;
+    case Phase::kTare:
+    case Phase::kRelease:
+      // Hold where the segment ended: converging the last millimetre with the fingers on the
+      // object would push it along (into the table at the grasp, off the bar at the release).
+      p_ref_ = p_tcp_;
+      admittance_.reset(p_tcp_);
+      break;
     default:
       break;  // the other phases keep the current reference
   }

@@ -188,9 +188,13 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
     }
     try {
       const TrialPlan plan = plan_trial(spec, pending[i]);
-      const std::string trace_path = traced.count(plan.index) != 0
-                                         ? dir + "/trace_" + std::to_string(plan.index) + ".csv"
-                                         : "";
+      std::string trace_path;
+      if (traced.count(plan.index) != 0) {
+        std::string name = options.trace_file;
+        const auto at = name.find("{index}");
+        if (at != std::string::npos) name.replace(at, 7, std::to_string(plan.index));
+        trace_path = dir + "/" + name;
+      }
       const auto t0 = Clock::now();
       TrialOutcome outcome = trial(plan, trace_path);
       const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -327,7 +331,7 @@ void merge_sweeps(const std::vector<std::string>& shard_dirs, const std::string&
   write_sorted(out_dir + "/timings.csv", timings_header(), std::move(timing_rows));
   for (const auto& d : shard_dirs)
     for (const auto& entry : fs::directory_iterator(d))
-      if (entry.path().filename().string().rfind("trace_", 0) == 0)
+      if (entry.path().filename().string().rfind("trace", 0) == 0)
         fs::copy_file(entry.path(), out_dir + "/" + entry.path().filename().string());
   write_json_atomic(out_dir + "/summary.json", summarize_folder(out_dir));
   manifest["shard"] = "1/1";

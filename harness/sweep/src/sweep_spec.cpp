@@ -193,7 +193,9 @@ TrialPlan plan_trial(const SweepSpec& spec, long index) {
   plan.index = index;
   plan.cell = index / spec.trials_per_cell;
   plan.replicate = static_cast<int>(index % spec.trials_per_cell);
-  plan.seed = splitmix64(spec.master_seed ^ splitmix64(static_cast<std::uint64_t>(index)));
+  plan.seed = spec.fixed_seed
+                  ? *spec.fixed_seed
+                  : splitmix64(spec.master_seed ^ splitmix64(static_cast<std::uint64_t>(index)));
   plan.config = spec.base;
   long rest = plan.cell;
   // Grid axes: the last grid axis varies fastest.

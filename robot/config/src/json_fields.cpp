@@ -47,6 +47,12 @@ void JsonReader::read(const nlohmann::json& j, int& v, const std::string& path) 
   v = static_cast<int>(wide);
 }
 
+void JsonReader::read(const nlohmann::json& j, std::uint64_t& v, const std::string& path) {
+  if (!(j.is_number_unsigned() || (j.is_number_integer() && j.get<long long>() >= 0)))
+    fail(path, j, "an integer >= 0");
+  v = j.get<std::uint64_t>();
+}
+
 void JsonReader::read(const nlohmann::json& j, bool& v, const std::string& path) {
   if (!j.is_boolean()) fail(path, j, "true or false");
   v = j.get<bool>();

@@ -37,6 +37,8 @@ struct SweepOptions {
   int shard_index = 1;    ///< K of --shard K/N (1-based)
   int shard_count = 1;    ///< N
   bool progress = false;  ///< done/total, trials/s, ETA on stderr
+  /// File name of a trial's trace in the folder; "{index}" is replaced by the trial index.
+  std::string trace_file = "trace_{index}.csv";
 };
 
 struct SweepReport {

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,9 @@ struct SweepSpec {
   int trials_per_cell = 1;
   std::uint64_t master_seed = 1;
   std::vector<long> trace_trials;  ///< trial indices that write a trace
+  /// When set, every trial uses this seed instead of one derived from (master_seed, index):
+  /// a single `wabench run` of a trial config with its own seed.
+  std::optional<std::uint64_t> fixed_seed;
 
   long cell_count() const;
   long trial_count() const { return cell_count() * trials_per_cell; }

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -57,6 +58,7 @@ class JsonReader {
 
   static void read(const nlohmann::json& j, double& v, const std::string& path);
   static void read(const nlohmann::json& j, int& v, const std::string& path);
+  static void read(const nlohmann::json& j, std::uint64_t& v, const std::string& path);
   static void read(const nlohmann::json& j, bool& v, const std::string& path);
   static void read(const nlohmann::json& j, std::string& v, const std::string& path);
   template <int N>
@@ -130,6 +132,7 @@ class JsonWriter {
  private:
   static nlohmann::json write(double v) { return v; }
   static nlohmann::json write(int v) { return v; }
+  static nlohmann::json write(std::uint64_t v) { return v; }
   static nlohmann::json write(bool v) { return v; }
   static nlohmann::json write(const std::string& v) { return v; }
   template <int N>

@@ -1,0 +1,194 @@
+// wabench: runs the controller library against the Bullet simulation - one trial (run), Monte
+// Carlo sweeps on all cores (sweep), shard merging (merge).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+
+#include "harness/sweep/sweep_runner.hpp"
+#include "harness/sweep/sweep_spec.hpp"
+#include "harness/trial/trial.hpp"
+#include "robot/config/json_fields.hpp"
+
+namespace hs = wabench::harness;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr int kExitConfigError = 2;
+
+hs::TrialOutcome run_one(const hs::TrialPlan& plan, const std::string& trace_path) {
+  hs::TrialConfig config = hs::trial_config_from_json(plan.config);
+  config.trial.seed = plan.seed;
+  const hs::TrialResult r = hs::run_trial(config, trace_path);
+  hs::TrialOutcome o;
+  o.status = r.status;
+  o.metrics = hs::metric_values(r.metrics);
+  o.sim_time_s = r.sim_time_s;
+  o.physics_steps = r.physics_steps;
+  return o;
+}
+
+std::string default_out(const std::string& config_path) {
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return "results/" + fs::path(config_path).stem().string() + "_" + stamp;
+}
+
+bool is_sweep(const json& j) {
+  return j.contains("axes") || j.contains("base") || j.contains("base_file");
+}
+
+std::string fmt(const json& v, double scale) {
+  if (!v.is_number()) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v.get<double>() * scale);
+  return buf;
+}
+
+// A compact table of the summary: per cell, its grid values and key metrics (mean [95 % CI]).
+void print_summary(const std::string& dir) {
+  const json s = wabench::config::read_json_file(dir + "/summary.json");
+  struct Col {
+    const char* metric;
+    const char* label;
+    double scale;
+  };
+  const Col cols[] = {{"correction_command_error_m", "corr_err_mm", 1e3},
+                      {"release_com_to_line_m", "com_to_line_mm", 1e3},
+                      {"com_error_norm_m", "com_err_mm", 1e3},
+                      {"mass_error_kg", "mass_err_g", 1e3},
+                      {"transport_sag_m", "sag_mm", 1e3},
+                      {"balanced", "balanced", 1.0}};
+  for (const auto& cell : s.at("cells")) {
+    std::printf("cell %ld (n=%ld, ok %.0f %%):", cell.at("cell").get<long>(),
+                cell.at("count").get<long>(), 100.0 * cell.at("ok_rate").get<double>());
+    for (const auto& [k, v] : cell.at("axes").items())
+      std::printf(" %s=%s", k.c_str(), v.dump().c_str());
+    std::printf("\n");
+    for (const auto& c : cols) {
+      const auto& m = cell.at("metrics").at(c.metric);
+      std::printf("    %-15s mean %9s  [%s, %s]  median %s  p95 %s\n", c.label,
+                  fmt(m["mean"], c.scale).c_str(), fmt(m["ci95_low"], c.scale).c_str(),
+                  fmt(m["ci95_high"], c.scale).c_str(), fmt(m["median"], c.scale).c_str(),
+                  fmt(m["p95"], c.scale).c_str());
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"wabench: wrench-aware admittance control against a Bullet UR5e simulation"};
+  app.require_subcommand(1);
+
+  std::string config_path, out_dir;
+  std::uint64_t seed = 0;
+  long trial_index = -1;
+  auto* run = app.add_subcommand("run", "run one trial (or trial K of a sweep) with its trace");
+  run->add_option("config", config_path, "trial or sweep config (JSON)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  run->add_option("--out", out_dir, "run folder (default results/<config>_<time>)");
+  run->add_option("--seed", seed, "sensor-noise seed (overrides trial.seed)");
+  run->add_option("--trial", trial_index, "with a sweep config: run its trial K alone");
+
+  int threads = 0, trials = 0;
+  bool resume = false, quiet = false;
+  std::string shard = "1/1";
+  auto* sweep = app.add_subcommand("sweep", "run a Monte Carlo sweep on all cores");
+  sweep->add_option("config", config_path, "sweep config (JSON)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sweep->add_option("--out", out_dir, "run folder (default results/<config>_<time>)");
+  sweep->add_option("--threads", threads, "threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  sweep->add_option("--trials", trials, "trials per cell (overrides the config)")
+      ->check(CLI::PositiveNumber);
+  sweep->add_flag("--resume", resume, "continue a killed run in --out");
+  sweep->add_option("--shard", shard, "run shard K of N (K/N)");
+  sweep->add_flag("--quiet", quiet, "no summary table");
+
+  std::vector<std::string> merge_inputs;
+  auto* merge = app.add_subcommand("merge", "combine shard folders into one run folder");
+  merge->add_option("--out", out_dir, "merged run folder")->required();
+  merge->add_option("shards", merge_inputs, "shard run folders")->required();
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*merge) {
+      hs::merge_sweeps(merge_inputs, out_dir);
+      std::printf("merged %zu shards into %s\n", merge_inputs.size(), out_dir.c_str());
+      print_summary(out_dir);
+      return 0;
+    }
+    json config = wabench::config::read_json_file(config_path);
+    const std::string base_dir = fs::path(config_path).parent_path().string();
+    if (out_dir.empty()) out_dir = default_out(config_path);
+    hs::SweepOptions options;
+    options.out_dir = out_dir;
+    options.progress = true;
+
+    hs::SweepSpec spec;
+    json effective;
+    if (*run) {
+      if (is_sweep(config)) {
+        if (trial_index < 0)
+          throw wabench::config::ConfigError(config_path +
+                                             " is a sweep: give --trial K or use wabench sweep");
+        const hs::SweepSpec full =
+            hs::parse_sweep(config, base_dir.empty() ? "." : base_dir, hs::resolve_trial_config);
+        if (trial_index >= full.trial_count())
+          throw wabench::config::ConfigError("--trial " + std::to_string(trial_index) +
+                                             ": the sweep has " +
+                                             std::to_string(full.trial_count()) + " trials");
+        const hs::TrialPlan plan = hs::plan_trial(full, trial_index);
+        spec.base = plan.config;
+        spec.fixed_seed = plan.seed;
+      } else {
+        spec.base = hs::resolve_trial_config(config);
+        spec.fixed_seed = spec.base.at("trial").at("seed").get<std::uint64_t>();
+      }
+      if (run->count("--seed") != 0) spec.fixed_seed = seed;
+      spec.base["trial"]["seed"] = *spec.fixed_seed;
+      spec.trace_trials = {0};
+      options.trace_file = "trace.csv";
+      options.threads = 1;
+      effective = spec.base;
+    } else {
+      if (trials > 0) config["trials_per_cell"] = trials;
+      spec = hs::parse_sweep(config, base_dir.empty() ? "." : base_dir, hs::resolve_trial_config);
+      const auto slash = shard.find('/');
+      if (slash == std::string::npos)
+        throw wabench::config::ConfigError("--shard: expected K/N, got " + shard);
+      options.shard_index = std::stoi(shard.substr(0, slash));
+      options.shard_count = std::stoi(shard.substr(slash + 1));
+      options.threads = threads;
+      options.resume = resume;
+      effective = config;
+      effective.erase("base_file");
+      effective["base"] = spec.base;
+      effective["trials_per_cell"] = spec.trials_per_cell;
+    }
+    const auto report = hs::run_sweep(effective, spec, hs::metric_names(), run_one, options);
+    std::printf("%s: %ld trials run, %ld resumed, %.1f s wall, %.3f trials/s on %d threads\n",
+                out_dir.c_str(), report.ran, report.resumed, report.wall_s, report.trials_per_s,
+                report.threads);
+    if (!quiet) print_summary(out_dir);
+    return 0;
+  } catch (const wabench::config::ConfigError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitConfigError;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitConfigError;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,26 @@
+#pragma once
+/// One closed-loop pick-and-place trial: the controller library against the Bullet world at the
+/// control rate (500 Hz), seeing only the sensor model's output; the ground truth goes to the
+/// metrics and the trace only.
+
+#include <string>
+
+#include "harness/trial/metrics.hpp"
+#include "harness/trial/trial_config.hpp"
+
+namespace wabench::harness {
+
+struct TrialResult {
+  std::string status = "ok";  ///< ok, payload_dropped, timeout, estimate_unobservable, fault:<bits>
+  TrialMetricsRow metrics{};
+  std::vector<LayerResult> layers;
+  double sim_time_s = 0.0;
+  long physics_steps = 0;
+  long control_steps = 0;
+};
+
+/// Runs the trial; writes the 500 Hz trace to trace_path unless it is empty. Throws
+/// std::invalid_argument for a config the world cannot build.
+TrialResult run_trial(const TrialConfig& config, const std::string& trace_path = "");
+
+}  // namespace wabench::harness

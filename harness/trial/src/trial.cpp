@@ -1,0 +1,168 @@
+#include "harness/trial/trial.hpp"
+
+#include <cmath>
+#include <deque>
+#include <memory>
+
+#include "controller/controller.hpp"
+#include "harness/sensor_model.hpp"
+#include "harness/world/world.hpp"
+#include "robot/trace/csv.hpp"
+#include "robot/trace/trace_schema.hpp"
+
+namespace wabench::harness {
+namespace {
+
+namespace ctl = controller;
+
+ctl::Vec6 pose_of(const Eigen::Isometry3d& T) {
+  ctl::Vec6 pose;
+  pose << T.translation(), ctl::rotvec_from_rotation(T.rotation());
+  return pose;
+}
+
+// The rotation angle [deg] and translation [m] of the block relative to the pads since `ref`.
+void slip_since(const Eigen::Isometry3d& ref, const Eigen::Isometry3d& now, double& rot_deg,
+                double& trans_m) {
+  const Eigen::Isometry3d d = ref.inverse() * now;
+  rot_deg = Eigen::AngleAxisd(d.rotation()).angle() * 180.0 / M_PI;
+  trans_m = d.translation().norm();
+}
+
+// A placed block counts as balanced when it rests level on the support: tilt below 5 deg and
+// its bottom within 5 mm of the height its layer should sit at.
+bool level_at(const PayloadTruth& t, double bottom_z_m, double height_m) {
+  const Eigen::Vector3d up = t.T_base_block.rotation() * Eigen::Vector3d::UnitZ();
+  const double tilt_deg = std::acos(std::min(1.0, std::abs(up.z()))) * 180.0 / M_PI;
+  const double bottom = t.T_base_block.translation().z() - 0.5 * height_m;
+  return tilt_deg < 5.0 && std::abs(bottom - bottom_z_m) < 0.005;
+}
+
+}  // namespace
+
+TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) {
+  TrialResult result;
+  WorldParams scene = config.scene;
+  scene.payload.start = PayloadStart::kOnTable;
+  scene.start_tcp_position_base_m = config.controller.task.waypoints.start_m;
+  const auto apply_object = [&](int layer) {
+    if (layer < static_cast<int>(config.trial.objects.size())) {
+      const auto& o = config.trial.objects[static_cast<std::size_t>(layer)];
+      scene.payload.mass_kg = o.mass_kg;
+      scene.payload.com_offset_block_m = o.com_offset_block_m;
+      scene.payload.grasp_point_m = o.grasp_point_m;
+    }
+  };
+  apply_object(0);
+  auto world = std::make_unique<World>(scene);
+  SensorParams sensor_params = config.sensor;
+  sensor_params.seed = config.trial.seed;
+  SensorModel sensor(sensor_params);
+  ctl::WrenchAwareController controller(config.controller);
+  TrialMetrics metrics(config.controller, scene.bar_center_xy_base_m.x());
+
+  std::unique_ptr<trace::CsvFile> trace_file;
+  if (!trace_path.empty())
+    trace_file = std::make_unique<trace::CsvFile>(trace_path, trace::trace_header());
+  std::string row;
+
+  const double dt = config.controller.safety.nominal_period_s;
+  const long steps_per_control = std::lround(dt / scene.physics_dt_s);
+  std::deque<ctl::ControllerOutput> pipeline;  // command latency
+  ctl::ControllerInput in;
+  ctl::ControllerOutput out;
+  SensorTruth truth;
+  Eigen::Isometry3d grasp_ref = Eigen::Isometry3d::Identity();
+  bool was_held = false;
+  int layer_seen = 0;
+  ctl::StepStatus status = ctl::StepStatus::kOk;
+  const long max_steps = std::lround(config.trial.max_time_s / dt);
+
+  for (long k = 0; k < max_steps; ++k) {
+    // What the robot reports now, through the sensor model.
+    truth.timestamp_s = world->time_s();
+    truth.q_rad = world->q_rad();
+    truth.qd_rad_per_s = world->qd_rad_per_s();
+    truth.tcp_pose_base = pose_of(world->tcp_pose_base());
+    truth.tcp_speed_base = world->tcp_twist_base();
+    truth.wrench_sensor = world->wrench_sensor();
+    truth.specific_force_sensor = world->specific_force_sensor();
+    const auto g = world->gripper_state();
+    truth.gripper.width_m = g.width_m;
+    truth.gripper.moving = g.moving;
+    truth.gripper.object_detected = g.object_detected;
+    sensor.sample(truth, in);
+
+    status = controller.step(in, dt, out);
+    ++result.control_steps;
+
+    // Ground truth for metrics and trace.
+    const PayloadTruth p = world->payload_truth();
+    trace::TraceTruth tt;
+    tt.payload_mass_kg = p.mass_kg;
+    tt.payload_com_base_m = p.com_base_m;
+    tt.com_from_tcp_base_m = p.com_base_m - world->tcp_pose_base().translation();
+    tt.wrench_sensor = truth.wrench_sensor;
+    tt.payload_held = g.object_detected;
+    if (tt.payload_held && !was_held) grasp_ref = p.T_pads_block;
+    if (tt.payload_held)
+      slip_since(grasp_ref, p.T_pads_block, tt.slip_rotation_deg, tt.slip_translation_m);
+    was_held = tt.payload_held;
+    metrics.add(out, world->tcp_pose_base().translation(), tt);
+    if (trace_file) {
+      row.clear();
+      trace::append_trace_row(row, {&in, &out, &tt, nullptr});
+      trace_file->write_row(row);
+    }
+    if (out.diag.layer != layer_seen) {
+      // The next object of a stack: a fresh block at the pick location.
+      layer_seen = out.diag.layer;
+      result.status = "stacking_needs_multi_payload_world";
+      break;
+    }
+    if (status != ctl::StepStatus::kOk) break;
+
+    pipeline.push_back(out);
+    if (static_cast<int>(pipeline.size()) > config.trial.command_latency_cycles) {
+      const auto& cmd = pipeline.front();
+      world->set_speedl(cmd.twist_base, cmd.accel_m_per_s2);
+      world->set_gripper(cmd.gripper.close);
+      pipeline.pop_front();
+    }
+    world->step_control();
+    result.physics_steps += steps_per_control;
+  }
+
+  // Let the placed object settle, arm still, then ask the physics.
+  world->set_speedl(ctl::Vec6::Zero(), config.controller.safety.speedl_accel_m_per_s2);
+  const long settle_steps = std::lround(config.trial.settle_time_s / dt);
+  for (long k = 0; k < settle_steps; ++k) {
+    world->step_control();
+    result.physics_steps += steps_per_control;
+  }
+  const PayloadTruth placed = world->payload_truth();
+  const bool balanced = level_at(placed, scene.bar_top_z_m, scene.payload.size_m.z());
+  metrics.set_outcome(0, balanced, placed.com_base_m.x());
+  result.metrics = metrics.finish();
+  result.layers = metrics.layers();
+  result.sim_time_s = world->time_s();
+
+  if (result.status == "ok") {
+    if (status == ctl::StepStatus::kFault) {
+      if (out.diag.faults & ctl::fault::kPayloadLost) {
+        result.status = "payload_dropped";
+      } else if (out.diag.faults & ctl::fault::kSegmentTimeout) {
+        result.status = "timeout";
+      } else {
+        result.status = "fault:" + ctl::describe_faults(out.diag.faults);
+      }
+    } else if (status != ctl::StepStatus::kDone) {
+      result.status = "timeout";
+    } else if (out.diag.warnings & ctl::warning::kComUnobservable) {
+      result.status = "estimate_unobservable";
+    }
+  }
+  return result;
+}
+
+}  // namespace wabench::harness

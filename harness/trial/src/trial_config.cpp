@@ -1,0 +1,103 @@
+#include "harness/trial/trial_config.hpp"
+
+#include "robot/config/controller_config.hpp"
+
+namespace wabench::harness {
+namespace {
+
+template <typename V>
+void visit_trial(V& v, TrialParams& p) {
+  v("seed", p.seed);
+  v("max_time_s", p.max_time_s);
+  v("settle_time_s", p.settle_time_s);
+  v("command_latency_cycles", p.command_latency_cycles);
+  v("objects", p.objects);
+}
+
+void validate_trial(const TrialParams& t) {
+  const auto bad = [](const std::string& field, const std::string& value, const char* expected) {
+    throw config::ConfigError("invalid value at trial." + field + ": got " + value + ", expected " +
+                              expected);
+  };
+  if (!(t.max_time_s > 0.0)) bad("max_time_s", std::to_string(t.max_time_s), "a time > 0");
+  if (!(t.settle_time_s >= 0.0)) bad("settle_time_s", std::to_string(t.settle_time_s), ">= 0");
+  if (t.command_latency_cycles < 0 || t.command_latency_cycles > 50)
+    bad("command_latency_cycles", std::to_string(t.command_latency_cycles), "0-50 cycles");
+  for (std::size_t i = 0; i < t.objects.size(); ++i)
+    if (!(t.objects[i].mass_kg > 0.0))
+      bad("objects[" + std::to_string(i) + "].mass_kg", std::to_string(t.objects[i].mass_kg),
+          "> 0");
+}
+
+}  // namespace
+
+TrialConfig trial_config_from_json(const nlohmann::json& j) {
+  if (!j.is_object()) throw config::ConfigError("a trial config must be a JSON object");
+  TrialConfig c;
+  for (const auto& item : j.items()) {
+    static const char* const kKnown[] = {"description", "scene",  "controller",    "sensor",
+                                         "trial",       "runner", "schema_version"};
+    bool known = false;
+    for (const char* k : kKnown) known = known || item.key() == k;
+    if (!known)
+      throw config::ConfigError("unknown key " + item.key() +
+                                " (known: description, "
+                                "scene, controller, sensor, trial, runner)");
+  }
+  if (j.contains("description")) c.description = j.at("description").get<std::string>();
+  if (j.contains("scene")) {
+    config::JsonReader reader(j.at("scene"), "scene");
+    visit(reader, c.scene);
+    reader.finish();
+  }
+  try {
+    c.scene.validate();
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(std::string(e.what()) + " (in scene)");
+  }
+  c.controller =
+      config::controller_params_from_json(j.value("controller", nlohmann::json::object()));
+  c.sensor = sensor_params_from_json(j.value("sensor", nlohmann::json::object()));
+  if (j.contains("trial")) {
+    config::JsonReader reader(j.at("trial"), "trial");
+    visit_trial(reader, c.trial);
+    reader.finish();
+  }
+  validate_trial(c.trial);
+  if (static_cast<int>(c.trial.objects.size()) > c.controller.placement.layers)
+    throw config::ConfigError("trial.objects lists " + std::to_string(c.trial.objects.size()) +
+                              " objects for controller.placement.layers = " +
+                              std::to_string(c.controller.placement.layers));
+  if (j.contains("runner")) {
+    if (!j.at("runner").is_object()) throw config::ConfigError("runner: expected an object");
+    c.runner = j.at("runner");
+  }
+  return c;
+}
+
+nlohmann::json to_json(const TrialConfig& c) {
+  nlohmann::json j = nlohmann::json::object();
+  j["description"] = c.description;
+  {
+    nlohmann::json scene = nlohmann::json::object();
+    config::JsonWriter writer(scene);
+    visit(writer, const_cast<WorldParams&>(c.scene));  // the writer only reads
+    j["scene"] = scene;
+  }
+  j["controller"] = config::to_json(c.controller);
+  j["sensor"] = to_json(c.sensor);
+  {
+    nlohmann::json trial = nlohmann::json::object();
+    config::JsonWriter writer(trial);
+    visit_trial(writer, const_cast<TrialParams&>(c.trial));
+    j["trial"] = trial;
+  }
+  j["runner"] = c.runner;
+  return j;
+}
+
+nlohmann::json resolve_trial_config(const nlohmann::json& j) {
+  return to_json(trial_config_from_json(j));
+}
+
+}  // namespace wabench::harness
