@@ -27,9 +27,7 @@ add_subdirectory(trial)
 add_subdirectory(sweep)
 
 # The virtual UR5e: RTDE server and script port for the hardware runner.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/virtual_robot/CMakeLists.txt)
-  add_subdirectory(virtual_robot)
-endif()
+add_subdirectory(virtual_robot)
 
 # The wabench command line.
 add_executable(wabench apps/wabench.cpp)

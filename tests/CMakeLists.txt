@@ -26,6 +26,5 @@ if(WABENCH_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/harness_world/CMakeLists.txt)
-  add_subdirectory(harness_world)
-endif()
+add_subdirectory(harness_world)
+add_subdirectory(harness_virtual_robot)

@@ -1,0 +1,15 @@
+# The virtual UR5e: an RTDE server and script port in front of a RobotBackend, executing the
+# runner's register protocol in real time (see include/harness/virtual_robot/*.hpp).
+find_package(Threads REQUIRED)
+
+add_library(virtual_robot STATIC
+  src/rtde_fields.cpp
+  src/script_program.cpp
+  src/rigid_plant_backend.cpp
+  src/virtual_ur5e_server.cpp
+)
+target_include_directories(virtual_robot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# rtde and rigid_plant are PUBLIC: the headers use their types. runner gives the
+# register numbers of the script's protocol.
+target_link_libraries(virtual_robot PUBLIC controller rtde rigid_plant
+                      PRIVATE runner Threads::Threads wabench_warnings)
