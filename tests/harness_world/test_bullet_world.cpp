@@ -513,12 +513,14 @@ TEST_P(BulletWorldPhysics, BlockOnBarBalancesOnlyWithComOverTheBar) {
   }
 }
 
-// Rotation of an 80 mm off-centre 1 kg block held 1 s at 100 N with pad friction mu [rad].
-double hold_rotation_rad(const WorldParams& base, double mu) {
+// Rotation of an off-centre 1 kg block (80 mm, 100 N unless given) held 1 s with pad friction
+// mu [rad].
+double hold_rotation_rad(const WorldParams& base, double mu, double lever_m = 0.080,
+                         double grip_N = 100.0) {
   WorldParams params = base;
   params.payload.start = PayloadStart::kInGripper;
-  params.payload.com_offset_block_m = Eigen::Vector3d(0.080, 0.0, 0.0);
-  params.grip_force_N = 100.0;
+  params.payload.com_offset_block_m = Eigen::Vector3d(lever_m, 0.0, 0.0);
+  params.grip_force_N = grip_N;
   params.pad_friction = mu;
   World world(params);
   for (int i = 0; i < 50; ++i) world.step_control();  // close and load
@@ -529,11 +531,11 @@ double hold_rotation_rad(const WorldParams& base, double mu) {
 }
 
 // Smallest pad friction that holds the block (rotation < 1 deg over 1 s), by bisection.
-double stick_threshold(const WorldParams& params) {
-  double lo = 0.02, hi = 1.0;
-  for (int i = 0; i < 7; ++i) {
+double stick_threshold(const WorldParams& params, double lever_m = 0.080, double grip_N = 100.0,
+                       double lo = 0.02, double hi = 1.0, int steps = 7) {
+  for (int i = 0; i < steps; ++i) {
     const double mid = 0.5 * (lo + hi);
-    if (hold_rotation_rad(params, mid) < robot::kPi / 180.0) {
+    if (hold_rotation_rad(params, mid, lever_m, grip_N) < robot::kPi / 180.0) {
       hi = mid;
     } else {
       lo = mid;
@@ -549,8 +551,14 @@ TEST(BulletWorld, StickThresholdMatchesTheBaseline) {
   for (const ArmMode mode : {ArmMode::kKinematic, ArmMode::kMultibody}) {
     const Setting baseline{"baseline", mode, 0.001, 50, false};
     const Setting fast{"default", mode, 0.002, 40, true};
-    const double mu_baseline = stick_threshold(params_for(baseline));
-    const double mu_fast = stick_threshold(params_for(fast));
+    // Bullet's own grasp: the URDF's pad, no creep law
+    auto corner_pads = [](WorldParams p) {
+      p.pad_footprint_scale = 1.0;
+      p.creep_rate_gain_rad_per_s = 0.0;
+      return p;
+    };
+    const double mu_baseline = stick_threshold(corner_pads(params_for(baseline)));
+    const double mu_fast = stick_threshold(corner_pads(params_for(fast)));
     std::printf("%s arm: stick threshold mu %.3f at 1 ms / 50 it, %.3f at 2 ms / 40 it + warm\n",
                 mode == ArmMode::kKinematic ? "kinematic" : "multibody", mu_baseline, mu_fast);
     EXPECT_NEAR(mu_fast, mu_baseline, 0.03);
@@ -571,17 +579,261 @@ TEST(BulletWorld, StickThresholdMatchesTheBaseline) {
                 mu_elliptic_corner, mu_linear_corner, mu_uniform_pad);
     EXPECT_GT(mu_fast, 0.95 * mu_elliptic_corner);
     EXPECT_LT(mu_fast, 1.05 * mu_linear_corner);
-    // With the pad footprint shrunk by the corner ratio the corners sit at the mean radius of
-    // the real pad: the threshold moves from 38 % below the uniform-pressure pad's to within
-    // about a quarter above it (Bullet's corner friction is not an elliptic limit surface).
+    // The calibrated footprint (the default) moves the threshold from 38 % below the
+    // uniform-pressure pad's to within a few per cent of it (GraspSlipThresholdMatchesModel).
     WorldParams calibrated = params_for(fast);
-    calibrated.pad_footprint_scale = 1.0 / k;
+    calibrated.creep_rate_gain_rad_per_s = 0.0;
     const double mu_calibrated = stick_threshold(calibrated);
-    std::printf("  footprint x %.3f: threshold %.3f (uniform pad %.3f)\n", 1.0 / k, mu_calibrated,
-                mu_uniform_pad);
-    EXPECT_LT(std::abs(mu_calibrated / mu_uniform_pad - 1.0), 0.3);
+    std::printf("  footprint x %.3f: threshold %.3f (uniform pad %.3f)\n",
+                calibrated.pad_footprint_scale, mu_calibrated, mu_uniform_pad);
+    EXPECT_LT(std::abs(mu_calibrated / mu_uniform_pad - 1.0), 0.2);
     EXPECT_LT(std::abs(mu_calibrated - mu_uniform_pad), std::abs(mu_fast - mu_uniform_pad));
 #endif
+  }
+}
+
+#ifdef WABENCH_HAVE_GRASP_ANALYSIS
+// The real pad of the URDF (2F-140 class): 38 mm along the block, 22 mm across.
+constexpr double kPadLengthM = 0.038;
+constexpr double kPadWidthM = 0.022;
+
+double model_slip_mu(double lever_m, double grip_N) {
+  return slip_threshold_mu(TwoPadGrasp{grip_N, kPadLengthM, kPadWidthM},
+                           PayloadLoad{1.0, lever_m, 9.81});
+}
+
+// Default physics with the creep law off: the gross-slip threshold of the calibrated pad.
+WorldParams no_creep(int iterations) {
+  WorldParams p = WorldParams::defaults();
+  p.creep_rate_gain_rad_per_s = 0.0;
+  p.solver_iterations = iterations;
+  return p;
+}
+
+// Grasp and slip: the simulated gross-slip threshold (smallest mu that holds an off-centre 1 kg
+// block to < 1 deg over 1 s, creep law off) lies within 20 % of the pad friction model
+// (uniform-pressure pads, elliptic limit surface) at three loads, and moves < 25 % when the solver
+// iterations go from 40 to 200.
+TEST(BulletWorld, GraspSlipThresholdMatchesPadFrictionModel) {
+  struct Load {
+    double lever_m, grip_N;
+  };
+  for (const Load& load : {Load{0.080, 100.0}, Load{0.050, 100.0}, Load{0.080, 60.0}}) {
+    const double model = model_slip_mu(load.lever_m, load.grip_N);
+    const double sim =
+        stick_threshold(no_creep(40), load.lever_m, load.grip_N, 0.5 * model, 1.5 * model, 6);
+    std::printf("slip threshold %2.0f mm / %3.0f N: sim %.3f, model %.3f (%+.1f %%)\n",
+                load.lever_m * 1e3, load.grip_N, sim, model, 100.0 * (sim / model - 1.0));
+    EXPECT_LT(std::abs(sim / model - 1.0), 0.2);
+  }
+  const double model = model_slip_mu(0.080, 100.0);
+  const double sim40 = stick_threshold(no_creep(40), 0.080, 100.0, 0.5 * model, 1.5 * model, 6);
+  const double sim200 = stick_threshold(no_creep(200), 0.080, 100.0, 0.5 * model, 1.5 * model, 6);
+  std::printf("slip threshold 80 mm / 100 N: %.3f at 40 iterations, %.3f at 200 (%+.1f %%)\n",
+              sim40, sim200, 100.0 * (sim200 / sim40 - 1.0));
+  EXPECT_LT(std::abs(sim200 / sim40 - 1.0), 0.25);
+}
+
+// Creep rate [rad/s] of the 80 mm / 100 N hold at pad friction mu over 2 s (after 0.1 s of
+// closing and loading), default physics but the solver iterations. With wrench_error set: the
+// error of the mean wrench over the last 0.1 s against the analytic static wrench of the true
+// (creeping) pose, [|f| N, |tau| N m].
+double creep_rate_rad_per_s(double mu, int iterations, Eigen::Vector2d* wrench_error = nullptr) {
+  WorldParams p = WorldParams::defaults();
+  p.solver_iterations = iterations;
+  p.payload.start = PayloadStart::kInGripper;
+  p.payload.com_offset_block_m = Eigen::Vector3d(0.080, 0.0, 0.0);
+  p.pad_friction = mu;
+  World world(p);
+  for (int i = 0; i < 50; ++i) world.step_control();
+  const Eigen::Matrix3d R0 = world.payload_truth().T_pads_block.linear();
+  const double seconds = 2.0;
+  const int ticks = static_cast<int>(seconds / kControlPeriodS);
+  Vector6d sim = Vector6d::Zero(), an = Vector6d::Zero();
+  for (int i = 0; i < ticks; ++i) {
+    world.step_control();
+    if (i >= ticks - 50) {
+      sim += world.wrench_sensor();
+      an += analytic_static_wrench(world, true);
+    }
+  }
+  if (wrench_error) {
+    const Vector6d err = (sim - an) / 50.0;
+    *wrench_error = Eigen::Vector2d(err.head<3>().norm(), err.tail<3>().norm());
+  }
+  const Eigen::Matrix3d R1 = world.payload_truth().T_pads_block.linear();
+  return Eigen::AngleAxisd(R0.transpose() * R1).angle() / seconds;
+}
+
+// Inside the band between gross slip (model mu_slip) and the creep onset (mu_slip / lambda_0)
+// the measured rotation rate rises monotonically as friction falls, follows the creep law, and
+// changes < 25 % with 5 times the solver iterations (the creep is the model's, not unconverged
+// friction).
+TEST(BulletWorld, CreepRateRisesAsFrictionFallsAndIgnoresIterations) {
+  const WorldParams d = WorldParams::defaults();
+  const double mu_slip = model_slip_mu(0.080, 100.0);
+  const double mus[] = {0.42, 0.40, 0.38, 0.36};
+  double previous = 0.0;
+  for (const double mu : mus) {
+    Eigen::Vector2d wrench_error;
+    const double rate40 = creep_rate_rad_per_s(mu, 40, &wrench_error);
+    const double rate200 = creep_rate_rad_per_s(mu, 200);
+    const double lambda = mu_slip / mu;
+    const double law =
+        d.creep_rate_gain_rad_per_s * (lambda - d.creep_onset_load_ratio) / (1.0 - lambda);
+    std::printf(
+        "creep mu %.2f (lambda %.3f): %.3f deg/s at 40 it, %.3f deg/s at 200 it (%+.1f %%); law "
+        "%.3f deg/s\n",
+        mu, lambda, rate40 * 180.0 / robot::kPi, rate200 * 180.0 / robot::kPi,
+        100.0 * (rate200 / rate40 - 1.0), law * 180.0 / robot::kPi);
+    EXPECT_GT(rate40, 1.2 * previous) << mu;
+    EXPECT_LT(std::abs(rate200 / rate40 - 1.0), 0.25) << mu;
+    EXPECT_LT(std::abs(rate40 / law - 1.0), 0.3) << mu;
+    // the creeping payload's pose shows in the wrench (contact impulses + Newton-Euler)
+    std::printf(
+        "  wrench vs static analytic of the creeping pose: |f| err %.2e N, |tau| err %.2e "
+        "N m\n",
+        wrench_error.x(), wrench_error.y());
+    EXPECT_LT(wrench_error.x(), 0.06);
+    EXPECT_LT(wrench_error.y(), 0.005);
+    previous = rate40;
+  }
+}
+
+// A 10 s transport of the gripped 80 mm off-centre block: speedl legs of 0.3 m/s back and forth
+// along base x and y, ramped at 1.5 m/s^2 (an admittance transport's accelerations). Returns the
+// payload's rotation in the grasp [rad].
+double transport_rotation_rad(double mu) {
+  WorldParams p = WorldParams::defaults();
+  p.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.50, 0.25);
+  p.payload.start = PayloadStart::kInGripper;
+  p.payload.com_offset_block_m = Eigen::Vector3d(0.080, 0.0, 0.0);
+  p.pad_friction = mu;
+  World world(p);
+  for (int i = 0; i < 100; ++i) world.step_control();
+  const Eigen::Matrix3d R0 = world.payload_truth().T_pads_block.linear();
+  const int ticks = static_cast<int>(10.0 / kControlPeriodS);
+  for (int i = 0; i < ticks; ++i) {
+    const int leg = (i * 2) / 1000 % 4;  // 1 s legs
+    Vector6d twist = Vector6d::Zero();
+    twist[leg % 2] = leg < 2 ? 0.3 : -0.3;
+    if (i % 500 > 400) twist.setZero();  // stop between the points
+    world.set_speedl(twist, 1.5);
+    world.step_control();
+  }
+  const Eigen::Matrix3d R1 = world.payload_truth().T_pads_block.linear();
+  return Eigen::AngleAxisd(R0.transpose() * R1).angle();
+}
+
+// Above the creep onset (mu_slip / lambda_0, plus 15 % for the transport's accelerations) the
+// block turns < 0.05 deg in 10 s of transport; at half the gross-slip threshold > 5 deg.
+TEST(BulletWorld, TransportAboveThresholdHoldsAndWellBelowSlips) {
+  const WorldParams d = WorldParams::defaults();
+  const double mu_slip = model_slip_mu(0.080, 100.0);
+  const double mu_stick = mu_slip / d.creep_onset_load_ratio;
+  const double above = transport_rotation_rad(1.15 * mu_stick);
+  const double below = transport_rotation_rad(0.5 * mu_slip);
+  std::printf(
+      "transport 10 s: mu %.3f (1.15 x creep onset %.3f) turns %.4f deg; mu %.3f (0.5 x "
+      "slip %.3f) turns %.2f deg\n",
+      1.15 * mu_stick, mu_stick, above * 180.0 / robot::kPi, 0.5 * mu_slip, mu_slip,
+      below * 180.0 / robot::kPi);
+  EXPECT_LT(above, 0.05 * robot::kPi / 180.0);
+  EXPECT_GT(below, 5.0 * robot::kPi / 180.0);
+}
+#endif
+
+// Placement physics: the block, held at the place height over the bar, is released by opening
+// the fingers; after 2 s the physics says whether it rests on the bar. CoM over the bar: it
+// balances; CoM 30 mm beyond the bar's edge: it topples.
+TEST(BulletWorld, ReleasedBlockBalancesOnlyWithComOverTheBar) {
+  for (const bool com_over_bar : {true, false}) {
+    WorldParams p = WorldParams::defaults();
+    p.payload.start = PayloadStart::kInGripper;
+    p.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
+    // tool down: block axes = base axes, CoM at TCP x - 85 mm
+    const double com_x =
+        p.bar_center_xy_base_m.x() + (com_over_bar ? 0.0 : 0.5 * p.bar_width_m + 0.030);
+    p.start_tcp_position_base_m =
+        Eigen::Vector3d(com_x + 0.085, p.bar_center_xy_base_m.y(),
+                        p.bar_top_z_m + 0.5 * p.payload.size_m.z() + 0.001);
+    World world(p);
+    for (int i = 0; i < 100; ++i) world.step_control();  // grasp
+    EXPECT_EQ(world.held_payload(), 0);
+    EXPECT_FALSE(world.resting_on_support(0));
+    world.set_gripper(false);
+    for (int i = 0; i < static_cast<int>(2.0 / kControlPeriodS); ++i) world.step_control();
+    const PayloadTruth t = world.payload_truth(0);
+    const double tilt_deg =
+        std::acos(std::clamp(t.T_base_block.linear()(2, 2), -1.0, 1.0)) * 180.0 / robot::kPi;
+    const bool rests = world.resting_on_support(0);
+    std::printf("released, CoM %s: tilt %.2f deg after 2 s, resting_on_support %d, held %d\n",
+                com_over_bar ? "over the bar" : "30 mm beyond its edge", tilt_deg, rests ? 1 : 0,
+                world.held_payload());
+    EXPECT_EQ(world.held_payload(), -1);
+    EXPECT_EQ(rests, com_over_bar);
+    if (com_over_bar) {
+      EXPECT_LT(tilt_deg, 1.0);
+    } else {
+      EXPECT_GT(tilt_deg, 5.0);
+    }
+  }
+}
+
+// More than one payload: add_payload spawns blocks at rest with their own ids and truths; a
+// block placed on the bar rests on the support, one on the table does not.
+TEST(BulletWorld, AddedPayloadsHaveIdsAndSupportVerdicts) {
+  WorldParams p = WorldParams::defaults();
+  p.payload.start = PayloadStart::kOnTable;
+  p.payload.table_position_base_m = Eigen::Vector3d(0.0, 0.68, 0.0);
+  World world(p);
+  EXPECT_EQ(world.payload_count(), 1);
+  PayloadSpec on_bar;
+  on_bar.size_m = Eigen::Vector3d(0.100, 0.040, 0.040);
+  on_bar.mass_kg = 0.5;
+  on_bar.table_position_base_m =
+      Eigen::Vector3d(p.bar_center_xy_base_m.x(), p.bar_center_xy_base_m.y(), 0.0);
+  const int id = world.add_payload(on_bar);
+  EXPECT_EQ(id, 1);
+  EXPECT_EQ(world.payload_count(), 2);
+  EXPECT_EQ(world.payload_truth(1).mass_kg, 0.5);
+  EXPECT_NEAR(world.payload_truth(1).com_base_m.z(), p.bar_top_z_m + 0.020, 1e-9);
+  EXPECT_EQ(world.payload_truth(7).mass_kg, 0.0);
+  PayloadSpec bad = on_bar;
+  bad.mass_kg = -1.0;
+  EXPECT_THROW(world.add_payload(bad), std::invalid_argument);
+  for (int i = 0; i < 250; ++i) world.step_control();
+  EXPECT_TRUE(world.resting_on_support(1));
+  EXPECT_FALSE(world.resting_on_support(0));  // on the table
+  EXPECT_FALSE(world.resting_on_support(2));
+  EXPECT_EQ(world.held_payload(), -1);
+}
+
+// Stacking: a block released onto a block that rests on the bar rests on the support through
+// it; released onto a block lying on the table it does not.
+TEST(BulletWorld, StackedBlockRestsOnSupportThroughTheBlockBelow) {
+  for (const bool on_bar : {true, false}) {
+    WorldParams p = WorldParams::defaults();
+    const Eigen::Vector2d xy = on_bar ? p.bar_center_xy_base_m : Eigen::Vector2d(0.0, 0.68);
+    const double support_z = on_bar ? p.bar_top_z_m : p.table_top_z_m;
+    p.payload.start = PayloadStart::kInGripper;  // id 0, held over the lower block
+    p.start_tcp_position_base_m =
+        Eigen::Vector3d(xy.x(), xy.y(), support_z + 1.5 * p.payload.size_m.z() + 0.001);
+    World world(p);
+    PayloadSpec lower;  // id 1, centred CoM
+    lower.table_position_base_m = Eigen::Vector3d(xy.x(), xy.y(), 0.0);
+    ASSERT_EQ(world.add_payload(lower), 1);
+    for (int i = 0; i < 100; ++i) world.step_control();
+    EXPECT_EQ(world.held_payload(), 0);
+    world.set_gripper(false);
+    for (int i = 0; i < static_cast<int>(2.0 / kControlPeriodS); ++i) world.step_control();
+    const double top_z = world.payload_truth(0).T_base_block.translation().z();
+    std::printf("stack on the %s: top block centre %.1f mm above the support, verdicts %d %d\n",
+                on_bar ? "bar" : "table", (top_z - support_z) * 1e3,
+                world.resting_on_support(0) ? 1 : 0, world.resting_on_support(1) ? 1 : 0);
+    EXPECT_NEAR(top_z, support_z + 1.5 * p.payload.size_m.z(), 2e-3);
+    EXPECT_EQ(world.resting_on_support(1), on_bar);
+    EXPECT_EQ(world.resting_on_support(0), on_bar);
   }
 }
 

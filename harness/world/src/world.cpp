@@ -47,6 +47,14 @@ constexpr double kPadMovingSpeed = 1e-3;
 constexpr double kPadClosedMargin = 2e-3;
 // Pads start this far from the block when the payload starts in the gripper [m].
 constexpr double kPadStartGap = 5e-4;
+// A payload is held when each pad presses it with more than this [N].
+constexpr double kHeldNormalForce = 1.0;
+// Creep law: 1 - lambda is floored at this (the rate is capped anyway).
+constexpr double kCreepEps = 1e-3;
+// resting_on_support: at rest below these speeds [m/s], [rad/s]; touching within [m].
+constexpr double kRestSpeed = 5e-3;
+constexpr double kRestAngularSpeed = 0.05;
+constexpr double kTouchDistance = 1e-3;
 // The gear constraint's impulse bound is generous; its drift correction is gentle.
 constexpr double kGearMaxForce = 1.0e4;
 constexpr double kGearErp = 0.1;
@@ -91,6 +99,17 @@ Eigen::Matrix3d box_inertia(double mass_kg, const Eigen::Vector3d& size_m) {
   const Eigen::Vector3d s2 = size_m.cwiseAbs2();
   return Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()).asDiagonal() *
          (mass_kg / 12.0);
+}
+
+// Mean distance from the centre of a uniform a x b rectangle [m] (as in grasp_friction.hpp).
+double rectangle_mean_radius(double a_m, double b_m) {
+  const double p = 0.5 * a_m;
+  const double q = 0.5 * b_m;
+  const double d = std::hypot(p, q);
+  const double quarter =
+      (2.0 * p * q * d + p * p * p * std::log((q + d) / p) + q * q * q * std::log((p + d) / q)) /
+      6.0;
+  return quarter / (p * q);
 }
 
 Eigen::Matrix3d point_inertia(double mass_kg, const Eigen::Vector3d& d) {
@@ -147,6 +166,13 @@ void WorldParams::validate() const {
   require(
       std::isfinite(pad_footprint_scale) && pad_footprint_scale > 0.0 && pad_footprint_scale <= 1.0,
       "pad_footprint_scale", pad_footprint_scale, "(0, 1]");
+  require(std::isfinite(creep_rate_gain_rad_per_s) && creep_rate_gain_rad_per_s >= 0.0,
+          "creep_rate_gain_rad_per_s", creep_rate_gain_rad_per_s, ">= 0");
+  require(std::isfinite(creep_onset_load_ratio) && creep_onset_load_ratio >= 0.0 &&
+              creep_onset_load_ratio < 1.0,
+          "creep_onset_load_ratio", creep_onset_load_ratio, "[0, 1)");
+  require(std::isfinite(creep_max_rate_rad_per_s) && creep_max_rate_rad_per_s > 0.0,
+          "creep_max_rate_rad_per_s", creep_max_rate_rad_per_s, "> 0");
   require(std::isfinite(pad_friction) && pad_friction >= 0.0 && pad_friction <= 10.0,
           "pad_friction", pad_friction, "0..10");
   require(std::isfinite(table_friction) && table_friction >= 0.0 && table_friction <= 10.0,
@@ -329,16 +355,24 @@ struct World::Impl {
   std::array<btMultiBodyJointMotor*, 2> pad_motors{};
   std::unique_ptr<btMultiBodyJointFeedback> feedback;
   std::vector<std::unique_ptr<btRigidBody>> statics;
-  std::unique_ptr<btRigidBody> payload;
+  // payloads, id = index; each with its block frame relative to its CoM frame and its spec
+  struct Payload {
+    std::unique_ptr<btRigidBody> body;
+    Eigen::Isometry3d T_block_com = Eigen::Isometry3d::Identity();
+    PayloadSpec spec;
+  };
+  std::vector<Payload> payloads;
   std::vector<const btCollisionObject*> gripper_objects;  // colliders of wrench_links
+  const btCollisionObject* bar_object = nullptr;
+  const btCollisionObject* table_object = nullptr;
+  double pad_mean_radius_m = 0.0;  // rho_bar of the real (URDF) pad face
+  int held_payload = -1;           // last physics step
+  double creep_angle_rad = 0.0;    // total turned by the creep law
 
   MultiBodyView arm;
   MultiBodyView grip_own;
   MultiBodyView* grip = &arm;
   bool split = false;
-
-  // payload ground truth
-  Eigen::Isometry3d T_block_com = Eigen::Isometry3d::Identity();
 
   // gripper servo
   bool gripper_closing = false;
@@ -356,7 +390,7 @@ struct World::Impl {
   // threw half-way (the World destructor does not run then).
   ~Impl() {
     if (!world) return;
-    if (payload) world->removeRigidBody(payload.get());
+    for (auto& p : payloads) world->removeRigidBody(p.body.get());
     for (auto& body : statics) world->removeRigidBody(body.get());
     for (auto& c : constraints) world->removeMultiBodyConstraint(c.get());
     for (auto& c : colliders) world->removeCollisionObject(c.get());
@@ -601,15 +635,19 @@ World::World(const WorldParams& params) : params_(params), impl_(std::make_uniqu
     const bool is_pad = b == pad_bodies[0] || b == pad_bodies[1];
     Body body = bodies[static_cast<std::size_t>(b)];
     if (is_pad) {
-      // shrink the contact face (the box sides across the closing axis), see pad_footprint_scale
+      // shrink the contact face (the box sides across the closing axis), see pad_footprint_scale;
+      // the real face (first box) gives the mean radius of the creep model
+      std::vector<double> face;
       for (detail::BoxGeom& box : body.boxes) {
         for (Eigen::Index i = 0; i < 3; ++i) {
           const Eigen::Vector3d side_body = box.T_body_box.linear().col(i);
           if (std::abs(side_body.dot(body.axis_body)) < 0.5) {
+            if (&box == &body.boxes.front()) face.push_back(2.0 * box.half_extents_m[i]);
             box.half_extents_m[i] *= params_.pad_footprint_scale;
           }
         }
       }
+      if (face.size() == 2) m.pad_mean_radius_m = rectangle_mean_radius(face[0], face[1]);
     }
     auto collider = std::make_unique<btMultiBodyLinkCollider>(&mb, link);
     collider->setCollisionShape(
@@ -715,71 +753,23 @@ World::World(const WorldParams& params) : params_(params), impl_(std::make_uniqu
     auto body = std::make_unique<btRigidBody>(ci);
     m.world->addRigidBody(body.get(), kGroupStatic, kGroupArm | kGroupPad | kGroupPayload);
     m.statics.push_back(std::move(body));
+    return static_cast<const btCollisionObject*>(m.statics.back().get());
   };
-  add_static_box(
+  m.table_object = add_static_box(
       Eigen::Vector3d(params_.table_center_xy_base_m.x(), params_.table_center_xy_base_m.y(),
                       params_.table_top_z_m - 0.5 * params_.table_thickness_m),
       Eigen::Vector3d(params_.table_size_xy_m.x(), params_.table_size_xy_m.y(),
                       params_.table_thickness_m));
   if (params_.bar_enabled) {
     const double h = params_.bar_top_z_m - params_.table_top_z_m;
-    add_static_box(
+    m.bar_object = add_static_box(
         Eigen::Vector3d(params_.bar_center_xy_base_m.x(), params_.bar_center_xy_base_m.y(),
                         params_.table_top_z_m + 0.5 * h),
         Eigen::Vector3d(params_.bar_width_m, params_.bar_length_m, h));
   }
 
-  // Payload: a uniform box of mass (1 - a) m plus a point mass a m at c / a, so the CoM is at c;
-  // a is the smallest fraction that keeps the point within 90 % of the half extents.
   if (with_payload) {
-    const Eigen::Vector3d c = spec.com_offset_block_m;
-    const Eigen::Vector3d half = 0.5 * spec.size_m;
-    double a = 0.0;
-    for (int i = 0; i < 3; ++i) a = std::max(a, std::abs(c[i]) / (0.9 * half[i]));
-    a = std::min(a, 1.0);
-    const double m_total = spec.mass_kg;
-    Eigen::Matrix3d I_com =
-        box_inertia((1.0 - a) * m_total, spec.size_m) + point_inertia((1.0 - a) * m_total, -c);
-    if (a > 0.0) I_com += point_inertia(a * m_total, c / a - c);
-    Eigen::Matrix3d R;
-    Eigen::Vector3d diag;
-    principal_axes(I_com, R, diag);
-    m.T_block_com = Eigen::Isometry3d::Identity();
-    m.T_block_com.linear() = R;
-    m.T_block_com.translation() = c;
-
-    auto compound = std::make_unique<btCompoundShape>();
-    m.shapes.push_back(std::make_unique<btBoxShape>(to_bt(half)));
-    compound->addChildShape(to_bt(m.T_block_com.inverse()), m.shapes.back().get());
-    btCollisionShape* shape = compound.get();
-    m.shapes.push_back(std::move(compound));
-
-    Eigen::Isometry3d T_world_block = Eigen::Isometry3d::Identity();
-    if (spec.start == PayloadStart::kOnTable) {
-      // rests on the bar if its footprint (long side along base x) overlaps it, else on the table
-      const Eigen::Vector3d& p = spec.table_position_base_m;
-      const bool on_bar = params_.bar_enabled &&
-                          std::abs(p.x() - params_.bar_center_xy_base_m.x()) <
-                              half.x() + 0.5 * params_.bar_width_m &&
-                          std::abs(p.y() - params_.bar_center_xy_base_m.y()) <
-                              half.y() + 0.5 * params_.bar_length_m;
-      T_world_block.translation() = p;
-      T_world_block.translation().z() =
-          (on_bar ? params_.bar_top_z_m : params_.table_top_z_m) + half.z();
-    } else {
-      // block z up, block x along tool x, grasp point at the TCP
-      const Eigen::Isometry3d T_world_tcp = m.grip->world_body_pose(m.flange_link) * m.T_flange_tcp;
-      T_world_block = T_world_tcp * Eigen::AngleAxisd(robot::kPi, Eigen::Vector3d::UnitX()) *
-                      Eigen::Translation3d(-spec.grasp_point_m, 0.0, 0.0);
-    }
-    btRigidBody::btRigidBodyConstructionInfo ci(m_total, nullptr, shape, to_bt(diag));
-    ci.m_startWorldTransform = to_bt(T_world_block * m.T_block_com);
-    ci.m_friction = 1.0;  // Bullet multiplies frictions: pad and table coefficients apply as set
-    ci.m_linearDamping = 0.0;
-    ci.m_angularDamping = 0.0;
-    m.payload = std::make_unique<btRigidBody>(ci);
-    m.payload->setActivationState(DISABLE_DEACTIVATION);
-    m.world->addRigidBody(m.payload.get(), kGroupPayload, kGroupArm | kGroupPad | kGroupStatic);
+    add_payload(spec);
     if (spec.start == PayloadStart::kInGripper) set_gripper(true);
   }
 
@@ -894,6 +884,7 @@ void World::step_physics() {
   m.world->stepSimulation(dt, 0, dt);
   m.update_kinematics();
   update_wrench(dt);
+  grasp_creep_step(dt);
   time_s_ += dt;
 }
 
@@ -1065,15 +1056,92 @@ GripperState World::gripper_state() const {
 }
 
 bool World::has_payload() const {
-  return impl_->payload != nullptr;
+  return !impl_->payloads.empty();
+}
+
+int World::payload_count() const {
+  return static_cast<int>(impl_->payloads.size());
+}
+
+int World::add_payload(const PayloadSpec& spec_in) {
+  Impl& m = *impl_;
+  PayloadSpec spec = spec_in;
+  {
+    WorldParams check = params_;
+    check.payload = spec;
+    check.validate();  // names the bad payload field
+  }
+  if (spec.start == PayloadStart::kNone) spec.start = PayloadStart::kOnTable;
+  if (spec.start == PayloadStart::kInGripper && (!m.has_gripper || !m.payloads.empty())) {
+    throw std::invalid_argument(
+        "PayloadSpec.start: kInGripper only for the first payload, with the gripper");
+  }
+  // Payload: a uniform box of mass (1 - a) m plus a point mass a m at c / a, so the CoM is at c;
+  // a is the smallest fraction that keeps the point within 90 % of the half extents.
+  const Eigen::Vector3d c = spec.com_offset_block_m;
+  const Eigen::Vector3d half = 0.5 * spec.size_m;
+  double a = 0.0;
+  for (int i = 0; i < 3; ++i) a = std::max(a, std::abs(c[i]) / (0.9 * half[i]));
+  a = std::min(a, 1.0);
+  const double m_total = spec.mass_kg;
+  Eigen::Matrix3d I_com =
+      box_inertia((1.0 - a) * m_total, spec.size_m) + point_inertia((1.0 - a) * m_total, -c);
+  if (a > 0.0) I_com += point_inertia(a * m_total, c / a - c);
+  Eigen::Matrix3d R;
+  Eigen::Vector3d diag;
+  principal_axes(I_com, R, diag);
+  Impl::Payload payload;
+  payload.spec = spec;
+  payload.T_block_com.linear() = R;
+  payload.T_block_com.translation() = c;
+
+  auto compound = std::make_unique<btCompoundShape>();
+  m.shapes.push_back(std::make_unique<btBoxShape>(to_bt(half)));
+  compound->addChildShape(to_bt(payload.T_block_com.inverse()), m.shapes.back().get());
+  btCollisionShape* shape = compound.get();
+  m.shapes.push_back(std::move(compound));
+
+  Eigen::Isometry3d T_world_block = Eigen::Isometry3d::Identity();
+  if (spec.start == PayloadStart::kOnTable) {
+    // rests on the bar if its footprint (long side along base x) overlaps it, else on the table
+    const Eigen::Vector3d& p = spec.table_position_base_m;
+    const bool on_bar =
+        params_.bar_enabled &&
+        std::abs(p.x() - params_.bar_center_xy_base_m.x()) < half.x() + 0.5 * params_.bar_width_m &&
+        std::abs(p.y() - params_.bar_center_xy_base_m.y()) < half.y() + 0.5 * params_.bar_length_m;
+    T_world_block.translation() = p;
+    T_world_block.translation().z() =
+        (on_bar ? params_.bar_top_z_m : params_.table_top_z_m) + half.z();
+  } else {
+    // block z up, block x along tool x, grasp point at the TCP
+    const Eigen::Isometry3d T_world_tcp = m.grip->world_body_pose(m.flange_link) * m.T_flange_tcp;
+    T_world_block = T_world_tcp * Eigen::AngleAxisd(robot::kPi, Eigen::Vector3d::UnitX()) *
+                    Eigen::Translation3d(-spec.grasp_point_m, 0.0, 0.0);
+  }
+  btRigidBody::btRigidBodyConstructionInfo ci(m_total, nullptr, shape, to_bt(diag));
+  ci.m_startWorldTransform = to_bt(T_world_block * payload.T_block_com);
+  ci.m_friction = 1.0;  // Bullet multiplies frictions: pad and table coefficients apply as set
+  ci.m_linearDamping = 0.0;
+  ci.m_angularDamping = 0.0;
+  payload.body = std::make_unique<btRigidBody>(ci);
+  payload.body->setActivationState(DISABLE_DEACTIVATION);
+  m.world->addRigidBody(payload.body.get(), kGroupPayload,
+                        kGroupArm | kGroupPad | kGroupStatic | kGroupPayload);
+  m.payloads.push_back(std::move(payload));
+  return static_cast<int>(m.payloads.size()) - 1;
 }
 
 PayloadTruth World::payload_truth() const {
+  return payload_truth(0);
+}
+
+PayloadTruth World::payload_truth(int id) const {
   const Impl& m = *impl_;
   PayloadTruth t;
-  if (!m.payload) return t;
-  const Eigen::Isometry3d T_world_com = to_eigen(m.payload->getWorldTransform());
-  t.T_base_block = T_world_com * m.T_block_com.inverse();
+  if (id < 0 || id >= static_cast<int>(m.payloads.size())) return t;
+  const Impl::Payload& p = m.payloads[static_cast<std::size_t>(id)];
+  const Eigen::Isometry3d T_world_com = to_eigen(p.body->getWorldTransform());
+  t.T_base_block = T_world_com * p.T_block_com.inverse();
   Eigen::Isometry3d T_world_pads = m.grip->world_body_pose(m.flange_link);
   if (m.has_gripper) {
     T_world_pads.translation() = 0.5 * (m.grip->world_com_pose(m.pad_links[0]).translation() +
@@ -1081,13 +1149,209 @@ PayloadTruth World::payload_truth() const {
   }
   t.T_pads_block = T_world_pads.inverse() * t.T_base_block;
   t.com_base_m = T_world_com.translation();
-  t.velocity_base_m_per_s = to_eigen(m.payload->getLinearVelocity());
-  t.mass_kg = params_.payload.mass_kg;
-  t.com_offset_block_m = m.T_block_com.translation();
-  const Eigen::Matrix3d R_block_com = m.T_block_com.linear();
+  t.velocity_base_m_per_s = to_eigen(p.body->getLinearVelocity());
+  t.mass_kg = p.spec.mass_kg;
+  t.com_offset_block_m = p.T_block_com.translation();
+  const Eigen::Matrix3d R_block_com = p.T_block_com.linear();
   t.inertia_com_block_kg_m2 =
-      R_block_com * to_eigen(m.payload->getLocalInertia()).asDiagonal() * R_block_com.transpose();
+      R_block_com * to_eigen(p.body->getLocalInertia()).asDiagonal() * R_block_com.transpose();
   return t;
+}
+
+double World::creep_angle_rad() const {
+  return impl_->creep_angle_rad;
+}
+
+int World::held_payload() const {
+  return impl_->held_payload;
+}
+
+namespace {
+// Whether the manifold has a point closer than the margin (touching).
+bool touching(const btPersistentManifold& manifold) {
+  for (int j = 0; j < manifold.getNumContacts(); ++j) {
+    if (manifold.getContactPoint(j).getDistance() < kTouchDistance) return true;
+  }
+  return false;
+}
+}  // namespace
+
+bool World::resting_on_support(int id, double tolerance_deg) const {
+  const Impl& m = *impl_;
+  const int n = static_cast<int>(m.payloads.size());
+  if (id < 0 || id >= n || !m.bar_object) return false;
+  // supported[i]: i rests on the bar, directly or through a stack; filled from the bar up
+  std::vector<char> supported(static_cast<std::size_t>(n), 0);
+  auto at_rest = [&](int i) {
+    const Impl::Payload& p = m.payloads[static_cast<std::size_t>(i)];
+    const btRigidBody& b = *p.body;
+    const Eigen::Matrix3d R =
+        to_eigen(b.getWorldTransform()).linear() * p.T_block_com.linear().transpose();
+    const double tilt_deg = std::acos(std::clamp(R(2, 2), -1.0, 1.0)) * 180.0 / robot::kPi;
+    return b.getLinearVelocity().length() < kRestSpeed &&
+           b.getAngularVelocity().length() < kRestAngularSpeed && tilt_deg < tolerance_deg;
+  };
+  auto toucher = [&](const btPersistentManifold& mf, const btCollisionObject* self) {
+    return mf.getBody0() == self ? mf.getBody1() : mf.getBody0();
+  };
+  // contacts of each payload: bar, table, gripper, other payloads (and which one lies below)
+  std::vector<char> on_bar(static_cast<std::size_t>(n), 0), on_table_or_gripper = on_bar;
+  std::vector<std::vector<int>> below(static_cast<std::size_t>(n));
+  const int manifolds = m.dispatcher->getNumManifolds();
+  for (int k = 0; k < manifolds; ++k) {
+    const btPersistentManifold* mf = m.dispatcher->getManifoldByIndexInternal(k);
+    if (!touching(*mf)) continue;
+    for (int i = 0; i < n; ++i) {
+      const btCollisionObject* self = m.payloads[static_cast<std::size_t>(i)].body.get();
+      if (mf->getBody0() != self && mf->getBody1() != self) continue;
+      const btCollisionObject* other = toucher(*mf, self);
+      const std::size_t si = static_cast<std::size_t>(i);
+      if (other == m.bar_object) {
+        on_bar[si] = 1;
+      } else if (other == m.table_object ||
+                 std::find(m.gripper_objects.begin(), m.gripper_objects.end(), other) !=
+                     m.gripper_objects.end()) {
+        on_table_or_gripper[si] = 1;
+      } else {
+        for (int o = 0; o < n; ++o) {
+          if (m.payloads[static_cast<std::size_t>(o)].body.get() == other &&
+              m.payloads[static_cast<std::size_t>(o)].body->getWorldTransform().getOrigin().z() <
+                  self->getWorldTransform().getOrigin().z()) {
+            below[si].push_back(o);
+          }
+        }
+      }
+    }
+  }
+  // a payload counts if at rest, level, clear of table and gripper, and on the bar or on a
+  // counted payload (iterate to a fixed point: n passes settle any stack)
+  for (int pass = 0; pass < n; ++pass) {
+    for (int i = 0; i < n; ++i) {
+      const std::size_t si = static_cast<std::size_t>(i);
+      if (supported[si] || on_table_or_gripper[si] || !at_rest(i)) continue;
+      bool ok = on_bar[si] != 0;
+      for (int o : below[si]) ok = ok || supported[static_cast<std::size_t>(o)] != 0;
+      supported[si] = ok ? 1 : 0;
+    }
+  }
+  return supported[static_cast<std::size_t>(id)] != 0;
+}
+
+void World::grasp_creep_step(double dt_s) {
+  Impl& m = *impl_;
+  m.held_payload = -1;
+  if (!m.has_gripper || m.payloads.empty()) return;
+  const Eigen::Vector3d pad_c[2] = {m.grip->world_com_pose(m.pad_links[0]).translation(),
+                                    m.grip->world_com_pose(m.pad_links[1]).translation()};
+  Eigen::Vector3d axis = pad_c[1] - pad_c[0];
+  if (axis.norm() < 1e-9) return;
+  axis.normalize();  // closing axis, left to right
+  const Eigen::Vector3d centre = 0.5 * (pad_c[0] + pad_c[1]);
+  // Loads each pad puts on each payload: normal force, tangential force, torque about the
+  // closing axis through the pads' midpoint; a payload touching both pads is held.
+  const std::size_t n = m.payloads.size();
+  struct Load {
+    double N = 0.0;
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    double tau = 0.0;
+  };
+  std::vector<std::array<Load, 2>> loads(n);
+  const int manifolds = m.dispatcher->getNumManifolds();
+  for (int k = 0; k < manifolds; ++k) {
+    const btPersistentManifold* mf = m.dispatcher->getManifoldByIndexInternal(k);
+    const btCollisionObject* a = mf->getBody0();
+    const btCollisionObject* b = mf->getBody1();
+    int pad = -1;
+    bool pad_is_a = false;
+    for (int p = 0; p < 2; ++p) {
+      const btCollisionObject* obj = m.gripper_objects[static_cast<std::size_t>(p) + 1];
+      if (obj == a || obj == b) {
+        pad = p;
+        pad_is_a = obj == a;
+      }
+    }
+    if (pad < 0) continue;
+    const btCollisionObject* other = pad_is_a ? b : a;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (m.payloads[i].body.get() != other) continue;
+      Load& load = loads[i][static_cast<std::size_t>(pad)];
+      for (int j = 0; j < mf->getNumContacts(); ++j) {
+        const btManifoldPoint& pt = mf->getContactPoint(j);
+        const btVector3 impulse = pt.m_normalWorldOnB * pt.m_appliedImpulse +
+                                  pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
+                                  pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
+        // force on the payload (impulse is on body A)
+        const Eigen::Vector3d f = to_eigen(impulse) * ((pad_is_a ? -1.0 : 1.0) / dt_s);
+        const Eigen::Vector3d x =
+            to_eigen(pad_is_a ? pt.getPositionWorldOnB() : pt.getPositionWorldOnA());
+        const double fn = f.dot(axis);
+        load.N += std::abs(fn);
+        load.f += f - fn * axis;
+        load.tau += (x - centre).cross(f).dot(axis);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (loads[i][0].N > kHeldNormalForce && loads[i][1].N > kHeldNormalForce) {
+      m.held_payload = static_cast<int>(i);
+      break;
+    }
+  }
+  if (m.held_payload < 0 || params_.creep_rate_gain_rad_per_s <= 0.0) return;
+  const std::size_t h = static_cast<std::size_t>(m.held_payload);
+  // Load ratio of the grasp (the two pads' elliptic limit surface of the real pad,
+  // grasp_friction.hpp), from the summed loads, so how the solver shares them between the pads
+  // does not matter: lambda = sqrt((f / (mu N))^2 + (tau / (mu N rho_bar))^2), N = N_1 + N_2.
+  const double mu = params_.pad_friction;
+  const double rho = m.pad_mean_radius_m;
+  const double n_sum = loads[h][0].N + loads[h][1].N;
+  const double cap = mu * n_sum;
+  if (cap <= 0.0 || rho <= 0.0) return;
+  const Eigen::Vector3d g_f = (loads[h][0].f + loads[h][1].f) / cap;
+  const double g_tau = (loads[h][0].tau + loads[h][1].tau) / (cap * rho);
+  const double lambda = std::sqrt(g_tau * g_tau + g_f.squaredNorm());
+  const double lambda0 = params_.creep_onset_load_ratio;
+  if (lambda <= lambda0) return;
+  const double rate = std::min(
+      params_.creep_max_rate_rad_per_s,
+      params_.creep_rate_gain_rad_per_s * (lambda - lambda0) / std::max(kCreepEps, 1.0 - lambda));
+  // Direction: normal to the limit surface, against the friction the pads exert (the payload
+  // gives way to its load), scaled so a pure torque turns at `rate` and a pure force slides at
+  // rate * rho_bar.
+  const double g_norm = lambda;
+  const double angle = -rate * dt_s * g_tau / g_norm;
+  const Eigen::Vector3d shift = -rate * dt_s * rho * g_f / g_norm;
+  // Move the payload relative to the pads (quasi-static: its velocity stays the pads'), about
+  // the closing axis through the pads' midpoint, and move the pad-payload contact anchors on the
+  // payload back by the creep (the contact slid: the anchor stays with the pad).
+  btRigidBody& body = *m.payloads[h].body;
+  const Eigen::Isometry3d T_old = to_eigen(body.getWorldTransform());
+  Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+  D.linear() = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+  D.translation() = centre - D.linear() * centre + shift;
+  const Eigen::Isometry3d T_new = D * T_old;
+  const btTransform T_bt = to_bt(T_new);
+  body.setWorldTransform(T_bt);
+  body.setCenterOfMassTransform(T_bt);
+  // anchor point on the payload: the material point L keeps its world place T_old L (its drift
+  // from the pad's anchor, which Bullet's anchor correction works off, is kept)
+  const btTransform T_shift = T_bt.inverse() * to_bt(T_old);
+  for (int k = 0; k < manifolds; ++k) {
+    btPersistentManifold* mf = m.dispatcher->getManifoldByIndexInternal(k);
+    const bool payload_a = mf->getBody0() == &body;
+    if (!payload_a && mf->getBody1() != &body) continue;
+    const btCollisionObject* other = payload_a ? mf->getBody1() : mf->getBody0();
+    if (other != m.gripper_objects[1] && other != m.gripper_objects[2]) continue;
+    for (int j = 0; j < mf->getNumContacts(); ++j) {
+      btManifoldPoint& pt = mf->getContactPoint(j);
+      if (payload_a) {
+        pt.m_localPointA = T_shift * pt.m_localPointA;
+      } else {
+        pt.m_localPointB = T_shift * pt.m_localPointB;
+      }
+    }
+  }
+  m.creep_angle_rad += std::abs(angle);
 }
 
 std::vector<MassPoint> World::gripper_mass_points() const {

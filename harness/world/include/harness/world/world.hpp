@@ -21,6 +21,15 @@
 /// never settle on the block and the stick threshold of an off-centre hold more than doubles;
 /// 30 shift it by 4-16 %); bench_world measures them.
 ///
+/// Grasp: Bullet's friction on soft, force-limited pads whose contact face is calibrated
+/// (WorldParams::pad_footprint_scale 0.62) so that gross slip of an off-centre payload starts
+/// where the uniform-pressure pad model of harness/analysis/grasp_friction.hpp says (within a
+/// few per cent at 80 mm / 100 N, 50 mm / 100 N and 80 mm / 60 N), and moves 3 % with 5 times
+/// the solver iterations. Micro-slip below that is not left to the solver (Bullet's own creep is
+/// unconverged friction): a creep law on the grasp's load ratio moves the held payload relative
+/// to the pads (WorldParams::creep_rate_gain_rad_per_s); its rate is the law's, within 2 %, at
+/// 40 and at 200 iterations, and the wrench follows the creeping pose.
+///
 /// Throws std::invalid_argument from the constructor (bad parameters, unreadable URDF,
 /// unreachable start pose). Stepping does not throw; it is not real-time safe (Bullet allocates).
 /// Deterministic: the same parameters and commands give the same trajectory bit for bit. One
@@ -125,8 +134,33 @@ class World {
   const std::array<double, 2>& pad_normal_forces() const { return pad_normal_force_N_; }
   /// whether a payload exists
   bool has_payload() const;
-  /// payload ground truth; zeros without a payload
+  /// payload ground truth of payload 0; zeros without a payload
   PayloadTruth payload_truth() const;
+  /// Spawns another box payload at rest and returns its id (the one of WorldParams::payload, if
+  /// any, is id 0; ids count up in the order of creation). `spec.start` kOnTable or kNone: the
+  /// block is placed like PayloadStart::kOnTable at `spec.table_position_base_m` (on the bar if
+  /// its footprint overlaps it, else on the table; nothing checks for other blocks there).
+  /// kInGripper is only allowed for the first payload of a world with the gripper. Throws
+  /// std::invalid_argument on a bad spec (like WorldParams::validate()). Payloads collide with
+  /// each other, so they can be stacked.
+  int add_payload(const PayloadSpec& spec);
+  /// number of payloads
+  int payload_count() const;
+  /// ground truth of payload `id`; zeros for an id out of range
+  PayloadTruth payload_truth(int id) const;
+  /// id of the payload that touches both pads with more than 1 N each in the last physics step
+  /// (the first such id), or -1
+  int held_payload() const;
+  /// Physics verdict of a placement. True when payload `id` (a) is at rest: CoM speed below
+  /// 5 mm/s and angular speed below 0.05 rad/s; (b) is level: the angle between its block z axis
+  /// and base z is below tolerance_deg; (c) touches (contact distance below 1 mm) neither the
+  /// table nor the gripper; and (d) touches the support bar, or touches a payload whose centre is
+  /// lower and which itself satisfies (a)-(d) (a stack standing on the bar). False without a bar
+  /// or for an id out of range. Uses the contacts of the last physics step.
+  bool resting_on_support(int id, double tolerance_deg = 5.0) const;
+  /// total angle the grasp creep law turned the held payload relative to the pads so far [rad]
+  /// (WorldParams::creep_rate_gain_rad_per_s; zero with the creep off)
+  double creep_angle_rad() const;
   /// gripper body and the two pads (everything beyond the sensor but the payload); empty
   /// without the gripper
   std::vector<MassPoint> gripper_mass_points() const;
@@ -137,6 +171,7 @@ class World {
   struct Impl;
   void servo_step(double dt_s);
   void update_wrench(double dt_s);
+  void grasp_creep_step(double dt_s);
 
   WorldParams params_;
   std::unique_ptr<Impl> impl_;

@@ -79,13 +79,42 @@ struct WorldParams {
   double pad_contact_damping_N_s_per_m = 200.0;
   /// scale of the pads' contact face (both sides across the closing axis), (0, 1]. Bullet
   /// touches a flat pad at its four corners, which resists torsion like a pad of radius
-  /// rho_corner instead of a uniform-pressure pad's mean radius rho_mean (1.86 times more for the
-  /// 22 x 38 mm pad): an 80 mm off-centre 1 kg block at 100 N sticks from mu 0.21 where a real
-  /// pad needs 0.34. 1 / that ratio (0.534) moves the threshold to 0.40-0.42, within a quarter
-  /// of the real pad's. 1 keeps the URDF's pad.
-  double pad_footprint_scale = 1.0;
+  /// rho_corner instead of a uniform-pressure pad's mean radius rho_bar (1.86 times more for the
+  /// 22 x 38 mm pad): with the URDF's pad (1) an 80 mm off-centre 1 kg block at 100 N sticks from
+  /// mu 0.21 where the real pad (grasp_friction.hpp, elliptic limit surface) needs 0.338.
+  /// Calibrated: 0.62, fitted by scanning the scale (0.58 / 0.62 / 0.66 / 0.70) and pad friction
+  /// (steps of 0.01-0.04) for the smallest mu that turns the block < 1 deg in a 1 s hold with the
+  /// creep law off, default physics. At 0.62 the simulated gross-slip threshold is 0.34-0.35 (model
+  /// 0.338) for 80 mm / 100 N, 0.21 (model 0.215) for 50 mm / 100 N, 0.54-0.58 (model 0.564)
+  /// for 80 mm / 60 N, and 0.33 with 200 solver iterations (tests/harness_world). The geometric
+  /// guess 1 / 1.86 = 0.534 overshoots (0.38-0.42).
+  double pad_footprint_scale = 0.62;
   /// pad-object friction coefficient
   double pad_friction = 0.8;
+  /// Grasp creep (micro-slip) law, modelled on purpose (Bullet's own creep is unconverged
+  /// friction and vanishes with more solver iterations). Every physics step, from the contact
+  /// loads the two pads put on the held payload, summed (normal N = N_1 + N_2, tangential force f,
+  /// torque tau about the closing axis through the pads' midpoint), the grasp's load ratio on the
+  /// real pads' elliptic limit surface lambda = sqrt((f / (mu N))^2 + (tau / (mu N rho_bar))^2)
+  /// (rho_bar the mean radius of the URDF pad face, 11.7 mm for 38 x 22 mm; mu = pad_friction;
+  /// summed so that how the solver shares the load between the pads does not matter; it equals
+  /// grasp_friction.hpp's per-pad ratio for a symmetric grasp) gives the creep rate
+  ///   rate = min(creep_max_rate, k_creep (lambda - lambda_0) / max(1e-3, 1 - lambda))
+  /// for lambda > lambda_0 (none below),
+  /// and the payload is moved by it relative to the pads (rotation about the closing axis and a
+  /// slide along the tangential load, the direction normal to the limit surface, against the
+  /// friction; the contact anchors move with the pads). The motion changes the CoM lever and so
+  /// the contact loads: it shows in the wrench like real slip. Gross slip (lambda >= 1) is
+  /// Bullet's friction on the calibrated pad footprint. Default k_creep 0.01 rad/s: for the 1 kg,
+  /// 80 mm, 100 N hold (gross slip at mu 0.338, creep from mu 0.338 / 0.75 = 0.451) 0.16 deg/s
+  /// at mu 0.42, 0.35 at 0.40, 0.72 at 0.38, 1.7 at 0.36 (a few degrees over a transport).
+  /// Deterministic and independent of the solver iterations (the loads of a sticking grasp are
+  /// its equilibrium loads). 0 turns the creep off. [rad/s]
+  double creep_rate_gain_rad_per_s = 0.01;
+  /// lambda_0: the load ratio where creep starts, [0, 1)
+  double creep_onset_load_ratio = 0.75;
+  /// cap of the creep rate [rad/s]
+  double creep_max_rate_rad_per_s = 0.5;
   /// object-table and object-bar friction coefficient
   double table_friction = 0.5;
 
