@@ -1,6 +1,6 @@
 # The Bullet world: UR5e from the URDF (urdfdom) as a btMultiBody, UR-like speedl servo, gripper,
 # payload, table and bar; the wrist wrench from contact impulses and Newton-Euler.
-add_library(bullet_world STATIC src/world.cpp src/urdf_tree.cpp)
+add_library(bullet_world STATIC src/world.cpp src/urdf_tree.cpp src/payload_generator.cpp)
 target_include_directories(bullet_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Bullet and urdfdom come in through imported targets, so their headers are SYSTEM (no warnings).
 target_link_libraries(bullet_world PUBLIC Eigen3::Eigen robot_model PkgConfig::BULLET

@@ -11,6 +11,7 @@
 #include <thread>
 #include <utility>
 
+#include "harness/world/payload_generator.hpp"
 #include "harness/world/world.hpp"
 #ifdef WABENCH_HAVE_GRASP_ANALYSIS
 #include "harness/analysis/grasp_friction.hpp"
@@ -922,6 +923,40 @@ INSTANTIATE_TEST_SUITE_P(Settings, BulletWorldPhysics, ::testing::ValuesIn(kSett
                          [](const ::testing::TestParamInfo<Setting>& param_info) {
                            return std::string(param_info.param.name);
                          });
+
+}  // namespace
+}  // namespace wabench::harness
+
+namespace wabench::harness {
+namespace {
+
+TEST(PayloadGenerator, SameSeedSameDrawWithinRanges) {
+  const PayloadSpec block = WorldParams::defaults().payload;
+  const PayloadRanges ranges;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    const RandomPayload a = random_payload(seed, block, ranges);
+    const RandomPayload b = random_payload(seed, block, ranges);
+    ASSERT_EQ(a.payload.mass_kg, b.payload.mass_kg) << "seed " << seed;
+    ASSERT_EQ(a.payload.com_offset_block_m, b.payload.com_offset_block_m) << "seed " << seed;
+    EXPECT_GE(a.payload.mass_kg, ranges.mass_min_kg);
+    EXPECT_LE(a.payload.mass_kg, ranges.mass_max_kg);
+    EXPECT_LE(std::abs(a.payload.com_offset_block_m.x()), ranges.com_along_max_m);
+    EXPECT_LT(std::abs(a.payload.com_offset_block_m.y()), 0.5 * block.size_m.y());
+    EXPECT_LT(std::abs(a.payload.com_offset_block_m.z()), 0.5 * block.size_m.z());
+    EXPECT_LE(std::abs(a.payload.grasp_point_m), ranges.grasp_point_max_m);
+    EXPECT_GE(a.pad_friction, ranges.friction_min);
+    EXPECT_LE(a.pad_friction, ranges.friction_max);
+    // Every draw builds a valid world payload.
+    WorldParams p = WorldParams::defaults();
+    p.payload = a.payload;
+    p.pad_friction = a.pad_friction;
+    EXPECT_NO_THROW(p.validate()) << "seed " << seed;
+  }
+  EXPECT_NE(random_payload(1, block).payload.mass_kg, random_payload(2, block).payload.mass_kg);
+  PayloadRanges bad;
+  bad.com_along_max_m = 0.2;  // beyond the 300 mm block's half length
+  EXPECT_THROW(random_payload(1, block, bad), std::invalid_argument);
+}
 
 }  // namespace
 }  // namespace wabench::harness

@@ -29,15 +29,6 @@ void slip_since(const Eigen::Isometry3d& ref, const Eigen::Isometry3d& now, doub
   trans_m = d.translation().norm();
 }
 
-// A placed block counts as balanced when it rests level on the support: tilt below 5 deg and
-// its bottom within 5 mm of the height its layer should sit at.
-bool level_at(const PayloadTruth& t, double bottom_z_m, double height_m) {
-  const Eigen::Vector3d up = t.T_base_block.rotation() * Eigen::Vector3d::UnitZ();
-  const double tilt_deg = std::acos(std::min(1.0, std::abs(up.z()))) * 180.0 / M_PI;
-  const double bottom = t.T_base_block.translation().z() - 0.5 * height_m;
-  return tilt_deg < 5.0 && std::abs(bottom - bottom_z_m) < 0.005;
-}
-
 }  // namespace
 
 TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) {
@@ -96,14 +87,14 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     status = controller.step(in, dt, out);
     ++result.control_steps;
 
-    // Ground truth for metrics and trace.
-    const PayloadTruth p = world->payload_truth();
+    // Ground truth for metrics and trace: the block of the current layer.
+    const PayloadTruth p = world->payload_truth(layer_seen);
     trace::TraceTruth tt;
     tt.payload_mass_kg = p.mass_kg;
     tt.payload_com_base_m = p.com_base_m;
     tt.com_from_tcp_base_m = p.com_base_m - world->tcp_pose_base().translation();
     tt.wrench_sensor = truth.wrench_sensor;
-    tt.payload_held = g.object_detected;
+    tt.payload_held = world->held_payload() == layer_seen;
     if (tt.payload_held && !was_held) grasp_ref = p.T_pads_block;
     if (tt.payload_held)
       slip_since(grasp_ref, p.T_pads_block, tt.slip_rotation_deg, tt.slip_translation_m);
@@ -117,8 +108,9 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     if (out.diag.layer != layer_seen) {
       // The next object of a stack: a fresh block at the pick location.
       layer_seen = out.diag.layer;
-      result.status = "stacking_needs_multi_payload_world";
-      break;
+      apply_object(layer_seen);
+      world->add_payload(scene.payload);
+      was_held = false;
     }
     if (status != ctl::StepStatus::kOk) break;
 
@@ -140,9 +132,9 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     world->step_control();
     result.physics_steps += steps_per_control;
   }
-  const PayloadTruth placed = world->payload_truth();
-  const bool balanced = level_at(placed, scene.bar_top_z_m, scene.payload.size_m.z());
-  metrics.set_outcome(0, balanced, placed.com_base_m.x());
+  for (int id = 0; id < world->payload_count(); ++id) {
+    metrics.set_outcome(id, world->resting_on_support(id), world->payload_truth(id).com_base_m.x());
+  }
   result.metrics = metrics.finish();
   result.layers = metrics.layers();
   result.sim_time_s = world->time_s();
