@@ -70,6 +70,9 @@ void visit(V& v, WorldParams& p) {
   v("pad_contact_damping_N_s_per_m", p.pad_contact_damping_N_s_per_m);
   v("pad_footprint_scale", p.pad_footprint_scale);
   v("pad_friction", p.pad_friction);
+  v("creep_rate_gain_rad_per_s", p.creep_rate_gain_rad_per_s);
+  v("creep_onset_load_ratio", p.creep_onset_load_ratio);
+  v("creep_max_rate_rad_per_s", p.creep_max_rate_rad_per_s);
   v("table_friction", p.table_friction);
   v("joint_speed_max_rad_s", p.joint_speed_max_rad_s);
   v("joint_accel_max_rad_s2", p.joint_accel_max_rad_s2);
