@@ -334,6 +334,39 @@ TEST_P(BulletWorldPhysics, AcceleratingTranslationMatchesNewtonEuler) {
   EXPECT_LE(t_err, 0.01 * an.tail<3>().norm() + 0.002);
 }
 
+// Under a back-and-forth acceleration profile, the dynamic part of the wrench (minus its static
+// mean) is m a and r x (m a) of the bodies beyond the sensor within 5 % rms of that part.
+TEST_P(BulletWorldPhysics, DynamicWrenchMatchesInertialLoadWithin5PercentRms) {
+  WorldParams params = params_for(GetParam());
+  params.start_tcp_position_base_m = Eigen::Vector3d(0.1, 0.50, 0.25);
+  params.payload.start = PayloadStart::kInGripper;
+  params.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
+  World world(params);
+  for (int i = 0; i < 250; ++i) world.step_control();
+  const auto s_base = [&] {
+    return Eigen::Vector3d(world.sensor_pose_base().linear() * world.specific_force_sensor());
+  };
+  const Vector6d sim_static = world.wrench_sensor();
+  const Vector6d an_static = analytic_translation_wrench(world, true, s_base());
+  double err2 = 0.0, dyn2 = 0.0;
+  for (int i = 0; i < 600; ++i) {
+    Vector6d twist = Vector6d::Zero();
+    twist[0] = ((i / 150) % 2 == 0) ? 0.2 : -0.2;
+    twist[2] = ((i / 100) % 2 == 0) ? 0.1 : -0.1;
+    world.set_speedl(twist, 2.0);
+    world.step_control();
+    const Vector6d dyn_sim = world.wrench_sensor() - sim_static;
+    const Vector6d dyn_an = analytic_translation_wrench(world, true, s_base()) - an_static;
+    err2 += (dyn_sim - dyn_an).squaredNorm();
+    dyn2 += dyn_an.squaredNorm();
+  }
+  const double ratio = std::sqrt(err2 / dyn2);
+  std::printf("%-18s dynamic wrench: rms error / rms dynamic part = %.4f\n",
+              setting_label().c_str(), ratio);
+  EXPECT_GT(dyn2, 0.0);
+  EXPECT_LT(ratio, 0.05);
+}
+
 // The commanded twist ramps at the requested acceleration, the joint speed limit holds.
 TEST_P(BulletWorldPhysics, SpeedlRespectsAccelerationAndJointSpeedLimits) {
   WorldParams params = params_for(GetParam());
