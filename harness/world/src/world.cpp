@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "harness/analysis/grasp_friction.hpp"
 #include "robot/model/ur5e_kinematics.hpp"
 #include "urdf_tree.hpp"
 
@@ -99,17 +100,6 @@ Eigen::Matrix3d box_inertia(double mass_kg, const Eigen::Vector3d& size_m) {
   const Eigen::Vector3d s2 = size_m.cwiseAbs2();
   return Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()).asDiagonal() *
          (mass_kg / 12.0);
-}
-
-// Mean distance from the centre of a uniform a x b rectangle [m] (as in grasp_friction.hpp).
-double rectangle_mean_radius(double a_m, double b_m) {
-  const double p = 0.5 * a_m;
-  const double q = 0.5 * b_m;
-  const double d = std::hypot(p, q);
-  const double quarter =
-      (2.0 * p * q * d + p * p * p * std::log((q + d) / p) + q * q * q * std::log((p + d) / q)) /
-      6.0;
-  return quarter / (p * q);
 }
 
 Eigen::Matrix3d point_inertia(double mass_kg, const Eigen::Vector3d& d) {
@@ -647,7 +637,7 @@ World::World(const WorldParams& params) : params_(params), impl_(std::make_uniqu
           }
         }
       }
-      if (face.size() == 2) m.pad_mean_radius_m = rectangle_mean_radius(face[0], face[1]);
+      if (face.size() == 2) m.pad_mean_radius_m = rectangle_mean_radius_m(face[0], face[1]);
     }
     auto collider = std::make_unique<btMultiBodyLinkCollider>(&mb, link);
     collider->setCollisionShape(
