@@ -181,10 +181,7 @@ int main(int argc, char** argv) {
                 report.threads);
     if (!quiet) print_summary(out_dir);
     return 0;
-  } catch (const wabench::config::ConfigError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitConfigError;
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::invalid_argument& e) {  // ConfigError too: every bad input exits 2
     std::cerr << "error: " << e.what() << "\n";
     return kExitConfigError;
   } catch (const std::exception& e) {

@@ -244,7 +244,6 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
 
 nlohmann::json summarize_folder(const std::string& dir) {
   const auto table = trace::read_csv(dir + "/trials.csv");
-  const auto config = read_json(dir + "/config.json");
   const std::size_t status_col = table.column("status");
   const std::size_t cell_col = table.column("cell");
   std::map<long, std::vector<const std::vector<std::string>*>> cells;
@@ -287,7 +286,6 @@ nlohmann::json summarize_folder(const std::string& dir) {
     if (metrics.contains("balanced")) c["balanced_rate"] = metrics["balanced"]["mean"];
     out["cells"].push_back(c);
   }
-  (void)config;
   return out;
 }
 
