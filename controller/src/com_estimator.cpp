@@ -7,18 +7,47 @@
 
 namespace wabench::controller {
 
-void ComAccumulator::reset() {
-  count_ = 0;
-  ata_.setZero();
-  atb_.setZero();
-  btb_ = 0.0;
+void ComAccumulator::reset() { *this = ComAccumulator{}; }
+
+void ComAccumulator::add(const Vec3& f, const Vec3& tau, const Vec3& lever,
+                         const Vec3& force_residual) {
+  ++count_;
+  sum_f_ += f;
+  sum_ff_ += f * f.transpose();
+  sum_f_cross_tau_ += f.cross(tau);
+  sum_tau_ += tau;
+  sum_tau2_ += tau.squaredNorm();
+  sum_lever_ += lever;
+  sum_lever_f_ += lever * f.transpose();
+  sum_tau_cross_lever_ += tau.cross(lever);
+  sum_lever_lever_ += lever * lever.transpose();
+  sum_residual_ += force_residual;
 }
 
-void ComAccumulator::add(const Vec3& f, const Vec3& tau) {
-  ata_ += f.squaredNorm() * Mat3::Identity() - f * f.transpose();
-  atb_ += f.cross(tau);
-  btb_ += tau.squaredNorm();
-  ++count_;
+Vec3 ComAccumulator::force_bias() const {
+  return count_ > 0 ? Vec3(sum_residual_ / static_cast<double>(count_)) : Vec3::Zero();
+}
+
+ComNormalEquations ComAccumulator::normal_equations(bool remove_force_bias) const {
+  ComNormalEquations s;
+  s.count = count_;
+  const double n = static_cast<double>(count_);
+  const Vec3 b = remove_force_bias ? force_bias() : Vec3::Zero();
+  s.extra_parameters = remove_force_bias ? 3 : 0;
+  // f' = f - b, tau' = tau + lever x b, expanded over the sums.
+  const Mat3 ff = sum_ff_ - sum_f_ * b.transpose() - b * sum_f_.transpose() + n * b * b.transpose();
+  s.ata = ff.trace() * Mat3::Identity() - ff;
+  s.atb = sum_f_cross_tau_ + (sum_lever_f_ * b - b * sum_lever_f_.trace()) - b.cross(sum_tau_) -
+          b.cross(sum_lever_.cross(b));
+  s.btb = sum_tau2_ + 2.0 * b.dot(sum_tau_cross_lever_) +
+          b.squaredNorm() * sum_lever_lever_.trace() - b.dot(sum_lever_lever_ * b);
+  return s;
+}
+
+void ComAccumulator::unbias(Vec3& f, Vec3& tau, const Vec3& lever) const {
+  const Vec3 b = force_bias();
+  f -= b;
+  tau += lever.cross(b);
 }
 
 namespace {
@@ -32,17 +61,18 @@ Vec3 partial_solve(const Mat3& u, const Vec3& lambda, const Vec3& atb, int n) {
 
 }  // namespace
 
-ComSolution solve_com(const ComAccumulator& acc, double torque_noise_std_Nm, double max_std_m) {
+ComSolution solve_com(const ComNormalEquations& system, double torque_noise_std_Nm,
+                      double max_std_m) {
   ComSolution s;
-  s.samples = acc.count();
+  s.samples = system.count;
   s.noise_std_Nm = torque_noise_std_Nm;
-  if (acc.count() == 0) {
+  if (system.count == 0) {
     s.condition_number = std::numeric_limits<double>::infinity();
     s.unobservable_direction = Vec3::UnitZ();
     return s;
   }
   Eigen::SelfAdjointEigenSolver<Mat3> eig;
-  eig.computeDirect(acc.ata());
+  eig.computeDirect(system.ata);
   // Descending order; clamp rounding negatives.
   Vec3 lambda;
   Mat3 u;
@@ -56,11 +86,11 @@ ComSolution solve_com(const ComAccumulator& acc, double torque_noise_std_Nm, dou
   const double eps = 1e-12 * std::max(lambda[0], std::numeric_limits<double>::min());
   int numerical_rank = 0;
   while (numerical_rank < 3 && lambda[numerical_rank] > eps) ++numerical_rank;
-  const Vec3 r_num = partial_solve(u, lambda, acc.atb(), numerical_rank);
+  const Vec3 r_num = partial_solve(u, lambda, system.atb, numerical_rank);
   // |tau - A r|^2 = b'b - 2 r'A'b + r'A'A r
   const double rss =
-      std::max(0.0, acc.btb() - 2.0 * r_num.dot(acc.atb()) + r_num.dot(acc.ata() * r_num));
-  const int dof = std::max(1, 3 * acc.count() - numerical_rank);
+      std::max(0.0, system.btb - 2.0 * r_num.dot(system.atb) + r_num.dot(system.ata * r_num));
+  const int dof = std::max(1, 3 * system.count - numerical_rank - system.extra_parameters);
   s.residual_rms_Nm = std::sqrt(rss / dof);
 
   const double sigma = std::max(torque_noise_std_Nm, s.residual_rms_Nm);
@@ -68,11 +98,12 @@ ComSolution solve_com(const ComAccumulator& acc, double torque_noise_std_Nm, dou
   int rank = 0;
   while (rank < numerical_rank && sigma / s.singular_values[rank] <= max_std_m) ++rank;
   s.rank = rank;
-  s.r_m = partial_solve(u, lambda, acc.atb(), rank);
+  s.r_m = partial_solve(u, lambda, system.atb, rank);
   for (int i = 0; i < rank; ++i)
     s.covariance_m2 += (sigma * sigma / lambda[i]) * u.col(i) * u.col(i).transpose();
-  s.condition_number = s.singular_values[2] > 0.0 ? s.singular_values[0] / s.singular_values[2]
-                                                  : std::numeric_limits<double>::infinity();
+  // Singular to working precision is singular: rounding leaves a tiny last singular value.
+  s.condition_number = numerical_rank == 3 ? s.singular_values[0] / s.singular_values[2]
+                                           : std::numeric_limits<double>::infinity();
   if (rank < 3) s.unobservable_direction = u.col(2);
   return s;
 }

@@ -82,6 +82,11 @@ void WrenchAwareController::enter(Phase phase) {
   settle_timer_s_ = 0.0;
   hold_timer_s_ = 0.0;
   const auto& w = params_.task.waypoints;
+  if ((phase == Phase::kDescend || phase == Phase::kPlace) && free_drift_primed_ &&
+      params_.conditioning.drift_tracking_time_constant_s > 0.0) {
+    conditioner_.add_force_bias(free_drift_);
+  }
+  free_drift_primed_ = false;
   switch (phase) {
     case Phase::kToStart:
       p_ref_ = w.start_m;
@@ -119,6 +124,15 @@ void WrenchAwareController::enter(Phase phase) {
   }
 }
 
+void WrenchAwareController::track_free_drift(const Vec3& residual_base, double dt) {
+  const double tc = params_.conditioning.drift_tracking_time_constant_s;
+  if (!free_drift_primed_) {
+    free_drift_ = residual_base;
+    free_drift_primed_ = true;
+  }
+  free_drift_ += (dt / (tc + dt)) * (residual_base - free_drift_);
+}
+
 bool WrenchAwareController::reached(const Vec3& p_tcp, double tolerance_m) {
   if ((p_tcp - p_ref_).norm() < tolerance_m) return true;
   if (settle_timer_s_ >= params_.task.settle_time_s) {
@@ -129,13 +143,16 @@ bool WrenchAwareController::reached(const Vec3& p_tcp, double tolerance_m) {
 }
 
 void WrenchAwareController::lock_com() {
-  com_ = solve_com(com_accumulator_, params_.com.torque_noise_std_Nm, params_.com.max_std_m);
+  const ComParams& cp = params_.com;
+  com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift),
+                   cp.torque_noise_std_Nm, cp.max_std_m);
   com_locked_ = true;
+  if (cp.remove_force_drift) conditioner_.add_force_bias(com_accumulator_.force_bias());
   const bool horizontal_blind =
       com_.rank <= 1 ||
       (com_.rank == 2 && com_.unobservable_direction.head<2>().norm() > kHorizontalUnobservable);
   if (horizontal_blind) warnings_ |= warning::kComUnobservable;
-  com_used_ = params_.com.placement_source == ComEstimateSource::kBatch ? com_.r_m : com_filtered_;
+  com_used_ = cp.placement_source == ComEstimateSource::kBatch ? com_.r_m : com_filtered_;
   const auto pre =
       corrected_placement(params_.task.waypoints.pre_place_m, com_used_, layer_, params_.placement);
   const auto place =
@@ -181,6 +198,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kApproach);
       break;
     case Phase::kApproach:
+      track_free_drift(cw.f_base, dt);
       if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kDescend);
       break;
     case Phase::kDescend:
@@ -218,14 +236,19 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       const double ramp = params_.mass.compensation_ramp_s;
       const double open = ramp + cp.delay_s;
       if (phase_time_s_ >= open && cw.f_base.norm() >= cp.min_force_N) {
-        com_accumulator_.add(cw.f_base, cw.tau_tcp_base);
-        com_sample_ = single_sample_com(cw.f_base, cw.tau_tcp_base);
+        com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base,
+                             cw.f_base + mass_.mass_kg * cw.specific_force_base);
+        Vec3 f = cw.f_base;
+        Vec3 tau = cw.tau_tcp_base;
+        if (cp.remove_force_drift) com_accumulator_.unbias(f, tau, cw.lever_base);
+        com_sample_ = single_sample_com(f, tau);
         if (!com_filtered_primed_) {
           com_filtered_ = com_sample_;
           com_filtered_primed_ = true;
         }
         com_filtered_ += (dt / (cp.filter_time_constant_s + dt)) * (com_sample_ - com_filtered_);
-        com_ = solve_com(com_accumulator_, cp.torque_noise_std_Nm, cp.max_std_m);
+        com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift),
+                         cp.torque_noise_std_Nm, cp.max_std_m);
       }
       if (phase_time_s_ >= open + cp.window_s) {
         lock_com();
@@ -237,6 +260,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kPrePlace);
       break;
     case Phase::kPrePlace:
+      track_free_drift(cw.f_base + mass_.mass_kg * cw.specific_force_base, dt);
       if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kPlace);
       break;
     case Phase::kPlace:
@@ -256,7 +280,11 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       }
       break;
     case Phase::kRetreatLift:
-      if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kRetreat);
+      // Clear of the placed object the task is done; the retreat waypoint is the way back to
+      // the pick location for the next layer.
+      if (reached(p_tcp_, task.via_tolerance_m)) {
+        enter(layer_ + 1 < params_.placement.layers ? Phase::kRetreat : Phase::kDone);
+      }
       break;
     case Phase::kRetreat:
       if (reached(p_tcp_, task.via_tolerance_m)) {

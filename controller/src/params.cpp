@@ -64,6 +64,7 @@ void ControllerParams::validate() const {
   in_range("conditioning.filter_cutoff_Hz", c.filter_cutoff_Hz, 1e-3, 0.45 * nyquist_Hz,
            "a cut-off in (0, 0.45 x Nyquist of safety.nominal_period_s]");
   positive("conditioning.tare_window_s", c.tare_window_s);
+  non_negative("conditioning.drift_tracking_time_constant_s", c.drift_tracking_time_constant_s);
   positive("conditioning.still_speed_m_per_s", c.still_speed_m_per_s);
   each("conditioning.gravity_base_m_per_s2", c.gravity_base_m_per_s2, finite);
   if (c.gravity_base_m_per_s2.norm() < 1.0)

@@ -25,6 +25,7 @@ void WrenchConditioner::reset() {
   wrench_filter_.clear();
   accel_filter_.clear();
   bias_sensor_.setZero();
+  last_R_base_sensor_.setIdentity();
   tare_sum_.setZero();
   tare_count_ = 0;
   have_prev_velocity_ = false;
@@ -65,10 +66,11 @@ const ConditionedWrench& WrenchConditioner::update(const Vec6& raw_wrench,
   last_filtered_minus_tool_ = w - tool_model_sensor(s_sensor);
   const Vec6 c = last_filtered_minus_tool_ - bias_sensor_;
 
+  last_R_base_sensor_ = R;
   out_.f_base = R * c.head<3>();
   const Vec3 tau_sensor_base = R * c.tail<3>();
-  out_.tau_tcp_base =
-      tau_sensor_base - (frames.p_tcp_base - frames.p_sensor_base).cross(out_.f_base);
+  out_.lever_base = frames.p_tcp_base - frames.p_sensor_base;
+  out_.tau_tcp_base = tau_sensor_base - out_.lever_base.cross(out_.f_base);
   out_.specific_force_base = R * s_sensor;
   out_.accel_base = out_.specific_force_base + conditioning_.gravity_base_m_per_s2;
   return out_;
@@ -82,6 +84,10 @@ void WrenchConditioner::begin_tare() {
 void WrenchConditioner::add_tare_sample() {
   tare_sum_ += last_filtered_minus_tool_;
   ++tare_count_;
+}
+
+void WrenchConditioner::add_force_bias(const Vec3& bias_base) {
+  bias_sensor_.head<3>() += last_R_base_sensor_.transpose() * bias_base;
 }
 
 bool WrenchConditioner::finish_tare() {

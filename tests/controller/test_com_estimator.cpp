@@ -116,7 +116,7 @@ TEST(ComEstimator, TorqueNoiseReachesTheCramerRaoBound) {
   const auto f = translational_forces(kSamples, 3.0, rng);
   ctl::ComAccumulator shape;
   for (const auto& fk : f) shape.add(fk, Vec3::Zero());
-  const Eigen::Matrix3d crb = sigma * sigma * shape.ata().inverse();
+  const Eigen::Matrix3d crb = sigma * sigma * shape.normal_equations(false).ata.inverse();
 
   std::normal_distribution<double> noise(0.0, sigma);
   Vec3 sum = Vec3::Zero();
@@ -154,7 +154,7 @@ TEST(ComEstimator, ForceNoiseAttenuatesTheEstimateAsPredicted) {
   const auto f = translational_forces(kSamples, 3.0, rng);
   ctl::ComAccumulator shape;
   for (const auto& fk : f) shape.add(fk, Vec3::Zero());
-  const Eigen::Matrix3d ata0 = shape.ata();
+  const Eigen::Matrix3d ata0 = shape.normal_equations(false).ata;
   const Vec3 predicted =
       (ata0 + 2.0 * kSamples * sigma_f * sigma_f * Eigen::Matrix3d::Identity()).inverse() * ata0 *
       r;
@@ -185,4 +185,34 @@ TEST(ComEstimator, ForceNoiseAttenuatesTheEstimateAsPredicted) {
         rms * 1e3, (mean[i] - r[i]) * 1e3, bias * 1e3, std::sqrt(crb(i, i)) * 1e3);
     EXPECT_GT(rms, std::sqrt(crb(i, i)));  // force noise only adds error
   }
+}
+
+TEST(ComEstimator, RemovesAConstantForceBiasAndItsLeverTorque) {
+  // A rigid payload translating: true force f = -m s. The sensor reads f + b; the torque was
+  // moved to the TCP with the biased force, so it carries lever x b as well.
+  std::mt19937_64 rng(11);
+  const Vec3 r(-0.085, 0.003, -0.02);
+  const Vec3 lever(0.0, 0.0, -0.2);  // p_tcp - p_sensor, tool pointing down
+  const Vec3 bias(0.12, -0.09, 0.05);
+  const auto f_true = translational_forces(400, 1.0, rng);
+  ctl::ComAccumulator acc;
+  for (const auto& f : f_true) {
+    const Vec3 f_meas = f + bias;
+    const Vec3 tau_tcp = r.cross(f) - lever.cross(bias);
+    const Vec3 s = -f / kMass;  // specific force, as the accelerometer gives it
+    acc.add(f_meas, tau_tcp, lever, f_meas + kMass * s);
+  }
+  EXPECT_LT((acc.force_bias() - bias).norm(), 1e-12);
+  const auto plain = ctl::solve_com(acc.normal_equations(false), 1e-6, 1.0);
+  const auto unbiased = ctl::solve_com(acc.normal_equations(true), 1e-6, 1.0);
+  // The lever term alone moves the plain estimate by about |lever| |b| / (m g): millimetres.
+  EXPECT_GT((plain.r_m - r).head<2>().norm(), 1e-3);
+  EXPECT_LT((unbiased.r_m - r).norm(), 1e-9);
+  EXPECT_LT(unbiased.residual_rms_Nm, 1e-6);
+  // Per sample, unbias() gives the same correction.
+  Vec3 f = f_true.front() + bias;
+  Vec3 tau = r.cross(f_true.front()) - lever.cross(bias);
+  acc.unbias(f, tau, lever);
+  EXPECT_LT((f - f_true.front()).norm(), 1e-12);
+  EXPECT_LT((tau - r.cross(f_true.front())).norm(), 1e-12);
 }

@@ -54,7 +54,7 @@ const std::vector<Phase> kOneLayer = {Phase::kStartupTare, Phase::kToStart,   Ph
                                       Phase::kDescend,     Phase::kTare,      Phase::kGrasp,
                                       Phase::kMassWindow,  Phase::kComWindow, Phase::kToMeasurement,
                                       Phase::kPrePlace,    Phase::kPlace,     Phase::kRelease,
-                                      Phase::kRetreatLift, Phase::kRetreat,   Phase::kDone};
+                                      Phase::kRetreatLift, Phase::kDone};
 
 }  // namespace
 

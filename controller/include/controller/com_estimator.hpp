@@ -5,25 +5,54 @@
 
 namespace wabench::controller {
 
-/// Normal equations of the stacked system of eqs. 15-16, tau_k = -[f_k]x r, accumulated one
-/// sample at a time: A^T A = sum(|f|^2 I - f f^T), A^T tau = sum(f x tau), plus sum |tau|^2 for
-/// the residual. O(1) memory whatever the window; real-time safe.
+/// Normal equations of the stacked system of eqs. 15-16, tau_k = -[f_k]x r:
+/// A^T A = sum(|f|^2 I - f f^T), A^T tau = sum(f x tau), plus sum |tau|^2 for the residual.
+struct ComNormalEquations {
+  Mat3 ata = Mat3::Zero();
+  Vec3 atb = Vec3::Zero();
+  double btb = 0.0;
+  int count = 0;
+  int extra_parameters = 0;  ///< parameters estimated besides r (3 with the force bias)
+};
+
+/// Sums of one CoM window, one sample at a time, in O(1) memory whatever its length; real-time
+/// safe. Besides the plain system it keeps the moments that remove a constant force-sensor bias
+/// b afterwards: with f' = f - b and tau' = tau + lever x b (the torque about the TCP was moved
+/// there with the biased force), every sum over f' and tau' expands into sums over f, tau and
+/// the lever. b is the window's mean force residual f + m_hat s, which a rigid payload in
+/// translation makes zero: what remains is drift since the tare.
 class ComAccumulator {
  public:
   void reset();
   /// Adds one sample: force f [N] and torque about the TCP tau [N m], base axes.
-  void add(const Vec3& f_base, const Vec3& tau_tcp_base);
+  void add(const Vec3& f_base, const Vec3& tau_tcp_base) {
+    add(f_base, tau_tcp_base, Vec3::Zero(), Vec3::Zero());
+  }
+  /// The same with the lever p_tcp - p_sensor [m] the torque was moved by and the force
+  /// residual f + m_hat s [N], for normal_equations(true).
+  void add(const Vec3& f_base, const Vec3& tau_tcp_base, const Vec3& lever_base,
+           const Vec3& force_residual_base);
 
   int count() const { return count_; }
-  const Mat3& ata() const { return ata_; }
-  const Vec3& atb() const { return atb_; }
-  double btb() const { return btb_; }
+  /// Mean force residual: the force bias normal_equations(true) removes [N].
+  Vec3 force_bias() const;
+  /// The system over the samples as given, or with force_bias() removed from each.
+  ComNormalEquations normal_equations(bool remove_force_bias) const;
+  /// Sample (f', tau') with force_bias() so far removed, for per-sample estimates.
+  void unbias(Vec3& f_base, Vec3& tau_tcp_base, const Vec3& lever_base) const;
 
  private:
   int count_ = 0;
-  Mat3 ata_ = Mat3::Zero();
-  Vec3 atb_ = Vec3::Zero();
-  double btb_ = 0.0;
+  Vec3 sum_f_ = Vec3::Zero();
+  Mat3 sum_ff_ = Mat3::Zero();       // f f^T
+  Vec3 sum_f_cross_tau_ = Vec3::Zero();
+  Vec3 sum_tau_ = Vec3::Zero();
+  double sum_tau2_ = 0.0;
+  Vec3 sum_lever_ = Vec3::Zero();
+  Mat3 sum_lever_f_ = Mat3::Zero();  // lever f^T
+  Vec3 sum_tau_cross_lever_ = Vec3::Zero();
+  Mat3 sum_lever_lever_ = Mat3::Zero();
+  Vec3 sum_residual_ = Vec3::Zero();
 };
 
 /// Solution of the CoM system with its quality.
@@ -32,7 +61,7 @@ struct ComSolution {
                                         ///< unobservable directions
   Mat3 covariance_m2 = Mat3::Zero();    ///< sigma^2 sum_i u_i u_i^T / lambda_i over observable i
   Vec3 singular_values = Vec3::Zero();  ///< of A, descending [N]
-  double condition_number = 0.0;        ///< sigma_max / sigma_min of A (inf when rank < 3)
+  double condition_number = 0.0;        ///< sigma_max / sigma_min of A (inf when singular)
   int rank = 0;                         ///< number of observable directions
   Vec3 unobservable_direction = Vec3::Zero();  ///< unit vector of the least observable
                                                ///< direction when rank < 3 (Lemma 1), else 0
@@ -41,11 +70,17 @@ struct ComSolution {
   int samples = 0;
 };
 
-/// Solves the accumulated system through the eigen-decomposition of A^T A. A direction u_i is
-/// observable when the standard deviation it would carry, sigma / sigma_i(A), is below
-/// max_std_m, with sigma the larger of the stated torque noise floor and the residual rms
-/// (so model error widens the tolerance). Real-time safe.
-ComSolution solve_com(const ComAccumulator& acc, double torque_noise_std_Nm, double max_std_m);
+/// Solves the system through the eigen-decomposition of A^T A. A direction u_i is observable
+/// when the standard deviation it would carry, sigma / sigma_i(A), is below max_std_m, with
+/// sigma the larger of the stated torque noise floor and the residual rms (so model error widens
+/// the tolerance). Real-time safe.
+ComSolution solve_com(const ComNormalEquations& system, double torque_noise_std_Nm,
+                      double max_std_m);
+/// The plain system of the accumulated samples (no bias removed).
+inline ComSolution solve_com(const ComAccumulator& acc, double torque_noise_std_Nm,
+                             double max_std_m) {
+  return solve_com(acc.normal_equations(false), torque_noise_std_Nm, max_std_m);
+}
 
 /// The minimum-norm single-sample solution of tau = r x f: r = (f x tau) / |f|^2, which is
 /// perpendicular to f (Lemma 1: the part along f is unknowable from one sample). For f along z

@@ -33,8 +33,8 @@ enum class Phase : int {
   kPrePlace,         ///< to the corrected pre-place point (eqs. 17-18)
   kPlace,            ///< to the corrected place point
   kRelease,          ///< fingers opening, then settling
-  kRetreatLift,      ///< straight up from the release point
-  kRetreat,          ///< to waypoint retreat; then the next layer or done
+  kRetreatLift,      ///< straight up from the release point; the last layer ends here
+  kRetreat,          ///< to waypoint retreat, when another layer follows
   kDone,
   kFault,
 };
@@ -154,6 +154,7 @@ class WrenchAwareController {
   bool reached(const Vec3& p_tcp, double tolerance_m);
   void raise(std::uint32_t fault_bits);
   void lock_com();
+  void track_free_drift(const Vec3& residual_base, double dt);
   void advance_task(const ControllerInput& in, double dt);
   void fill_output(ControllerOutput& out) const;
 
@@ -191,6 +192,8 @@ class WrenchAwareController {
   bool com_filtered_primed_ = false;
   bool com_locked_ = false;
   Vec3 com_used_ = Vec3::Zero();
+  Vec3 free_drift_ = Vec3::Zero();  // averaged f + m_hat s in free space (drift tracking)
+  bool free_drift_primed_ = false;
   Vec3 pre_place_cmd_ = Vec3::Zero();
   Vec3 place_cmd_ = Vec3::Zero();
 };

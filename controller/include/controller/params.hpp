@@ -59,6 +59,11 @@ struct ConditioningParams {
   double still_speed_m_per_s = 0.005;  ///< TCP speed below which the arm counts as still
   AccelerationSource acceleration_source = AccelerationSource::kAccelerometer;
   Vec3 gravity_base_m_per_s2{0.0, 0.0, -9.81};  ///< gravity in the base frame
+  /// In the free-space segments that end above a contact (approach, pre-place), f + m_hat s
+  /// (zero without contact; m_hat = 0 before the grasp) is averaged with this time constant and
+  /// removed as force drift for the fine segment that follows (descend, place), so that drift
+  /// does not offset it by drift / K [s]; 0: off.
+  double drift_tracking_time_constant_s = 0.5;
 };
 
 enum class MassMethod {
@@ -87,6 +92,10 @@ struct ComParams {
   double max_std_m = 0.002;             ///< a direction is observable if its std is below this [m]
   double filter_time_constant_s = 0.3;  ///< first-order filter of the per-sample estimate [s]
   ComEstimateSource placement_source = ComEstimateSource::kBatch;  ///< estimate used by eq. 17
+  /// Take the window's mean of f + m_hat s (zero for a rigid payload in translation) as force
+  /// drift since the tare: removed from the window's forces, from the torque's lever term and,
+  /// after the window, from the force. Off: the paper's plain eqs. 15-16.
+  bool remove_force_drift = true;
 };
 
 /// Placement correction (eq. 17) and stacking (eq. 18).
@@ -123,7 +132,7 @@ struct TaskParams {
   Waypoints waypoints;
   double via_tolerance_m = 0.005;        ///< reach tolerance of via points [m] (paper 3-7.5 mm)
   double fine_tolerance_m = 0.001;       ///< reach tolerance at grasp and place [m]
-  double settle_speed_m_per_s = 0.0005;  ///< a segment also ends when the virtual state has
+  double settle_speed_m_per_s = 0.001;   ///< a segment also ends when the virtual state has
   double settle_time_s = 0.5;            ///<   been slower than this for this long
   double segment_timeout_s = 20.0;       ///< a segment lasting longer is a fault [s]
   double retreat_lift_m = 0.05;          ///< vertical lift after the release, before retreating

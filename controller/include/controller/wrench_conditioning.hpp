@@ -17,6 +17,7 @@ struct ConditionedWrench {
   Vec3 tau_tcp_base = Vec3::Zero();         ///< its torque about the TCP [N m]
   Vec3 specific_force_base = Vec3::Zero();  ///< s = a - g of the tool [m/s^2] (filtered)
   Vec3 accel_base = Vec3::Zero();           ///< tool acceleration a [m/s^2] (filtered)
+  Vec3 lever_base = Vec3::Zero();  ///< p_tcp - p_sensor: the torque was moved by lever x f [m]
 };
 
 /// Frames of the tool at one instant, from actual_TCP_pose and the tool parameters.
@@ -54,6 +55,9 @@ class WrenchConditioner {
   /// Ends the window: the mean becomes the bias. Returns false if it held no sample.
   bool finish_tare();
   int tare_samples() const { return tare_count_; }
+  /// Adds a force bias found while holding a payload (base axes, in the sensor frame of the
+  /// last update) to the tare, so later samples have it removed.
+  void add_force_bias(const Vec3& bias_base);
   const Vec6& bias_sensor() const { return bias_sensor_; }
 
   const ConditionedWrench& last() const { return out_; }
@@ -69,6 +73,7 @@ class WrenchConditioner {
   Vec6 tare_sum_ = Vec6::Zero();
   int tare_count_ = 0;
   Vec6 last_filtered_minus_tool_ = Vec6::Zero();
+  Mat3 last_R_base_sensor_ = Mat3::Identity();
   Vec3 prev_tcp_velocity_ = Vec3::Zero();
   bool have_prev_velocity_ = false;
   ConditionedWrench out_;

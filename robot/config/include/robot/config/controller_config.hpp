@@ -54,6 +54,7 @@ void visit(V& v, ConditioningParams& p) {
   v("still_speed_m_per_s", p.still_speed_m_per_s);
   v("acceleration_source", p.acceleration_source);
   v("gravity_base_m_per_s2", p.gravity_base_m_per_s2);
+  v("drift_tracking_time_constant_s", p.drift_tracking_time_constant_s);
 }
 template <typename V>
 void visit(V& v, MassParams& p) {
@@ -73,6 +74,7 @@ void visit(V& v, ComParams& p) {
   v("max_std_m", p.max_std_m);
   v("filter_time_constant_s", p.filter_time_constant_s);
   v("placement_source", p.placement_source);
+  v("remove_force_drift", p.remove_force_drift);
 }
 template <typename V>
 void visit(V& v, PlacementParams& p) {
