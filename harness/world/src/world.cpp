@@ -52,9 +52,16 @@ constexpr double kPadStartGap = 5e-4;
 constexpr double kHeldNormalForce = 1.0;
 // Creep law: 1 - lambda is floored at this (the rate is capped anyway).
 constexpr double kCreepEps = 1e-3;
-// resting_on_support: at rest below these speeds [m/s], [rad/s]; touching within [m].
+// resting_on_support: at rest when a payload moved less than this [m], [rad] since a pose
+// snapshot kRestWindow to 2 kRestWindow old [s] (before two snapshots: below these speeds
+// [m/s], [rad/s]). Displacement, not velocity: a box resting on an equally wide box can report a
+// steady phantom angular velocity from the contact solver while its pose stays fixed.
+constexpr double kRestDisplacement = 1e-3;
+constexpr double kRestRotation = 0.01;
+constexpr double kRestWindow = 0.5;
 constexpr double kRestSpeed = 5e-3;
 constexpr double kRestAngularSpeed = 0.05;
+// touching within [m]
 constexpr double kTouchDistance = 1e-3;
 // The gear constraint's impulse bound is generous; its drift correction is gentle.
 constexpr double kGearMaxForce = 1.0e4;
@@ -350,7 +357,12 @@ struct World::Impl {
     std::unique_ptr<btRigidBody> body;
     Eigen::Isometry3d T_block_com = Eigen::Isometry3d::Identity();
     PayloadSpec spec;
+    // Poses at the last two snapshots: `older` is kRestWindow to 2 kRestWindow old.
+    Eigen::Isometry3d rest_snapshot_older = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d rest_snapshot_newer = Eigen::Isometry3d::Identity();
+    int rest_snapshots = 0;
   };
+  double next_rest_snapshot_s = kRestWindow;
   std::vector<Payload> payloads;
   std::vector<const btCollisionObject*> gripper_objects;  // colliders of wrench_links
   const btCollisionObject* bar_object = nullptr;
@@ -891,6 +903,15 @@ void World::step_control() {
   }
   wrench_sensor_mean_ = wrench_sum / static_cast<double>(steps);
   specific_force_sensor_ = specific_force_sum / static_cast<double>(steps);
+  Impl& m = *impl_;
+  if (time_s() >= m.next_rest_snapshot_s) {
+    for (auto& p : m.payloads) {
+      p.rest_snapshot_older = p.rest_snapshot_newer;
+      p.rest_snapshot_newer = to_eigen(p.body->getWorldTransform());
+      ++p.rest_snapshots;
+    }
+    m.next_rest_snapshot_s += kRestWindow;
+  }
 }
 
 void World::update_wrench(double dt_s) {
@@ -1178,8 +1199,15 @@ bool World::resting_on_support(int id, double tolerance_deg) const {
     const Eigen::Matrix3d R =
         to_eigen(b.getWorldTransform()).linear() * p.T_block_com.linear().transpose();
     const double tilt_deg = std::acos(std::clamp(R(2, 2), -1.0, 1.0)) * 180.0 / robot::kPi;
-    return b.getLinearVelocity().length() < kRestSpeed &&
-           b.getAngularVelocity().length() < kRestAngularSpeed && tilt_deg < tolerance_deg;
+    if (tilt_deg >= tolerance_deg) return false;
+    if (p.rest_snapshots < 2) {
+      return b.getLinearVelocity().length() < kRestSpeed &&
+             b.getAngularVelocity().length() < kRestAngularSpeed;
+    }
+    const Eigen::Isometry3d moved =
+        p.rest_snapshot_older.inverse() * to_eigen(b.getWorldTransform());
+    return moved.translation().norm() < kRestDisplacement &&
+           Eigen::AngleAxisd(moved.rotation()).angle() < kRestRotation;
   };
   auto toucher = [&](const btPersistentManifold& mf, const btCollisionObject* self) {
     return mf.getBody0() == self ? mf.getBody1() : mf.getBody0();
