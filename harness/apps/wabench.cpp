@@ -1,6 +1,7 @@
 // wabench: runs the controller library against the Bullet simulation - one trial (run), Monte
 // Carlo sweeps on all cores (sweep), shard merging (merge).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -20,16 +21,29 @@ namespace {
 
 constexpr int kExitConfigError = 2;
 
-hs::TrialOutcome run_one(const hs::TrialPlan& plan, const std::string& trace_path) {
+hs::TrialOutcome run_one(const hs::TrialPlan& plan, const std::string& trace_path,
+                         int layer_columns) {
   hs::TrialConfig config = hs::trial_config_from_json(plan.config);
   config.trial.seed = plan.seed;
   const hs::TrialResult r = hs::run_trial(config, trace_path);
   hs::TrialOutcome o;
   o.status = r.status;
   o.metrics = hs::metric_values(r.metrics);
+  const auto layers = hs::layer_metric_values(r.layers, layer_columns);
+  o.metrics.insert(o.metrics.end(), layers.begin(), layers.end());
   o.sim_time_s = r.sim_time_s;
   o.physics_steps = r.physics_steps;
   return o;
+}
+
+// The largest placement.layers over the sweep's cells: the per-layer columns it needs.
+int max_layers(const hs::SweepSpec& spec) {
+  int layers = 1;
+  for (long cell = 0; cell < spec.cell_count(); ++cell) {
+    const json config = hs::plan_trial(spec, cell * spec.trials_per_cell).config;
+    layers = std::max(layers, config.at("controller").at("placement").at("layers").get<int>());
+  }
+  return layers;
 }
 
 std::string default_out(const std::string& config_path) {
@@ -118,6 +132,7 @@ int main(int argc, char** argv) {
   merge->add_option("--out", out_dir, "merged run folder")->required();
   merge->add_option("shards", merge_inputs, "shard run folders")->required();
 
+
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -175,7 +190,13 @@ int main(int argc, char** argv) {
       effective["base"] = spec.base;
       effective["trials_per_cell"] = spec.trials_per_cell;
     }
-    const auto report = hs::run_sweep(effective, spec, hs::metric_names(), run_one, options);
+    const int layer_columns = max_layers(spec);
+    std::vector<std::string> columns = hs::metric_names();
+    for (auto& name : hs::layer_metric_names(layer_columns)) columns.push_back(std::move(name));
+    const auto trial = [layer_columns](const hs::TrialPlan& plan, const std::string& trace) {
+      return run_one(plan, trace, layer_columns);
+    };
+    const auto report = hs::run_sweep(effective, spec, columns, trial, options);
     std::printf("%s: %ld trials run, %ld resumed, %.1f s wall, %.3f trials/s on %d threads\n",
                 out_dir.c_str(), report.ran, report.resumed, report.wall_s, report.trials_per_s,
                 report.threads);

@@ -131,3 +131,29 @@ TEST(SweepSpec, ErrorsNameThePathBeforeAnyTrial) {
                 .find("controller.admittance.mass_kg"),
             std::string::npos);
 }
+
+TEST(SweepSpec, AGridOverTrialSeedNamesTheSeeds) {
+  // The resolved base carries trial.seed, as a trial config does.
+  const auto with_seed = [](const json& j) {
+    json out = resolve(j);
+    out["trial"] = {{"seed", j.at("trial").at("seed")}};
+    return out;
+  };
+  const auto spec = hs::parse_sweep(json::parse(R"({
+      "base": {"trial": {"seed": 1}},
+      "axes": [{"path": "trial.seed", "values": [3, 1, 10]}],
+      "trials_per_cell": 1, "master_seed": 5})"),
+                                    ".", with_seed);
+  ASSERT_EQ(spec.trial_count(), 3);
+  const std::uint64_t expected[] = {3, 1, 10};
+  for (long k = 0; k < 3; ++k) {
+    const auto plan = hs::plan_trial(spec, k);
+    EXPECT_EQ(plan.seed, expected[k]);
+    EXPECT_EQ(plan.config.at("trial").at("seed").get<std::uint64_t>(), expected[k]);
+  }
+  // Without the axis the seed is derived from (master_seed, index), not the base's.
+  const auto derived = hs::parse_sweep(
+      json::parse(R"({"base": {"trial": {"seed": 1}}, "trials_per_cell": 2, "master_seed": 5})"),
+      ".", with_seed);
+  EXPECT_NE(hs::plan_trial(derived, 0).seed, hs::plan_trial(derived, 1).seed);
+}

@@ -254,6 +254,14 @@ TrialPlan plan_trial(const SweepSpec& spec, long index) {
     for (const auto& path : axis.paths) json_set(plan.config, path, value);
     plan.axis_values.push_back(value);
   }
+  // A grid over trial.seed names the seeds outright (e.g. seeds 1-10 of a scenario).
+  for (std::size_t i = 0; i < spec.axes.size(); ++i) {
+    const auto& paths = spec.axes[i].paths;
+    if (spec.axes[i].kind == AxisKind::kGrid &&
+        std::find(paths.begin(), paths.end(), "trial.seed") != paths.end()) {
+      plan.seed = plan.axis_values[i].get<std::uint64_t>();
+    }
+  }
   return plan;
 }
 

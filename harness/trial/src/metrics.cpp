@@ -61,6 +61,32 @@ std::vector<double> metric_values(const TrialMetricsRow& r) {
           r.duration_s};
 }
 
+std::vector<std::string> layer_metric_names(int layers) {
+  std::vector<std::string> names;
+  for (int n = 0; n < layers; ++n) {
+    const std::string p = "layer" + std::to_string(n) + "_";
+    for (const char* m : {"actual_com_x_m", "estimated_com_x_m", "implemented_com_x_m", "balanced"})
+      names.push_back(p + m);
+  }
+  return names;
+}
+
+std::vector<double> layer_metric_values(const std::vector<LayerResult>& results, int layers) {
+  std::vector<double> values;
+  for (int n = 0; n < layers; ++n) {
+    if (n < static_cast<int>(results.size()) && results[static_cast<std::size_t>(n)].released) {
+      const LayerResult& r = results[static_cast<std::size_t>(n)];
+      values.insert(values.end(), {r.actual_com_x_m, r.estimated_com_x_m, r.implemented_com_x_m,
+                                   r.balanced ? 1.0 : 0.0});
+    } else {
+      // A layer the trial has but never released failed; one it does not have is empty.
+      values.insert(values.end(), 3, kNaN);
+      values.push_back(n < static_cast<int>(results.size()) ? 0.0 : kNaN);
+    }
+  }
+  return values;
+}
+
 TrialMetrics::TrialMetrics(const controller::ControllerParams& params, double equilibrium_line_x_m)
     : params_(params), line_x_m_(equilibrium_line_x_m) {
   layers_.resize(static_cast<std::size_t>(params.placement.layers));

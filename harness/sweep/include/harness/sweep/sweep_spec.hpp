@@ -42,6 +42,7 @@ struct SweepSpec {
   int trials_per_cell = 1;
   std::uint64_t master_seed = 1;
   std::vector<long> trace_trials;  ///< trial indices that write a trace
+  /// A grid axis on "trial.seed" gives its trials that seed (e.g. seeds 1-10 of a scenario).
   /// When set, every trial uses this seed instead of one derived from (master_seed, index):
   /// a single `wabench run` of a trial config with its own seed.
   std::optional<std::uint64_t> fixed_seed;

@@ -66,6 +66,13 @@ struct TrialMetricsRow {
 const std::vector<std::string>& metric_names();
 std::vector<double> metric_values(const TrialMetricsRow& row);
 
+/// Per-layer columns (the paper's Table 2) for layers n = 0 .. layers-1, four each:
+/// layer<n>_actual_com_x_m, layer<n>_estimated_com_x_m, layer<n>_implemented_com_x_m,
+/// layer<n>_balanced. A sweep sizes them by its largest layer count; a trial with fewer layers
+/// leaves the rest NaN (empty in the CSV); a layer never released has NaN CoM and balanced 0.
+std::vector<std::string> layer_metric_names(int layers);
+std::vector<double> layer_metric_values(const std::vector<LayerResult>& results, int layers);
+
 class TrialMetrics {
  public:
   /// equilibrium_line_x_m: base x of the support's centre line.
