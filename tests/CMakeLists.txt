@@ -2,15 +2,22 @@ include(GoogleTest)
 
 # One test binary per library; gtest_discover_tests registers each case with CTest, labelled
 # "unit" (fast, run again under the sanitizers) unless LABEL names another (e.g. "physics").
+# SERIAL: the cases run alone (RUN_SERIAL), for real-time tests a parallel test could starve.
 function(wabench_add_test name)
-  cmake_parse_arguments(ARG "" "LABEL" "" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "LABEL;FIXTURES_REQUIRED" "" ${ARGN})
   if(NOT ARG_LABEL)
     set(ARG_LABEL unit)
   endif()
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main wabench_warnings)
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS ${ARG_LABEL})
+  set(props LABELS ${ARG_LABEL})
+  if(ARG_SERIAL)
+    list(APPEND props RUN_SERIAL TRUE)
+  endif()
+  if(ARG_FIXTURES_REQUIRED)
+    list(APPEND props FIXTURES_REQUIRED ${ARG_FIXTURES_REQUIRED})
+  endif()
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 add_subdirectory(support)

@@ -1,0 +1,107 @@
+// Issue 4's acceptance on the run folders of sweeps/acceptance/*.json (the four scenarios with
+// the ur5e sensor preset at seeds 1-10), written by the acceptance_run_* tests before these run.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "robot/trace/csv.hpp"
+
+namespace {
+
+struct RunFolder {
+  wabench::trace::CsvTable trials;
+  nlohmann::json base;  // the resolved trial config the sweep ran
+
+  double value(std::size_t row, const std::string& column) const {
+    const std::string& field = trials.rows.at(row).at(trials.column(column));
+    return field.empty() ? std::nan("") : std::stod(field);
+  }
+  std::string text(std::size_t row, const std::string& column) const {
+    return trials.rows.at(row).at(trials.column(column));
+  }
+  // m g / K_z: the sag of an uncompensated payload at the admittance's stiffness.
+  double uncompensated_sag_m() const {
+    const double m = base.at("scene").at("payload").at("mass_kg").get<double>();
+    const double g = base.at("scene").at("gravity_m_per_s2").get<double>();
+    const double k = base.at("controller").at("admittance").at("stiffness_N_per_m").at(2);
+    return m * g / k;
+  }
+};
+
+RunFolder load(const std::string& scenario) {
+  const std::string dir = std::string(WABENCH_ACCEPTANCE_DIR) + "/" + scenario;
+  RunFolder run;
+  run.trials = wabench::trace::read_csv(dir + "/trials.csv");
+  std::ifstream config(dir + "/config.json");
+  run.base = nlohmann::json::parse(config).at("base");
+  EXPECT_EQ(run.trials.rows.size(), 10u) << dir;
+  EXPECT_EQ(run.trials.dropped_rows, 0) << dir;
+  return run;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+TEST(Acceptance, RepresentativeCorrectionWithinThePapersErrorAtEverySeed) {
+  const RunFolder run = load("paper_representative");
+  std::vector<double> errors;
+  for (std::size_t i = 0; i < run.trials.rows.size(); ++i) {
+    const std::string seed = run.text(i, "seed");
+    EXPECT_EQ(run.text(i, "status"), "ok") << "seed " << seed;
+    const double e = run.value(i, "correction_command_error_m");
+    EXPECT_LE(e, 2.73e-3) << "seed " << seed;  // the paper's hardware figure
+    EXPECT_EQ(run.value(i, "balanced"), 1.0) << "seed " << seed;
+    // Compensation on: at most 20 % of the uncompensated sag.
+    EXPECT_LE(run.value(i, "transport_sag_m"), 0.2 * run.uncompensated_sag_m()) << "seed " << seed;
+    errors.push_back(e);
+  }
+  // The aim is a median of 1 mm; this guards against drifting far from it.
+  EXPECT_LE(median(errors), 1.5e-3);
+}
+
+TEST(Acceptance, NominalPlacementMissesTheLineByTheOffsetAndTopples) {
+  const RunFolder run = load("paper_nominal");
+  for (std::size_t i = 0; i < run.trials.rows.size(); ++i) {
+    const std::string seed = run.text(i, "seed");
+    EXPECT_EQ(run.text(i, "status"), "ok") << "seed " << seed;
+    EXPECT_NEAR(run.value(i, "release_com_to_line_m"), 0.085, 0.003) << "seed " << seed;
+    EXPECT_EQ(run.value(i, "balanced"), 0.0) << "seed " << seed;
+  }
+}
+
+TEST(Acceptance, StackingBalancesEveryLayerWithTheImplementedComNearTheActual) {
+  const RunFolder run = load("paper_stacking");
+  const int layers = run.base.at("controller").at("placement").at("layers").get<int>();
+  ASSERT_EQ(layers, 3);
+  for (std::size_t i = 0; i < run.trials.rows.size(); ++i) {
+    const std::string seed = run.text(i, "seed");
+    EXPECT_EQ(run.text(i, "status"), "ok") << "seed " << seed;
+    EXPECT_EQ(run.value(i, "balanced"), 1.0) << "seed " << seed;
+    for (int n = 0; n < layers; ++n) {
+      const std::string p = "layer" + std::to_string(n) + "_";
+      EXPECT_EQ(run.value(i, p + "balanced"), 1.0) << "seed " << seed << " layer " << n;
+      EXPECT_NEAR(run.value(i, p + "implemented_com_x_m"), run.value(i, p + "actual_com_x_m"),
+                  3e-3)
+          << "seed " << seed << " layer " << n;
+    }
+  }
+}
+
+TEST(Acceptance, WithoutCompensationThePayloadSagsByItsWeightOverTheStiffness) {
+  const RunFolder run = load("compensation_off");
+  const double expected = run.uncompensated_sag_m();
+  for (std::size_t i = 0; i < run.trials.rows.size(); ++i) {
+    EXPECT_NEAR(run.value(i, "transport_sag_m"), expected, 0.2 * expected)
+        << "seed " << run.text(i, "seed");
+  }
+}
+
+}  // namespace
