@@ -1,13 +1,15 @@
 // wabench: runs the controller library against the Bullet simulation - one trial (run), Monte
-// Carlo sweeps on all cores (sweep), shard merging (merge).
+// Carlo sweeps on all cores (sweep), shard merging (merge), comparing two runs (compare).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
 
+#include "harness/sweep/compare.hpp"
 #include "harness/sweep/sweep_runner.hpp"
 #include "harness/sweep/sweep_spec.hpp"
 #include "harness/trial/trial.hpp"
@@ -94,6 +96,48 @@ void print_summary(const std::string& dir) {
   }
 }
 
+std::string num(double v) {
+  if (!std::isfinite(v)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+int run_compare(const std::vector<std::string>& dirs, const std::vector<std::string>& metrics,
+                const std::vector<std::string>& fail_if, double alpha, bool as_json) {
+  const hs::Comparison c = hs::compare_runs(dirs.at(0), dirs.at(1), metrics);
+  std::vector<hs::FailRule> rules;
+  for (const auto& f : fail_if) rules.push_back(hs::parse_fail_rule(f));
+  const auto regressions = hs::find_regressions(c, rules, alpha);
+  if (as_json) {
+    std::printf("%s\n", hs::to_json(c, regressions).dump(2).c_str());
+  } else {
+    std::printf("A = %s\nB = %s\n", c.dir_a.c_str(), c.dir_b.c_str());
+    for (const auto& cell : c.cells) {
+      std::printf("cell %s\n", cell.axes.dump().c_str());
+      std::printf("  %-28s %5s %11s %5s %11s %11s %24s %9s\n", "metric", "n_A", "mean_A", "n_B",
+                  "mean_B", "B-A", "95 % CI of B-A", "p");
+      for (const auto& m : cell.metrics) {
+        const std::string ci = m.welch.valid ? "[" + num(m.welch.ci95_low) + ", " +
+                                                   num(m.welch.ci95_high) + "]"
+                                             : "-";
+        std::printf("  %-28s %5d %11s %5d %11s %11s %24s %9s\n", m.metric.c_str(), m.a.count,
+                    num(m.a.mean).c_str(), m.b.count, num(m.b.mean).c_str(),
+                    num(m.b.mean - m.a.mean).c_str(), ci.c_str(),
+                    m.welch.valid ? num(m.welch.p_value).c_str() : "-");
+      }
+    }
+    for (const auto& axes : c.only_in_a) std::printf("only in A: cell %s\n", axes.dump().c_str());
+    for (const auto& axes : c.only_in_b) std::printf("only in B: cell %s\n", axes.dump().c_str());
+  }
+  for (const auto& r : regressions) {
+    std::fprintf(stderr, "regression: %s changed by %s (limit %s) in cell %s, p = %s\n",
+                 r.rule.metric.c_str(), num(r.difference).c_str(), num(r.rule.delta).c_str(),
+                 r.axes.dump().c_str(), num(r.p_value).c_str());
+  }
+  return regressions.empty() ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -133,9 +177,23 @@ int main(int argc, char** argv) {
   merge->add_option("shards", merge_inputs, "shard run folders")->required();
 
 
+  std::vector<std::string> compare_dirs, compare_metrics, fail_if;
+  bool compare_json = false;
+  double alpha = 0.05;
+  auto* compare = app.add_subcommand("compare", "compare two run folders cell by cell (Welch)");
+  compare->add_option("runs", compare_dirs, "run folders A and B")->required()->expected(2);
+  compare->add_option("--metric", compare_metrics, "compare only these metrics (repeatable)");
+  compare->add_option("--fail-if", fail_if,
+                      "METRIC:DELTA: exit 1 if mean(B) - mean(A) goes beyond DELTA (above for "
+                      "DELTA >= 0, below for DELTA < 0) significantly (repeatable)");
+  compare->add_option("--alpha", alpha, "significance level of --fail-if (default 0.05)")
+      ->check(CLI::Range(0.0, 1.0));
+  compare->add_flag("--json", compare_json, "print JSON instead of a table");
+
   CLI11_PARSE(app, argc, argv);
 
   try {
+    if (*compare) return run_compare(compare_dirs, compare_metrics, fail_if, alpha, compare_json);
     if (*merge) {
       hs::merge_sweeps(merge_inputs, out_dir);
       std::printf("merged %zu shards into %s\n", merge_inputs.size(), out_dir.c_str());

@@ -1,2 +1,2 @@
-wabench_add_test(test_sweep test_sweep_spec.cpp test_sweep_runner.cpp)
+wabench_add_test(test_sweep test_sweep_spec.cpp test_sweep_runner.cpp test_compare.cpp)
 target_link_libraries(test_sweep PRIVATE sweep robot_config trial_metrics rigid_plant)

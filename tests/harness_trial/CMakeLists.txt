@@ -27,3 +27,18 @@ wabench_add_test(test_acceptance test_acceptance.cpp LABEL e2e FIXTURES_REQUIRED
 target_link_libraries(test_acceptance PRIVATE trace nlohmann_json::nlohmann_json)
 target_compile_definitions(test_acceptance PRIVATE
                            WABENCH_ACCEPTANCE_DIR="${CMAKE_BINARY_DIR}/acceptance")
+
+# wabench compare on the acceptance folders: the nominal placement regresses the correction
+# error (exit 1), a run against itself does not (exit 0), an unknown metric is bad input (2).
+set(acceptance ${CMAKE_BINARY_DIR}/acceptance)
+set(wabench_compare "'$<TARGET_FILE:wabench>' compare '${acceptance}/paper_representative'")
+# Each checks the exit code and the message (output captured, echoed, then grepped).
+add_test(NAME compare_detects_regression
+         COMMAND sh -c "out=$(${wabench_compare} '${acceptance}/paper_nominal' --metric correction_command_error_m --fail-if correction_command_error_m:0.001 2>&1); rc=$?; echo \"$out\"; test $rc -eq 1 && echo \"$out\" | grep -q 'regression: correction_command_error_m'")
+add_test(NAME compare_same_run_passes
+         COMMAND sh -c "out=$(${wabench_compare} '${acceptance}/paper_representative' --json --fail-if correction_command_error_m:0 --fail-if balanced:-0.01 2>&1); rc=$?; echo \"$out\"; test $rc -eq 0 && echo \"$out\" | grep -q '\"regressed\": false'")
+add_test(NAME compare_unknown_metric_exits_2
+         COMMAND sh -c "out=$(${wabench_compare} '${acceptance}/paper_nominal' --metric no_such_metric 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q no_such_metric")
+set_tests_properties(compare_detects_regression compare_same_run_passes
+                     compare_unknown_metric_exits_2
+                     PROPERTIES LABELS e2e FIXTURES_REQUIRED acceptance_runs)
