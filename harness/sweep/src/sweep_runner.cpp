@@ -143,10 +143,23 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
   } else {
     if (fs::exists(dir) && !fs::is_empty(dir))
       throw ConfigError("run folder " + dir + " exists and is not a run; choose another --out");
-    fs::create_directories(dir);
-    write_json_atomic(dir + "/config.json", config);
-    write_sorted(trials_path, header, {});
-    write_sorted(timings_path, timings_header(), {});
+    // Built aside and renamed into place, so a kill at any moment leaves either no run folder
+    // or one that --resume accepts.
+    fs::path target = fs::path(dir).lexically_normal();
+    if (target.filename().empty()) target = target.parent_path();  // "out/" names "out"
+    const std::string partial = target.string() + ".partial";
+    fs::remove_all(partial);
+    fs::create_directories(partial);
+    write_json_atomic(partial + "/config.json", config);
+    write_sorted(partial + "/trials.csv", header, {});
+    write_sorted(partial + "/timings.csv", timings_header(), {});
+    write_json_atomic(partial + "/manifest.json", {{"schema_version", kResultSchemaVersion},
+                                                   {"kind", "sweep"},
+                                                   {"config_hash", hash},
+                                                   {"shard", shard},
+                                                   {"completed", false}});
+    if (fs::exists(target)) fs::remove(target);  // empty, checked above
+    fs::rename(partial, target);
   }
 
   std::vector<long> pending;
