@@ -1,5 +1,6 @@
 // wabench: runs the controller library against the Bullet simulation - one trial (run), Monte
-// Carlo sweeps on all cores (sweep), shard merging (merge), comparing two runs (compare).
+// Carlo sweeps on all cores (sweep), shard merging (merge), comparing two runs (compare),
+// throughput at several thread counts (bench).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -8,12 +9,15 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <unistd.h>
 
+#include "harness/results/stats.hpp"
 #include "harness/sweep/compare.hpp"
 #include "harness/sweep/sweep_runner.hpp"
 #include "harness/sweep/sweep_spec.hpp"
 #include "harness/trial/trial.hpp"
 #include "robot/config/json_fields.hpp"
+#include "robot/trace/csv.hpp"
 
 namespace hs = wabench::harness;
 namespace fs = std::filesystem;
@@ -138,6 +142,58 @@ int run_compare(const std::vector<std::string>& dirs, const std::vector<std::str
   return regressions.empty() ? 0 : 1;
 }
 
+// Trials per second of one trial config at each thread count: `repetitions` interleaved runs
+// of `trials` trials each (seeds from master seed 1), medians and the speed-up over the first.
+int run_bench(const std::string& config_path, long trials, const std::vector<int>& thread_counts,
+              int repetitions) {
+  json config = wabench::config::read_json_file(config_path);
+  if (is_sweep(config)) throw wabench::config::ConfigError(config_path + ": expected a trial config");
+  hs::SweepSpec spec;
+  spec.base = hs::resolve_trial_config(config);
+  spec.trials_per_cell = static_cast<int>(trials);
+  const json effective = {{"base", spec.base}, {"trials_per_cell", trials}};
+  const int layer_columns = max_layers(spec);
+  std::vector<std::string> columns = hs::metric_names();
+  for (auto& name : hs::layer_metric_names(layer_columns)) columns.push_back(std::move(name));
+  const auto trial = [layer_columns](const hs::TrialPlan& plan, const std::string& trace) {
+    return run_one(plan, trace, layer_columns);
+  };
+  const fs::path scratch = fs::temp_directory_path() / ("wabench_bench_" + std::to_string(::getpid()));
+  std::vector<std::vector<double>> rates(thread_counts.size());
+  std::vector<double> sim_s_per_trial;
+  for (int rep = 0; rep < repetitions; ++rep) {
+    for (std::size_t i = 0; i < thread_counts.size(); ++i) {
+      fs::remove_all(scratch);
+      hs::SweepOptions options;
+      options.out_dir = scratch.string();
+      options.threads = thread_counts[i];
+      const auto report = hs::run_sweep(effective, spec, columns, trial, options);
+      rates[i].push_back(report.trials_per_s);
+      if (rep == 0 && i == 0) {
+        double sim = 0.0;
+        for (const auto& row : wabench::trace::read_csv(scratch.string() + "/timings.csv").rows)
+          sim += std::stod(row.at(2));
+        sim_s_per_trial.push_back(sim / static_cast<double>(trials));
+      }
+      std::printf("rep %d threads %d: %ld trials in %.2f s, %.3f trials/s\n", rep + 1,
+                  thread_counts[i], report.ran, report.wall_s, report.trials_per_s);
+    }
+  }
+  fs::remove_all(scratch);
+  std::printf("%s, %ld trials per run, %d repetitions (medians):\n", config_path.c_str(), trials,
+              repetitions);
+  const double base = hs::summarize(rates[0]).median;
+  for (std::size_t i = 0; i < thread_counts.size(); ++i) {
+    const double median = hs::summarize(rates[i]).median;
+    std::printf("  threads %d: %.3f trials/s (%.1fx real time per thread), speed-up %.2fx, "
+                "1000 trials in %.0f s\n",
+                thread_counts[i], median,
+                median * sim_s_per_trial.front() / static_cast<double>(thread_counts[i]),
+                median / base, 1000.0 / median);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -190,9 +246,24 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0));
   compare->add_flag("--json", compare_json, "print JSON instead of a table");
 
+  long bench_trials = 20;
+  int repetitions = 3;
+  std::vector<int> thread_counts{1, 2};
+  auto* bench = app.add_subcommand("bench", "trials per second of a trial config at 1, 2, ... threads");
+  bench->add_option("config", config_path, "trial config (JSON)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  bench->add_option("--trials", bench_trials, "trials per run (default 20)")
+      ->check(CLI::PositiveNumber);
+  bench->add_option("--threads", thread_counts, "thread counts (default 1 2)")
+      ->check(CLI::PositiveNumber);
+  bench->add_option("--repetitions", repetitions, "interleaved runs per thread count (default 3)")
+      ->check(CLI::PositiveNumber);
+
   CLI11_PARSE(app, argc, argv);
 
   try {
+    if (*bench) return run_bench(config_path, bench_trials, thread_counts, repetitions);
     if (*compare) return run_compare(compare_dirs, compare_metrics, fail_if, alpha, compare_json);
     if (*merge) {
       hs::merge_sweeps(merge_inputs, out_dir);

@@ -5,11 +5,13 @@ target_link_libraries(test_trial_metrics PRIVATE trial_metrics rigid_plant)
 foreach(scenario paper_representative paper_nominal paper_stacking compensation_off)
   add_test(NAME scenario_${scenario}
            COMMAND sh -c "rm -rf '${CMAKE_BINARY_DIR}/scenarios/${scenario}' && '$<TARGET_FILE:wabench>' run '${PROJECT_SOURCE_DIR}/sweeps/${scenario}.json' --out '${CMAKE_BINARY_DIR}/scenarios/${scenario}' && test -s '${CMAKE_BINARY_DIR}/scenarios/${scenario}/trace.csv'")
-  set_tests_properties(scenario_${scenario} PROPERTIES LABELS e2e PASS_REGULAR_EXPRESSION "1 trials run")
+  set_tests_properties(scenario_${scenario} PROPERTIES LABELS e2e PASS_REGULAR_EXPRESSION "1 trials run"
+                       FIXTURES_SETUP scenario_run_${scenario})
 endforeach()
 add_test(NAME sweep_quick
          COMMAND sh -c "rm -rf '${CMAKE_BINARY_DIR}/scenarios/quick' && '$<TARGET_FILE:wabench>' sweep '${PROJECT_SOURCE_DIR}/sweeps/quick.json' --out '${CMAKE_BINARY_DIR}/scenarios/quick'")
-set_tests_properties(sweep_quick PROPERTIES LABELS e2e PASS_REGULAR_EXPRESSION "8 trials run")
+set_tests_properties(sweep_quick PROPERTIES LABELS e2e PASS_REGULAR_EXPRESSION "8 trials run"
+                     FIXTURES_SETUP sweep_quick_run)
 # A bad config is an error naming the key, exit code 2, before anything runs.
 add_test(NAME wabench_bad_config
          COMMAND sh -c "echo '{\"scene\": {\"bar_widht_m\": 0.02}}' > '${CMAKE_BINARY_DIR}/bad_config.json'; '$<TARGET_FILE:wabench>' run '${CMAKE_BINARY_DIR}/bad_config.json' --out '${CMAKE_BINARY_DIR}/scenarios/bad'; test $? -eq 2")
@@ -42,3 +44,9 @@ add_test(NAME compare_unknown_metric_exits_2
 set_tests_properties(compare_detects_regression compare_same_run_passes
                      compare_unknown_metric_exits_2
                      PROPERTIES LABELS e2e FIXTURES_REQUIRED acceptance_runs)
+
+# The bench command runs and reports (its figures are measured by hand, not asserted).
+add_test(NAME bench_command_reports
+         COMMAND sh -c "'$<TARGET_FILE:wabench>' bench '${PROJECT_SOURCE_DIR}/sweeps/paper_representative.json' --trials 1 --repetitions 1 --threads 1")
+set_tests_properties(bench_command_reports PROPERTIES LABELS e2e
+                     PASS_REGULAR_EXPRESSION "threads 1: [0-9.]+ trials/s .*1000 trials in")
