@@ -6,3 +6,12 @@ add_test(NAME sweep_sigkill_resume
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sigkill_resume.sh $<TARGET_FILE:wabench>
                  ${PROJECT_SOURCE_DIR}/sweeps/quick.json ${CMAKE_BINARY_DIR}/sigkill_resume)
 set_tests_properties(sweep_sigkill_resume PROPERTIES LABELS e2e RUN_SERIAL TRUE)
+
+# Progress (done/total, trials/s, ETA) goes to a terminal, and not to a pipe or file.
+add_test(NAME sweep_progress_on_a_terminal
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/progress_tty.sh $<TARGET_FILE:wabench>
+                 ${PROJECT_SOURCE_DIR}/sweeps/quick.json ${CMAKE_BINARY_DIR}/progress_tty)
+add_test(NAME sweep_progress_quiet_off_a_terminal
+         COMMAND sh -c "rm -rf '${CMAKE_BINARY_DIR}/progress_file' && '$<TARGET_FILE:wabench>' sweep '${PROJECT_SOURCE_DIR}/sweeps/quick.json' --out '${CMAKE_BINARY_DIR}/progress_file' --trials 1 --quiet 2> '${CMAKE_BINARY_DIR}/progress_file.err' && ! grep -q ETA '${CMAKE_BINARY_DIR}/progress_file.err'")
+set_tests_properties(sweep_progress_on_a_terminal sweep_progress_quiet_off_a_terminal
+                     PROPERTIES LABELS e2e)
