@@ -35,3 +35,4 @@ endif()
 
 add_subdirectory(harness_world)
 add_subdirectory(harness_virtual_robot)
+add_subdirectory(tools)
