@@ -5,8 +5,7 @@
 #include <memory>
 
 #include "controller/controller.hpp"
-#include "harness/sensor_model.hpp"
-#include "harness/world/world.hpp"
+#include "harness/trial/simulated_ur5e.hpp"
 #include "robot/trace/csv.hpp"
 #include "robot/trace/trace_schema.hpp"
 
@@ -14,12 +13,6 @@ namespace wabench::harness {
 namespace {
 
 namespace ctl = controller;
-
-ctl::Vec6 pose_of(const Eigen::Isometry3d& T) {
-  ctl::Vec6 pose;
-  pose << T.translation(), ctl::rotvec_from_rotation(T.rotation());
-  return pose;
-}
 
 // The rotation angle [deg] and translation [m] of the block relative to the pads since `ref`.
 void slip_since(const Eigen::Isometry3d& ref, const Eigen::Isometry3d& now, double& rot_deg,
@@ -33,24 +26,10 @@ void slip_since(const Eigen::Isometry3d& ref, const Eigen::Isometry3d& now, doub
 
 TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) {
   TrialResult result;
-  WorldParams scene = config.scene;
-  scene.payload.start = PayloadStart::kOnTable;
-  scene.start_tcp_position_base_m = config.controller.task.waypoints.start_m;
-  const auto apply_object = [&](int layer) {
-    if (layer < static_cast<int>(config.trial.objects.size())) {
-      const auto& o = config.trial.objects[static_cast<std::size_t>(layer)];
-      scene.payload.mass_kg = o.mass_kg;
-      scene.payload.com_offset_block_m = o.com_offset_block_m;
-      scene.payload.grasp_point_m = o.grasp_point_m;
-    }
-  };
-  apply_object(0);
-  auto world = std::make_unique<World>(scene);
-  SensorParams sensor_params = config.sensor;
-  sensor_params.seed = config.trial.seed;
-  SensorModel sensor(sensor_params);
+  SimulatedUr5e sim(config);
+  World& world = sim.world();
   ctl::WrenchAwareController controller(config.controller);
-  TrialMetrics metrics(config.controller, scene.bar_center_xy_base_m.x());
+  TrialMetrics metrics(config.controller, sim.scene().bar_center_xy_base_m.x());
 
   std::unique_ptr<trace::CsvFile> trace_file;
   if (!trace_path.empty())
@@ -58,11 +37,10 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
   std::string row;
 
   const double dt = config.controller.safety.nominal_period_s;
-  const long steps_per_control = std::lround(dt / scene.physics_dt_s);
+  const long steps_per_control = std::lround(dt / sim.scene().physics_dt_s);
   std::deque<ctl::ControllerOutput> pipeline;  // command latency
   ctl::ControllerInput in;
   ctl::ControllerOutput out;
-  SensorTruth truth;
   Eigen::Isometry3d grasp_ref = Eigen::Isometry3d::Identity();
   bool was_held = false;
   int layer_seen = 0;
@@ -71,35 +49,25 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
 
   for (long k = 0; k < max_steps; ++k) {
     // What the robot reports now, through the sensor model.
-    truth.timestamp_s = world->time_s();
-    truth.q_rad = world->q_rad();
-    truth.qd_rad_per_s = world->qd_rad_per_s();
-    truth.tcp_pose_base = pose_of(world->tcp_pose_base());
-    truth.tcp_speed_base = world->tcp_twist_base();
-    truth.wrench_sensor = world->wrench_sensor();
-    truth.specific_force_sensor = world->specific_force_sensor();
-    const auto g = world->gripper_state();
-    truth.gripper.width_m = g.width_m;
-    truth.gripper.moving = g.moving;
-    truth.gripper.object_detected = g.object_detected;
-    sensor.sample(truth, in);
+    sim.sense(in);
+    const SensorTruth& truth = sim.truth();
 
     status = controller.step(in, dt, out);
     ++result.control_steps;
 
     // Ground truth for metrics and trace: the block of the current layer.
-    const PayloadTruth p = world->payload_truth(layer_seen);
+    const PayloadTruth p = world.payload_truth(layer_seen);
     trace::TraceTruth tt;
     tt.payload_mass_kg = p.mass_kg;
     tt.payload_com_base_m = p.com_base_m;
-    tt.com_from_tcp_base_m = p.com_base_m - world->tcp_pose_base().translation();
+    tt.com_from_tcp_base_m = p.com_base_m - world.tcp_pose_base().translation();
     tt.wrench_sensor = truth.wrench_sensor;
-    tt.payload_held = world->held_payload() == layer_seen;
+    tt.payload_held = world.held_payload() == layer_seen;
     if (tt.payload_held && !was_held) grasp_ref = p.T_pads_block;
     if (tt.payload_held)
       slip_since(grasp_ref, p.T_pads_block, tt.slip_rotation_deg, tt.slip_translation_m);
     was_held = tt.payload_held;
-    metrics.add(out, world->tcp_pose_base().translation(), tt);
+    metrics.add(out, world.tcp_pose_base().translation(), tt);
     if (trace_file) {
       row.clear();
       trace::append_trace_row(row, {&in, &out, &tt, nullptr});
@@ -108,8 +76,7 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     if (out.diag.layer != layer_seen) {
       // The next object of a stack: a fresh block at the pick location.
       layer_seen = out.diag.layer;
-      apply_object(layer_seen);
-      world->add_payload(scene.payload);
+      sim.add_layer_object(layer_seen);
       was_held = false;
     }
     if (status != ctl::StepStatus::kOk) break;
@@ -117,27 +84,27 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     pipeline.push_back(out);
     if (static_cast<int>(pipeline.size()) > config.trial.command_latency_cycles) {
       const auto& cmd = pipeline.front();
-      world->set_speedl(cmd.twist_base, cmd.accel_m_per_s2);
-      world->set_gripper(cmd.gripper.close);
+      world.set_speedl(cmd.twist_base, cmd.accel_m_per_s2);
+      world.set_gripper(cmd.gripper.close);
       pipeline.pop_front();
     }
-    world->step_control();
+    world.step_control();
     result.physics_steps += steps_per_control;
   }
 
   // Let the placed object settle, arm still, then ask the physics.
-  world->set_speedl(ctl::Vec6::Zero(), config.controller.safety.speedl_accel_m_per_s2);
+  world.set_speedl(ctl::Vec6::Zero(), config.controller.safety.speedl_accel_m_per_s2);
   const long settle_steps = std::lround(config.trial.settle_time_s / dt);
   for (long k = 0; k < settle_steps; ++k) {
-    world->step_control();
+    world.step_control();
     result.physics_steps += steps_per_control;
   }
-  for (int id = 0; id < world->payload_count(); ++id) {
-    metrics.set_outcome(id, world->resting_on_support(id), world->payload_truth(id).com_base_m.x());
+  for (int id = 0; id < world.payload_count(); ++id) {
+    metrics.set_outcome(id, world.resting_on_support(id), world.payload_truth(id).com_base_m.x());
   }
   result.metrics = metrics.finish();
   result.layers = metrics.layers();
-  result.sim_time_s = world->time_s();
+  result.sim_time_s = world.time_s();
 
   if (result.status == "ok") {
     if (status == ctl::StepStatus::kFault) {
