@@ -141,6 +141,10 @@ void RtdeClient::send(const Recipe& recipe, const std::vector<Value>& values) {
 }
 
 bool RtdeClient::receive(std::vector<Value>& values, std::chrono::milliseconds timeout) {
+  return receive_until(values, Clock::now() + timeout);
+}
+
+bool RtdeClient::receive_until(std::vector<Value>& values, Clock::time_point deadline) {
   require_connected("receive()");
   if (!output_recipe_) {
     throw std::logic_error("receive() before setup_outputs()");
@@ -150,7 +154,6 @@ bool RtdeClient::receive(std::vector<Value>& values, std::chrono::milliseconds t
     pending_.pop_front();
     return true;
   }
-  const Clock::time_point deadline = Clock::now() + timeout;
   while (true) {
     while (const std::optional<ByteSpan> package = framer_.next()) {
       const PackageType type = package_type(*package);
@@ -212,10 +215,7 @@ ByteSpan RtdeClient::request(PackageType type) {
 }
 
 bool RtdeClient::fill(Clock::time_point deadline) {
-  // Round up: truncating would turn the last partial millisecond into a busy loop.
-  const auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - Clock::now());
-  const std::size_t n = socket_.receive(recv_buf_.data(), recv_buf_.size(),
-                                        std::max(left, std::chrono::milliseconds{0}));
+  const std::size_t n = socket_.receive_until(recv_buf_.data(), recv_buf_.size(), deadline);
   if (n == 0) {
     return Clock::now() < deadline;  // woke early without data: caller loops again
   }

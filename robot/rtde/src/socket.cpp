@@ -43,22 +43,25 @@ void set_nodelay(int fd) {
   }
 }
 
-int remaining_ms(Clock::time_point deadline) {
-  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-  if (left.count() <= 0) {
-    return 0;
+// Time left until `deadline`, for ppoll(); zero once it has passed.
+timespec remaining(Clock::time_point deadline) {
+  const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
+  timespec ts{};
+  if (left.count() > 0) {
+    ts.tv_sec = static_cast<time_t>(left.count() / 1000000000);
+    ts.tv_nsec = static_cast<long>(left.count() % 1000000000);
   }
-  // Round up so a sub-millisecond remainder still waits instead of spinning.
-  return static_cast<int>(std::min<std::chrono::milliseconds::rep>(left.count() + 1, 1 << 30));
+  return ts;
 }
 
-// poll() one descriptor until `events` or the deadline, retrying on EINTR. Returns revents, or 0
-// on timeout.
+// ppoll() one descriptor until `events` or the deadline, retrying on EINTR. Returns revents, or
+// 0 on timeout. ppoll, unlike poll, takes the deadline to the nanosecond.
 short wait_for(int fd, short events, Clock::time_point deadline, const std::string& what,
                const std::string& peer) {
   while (true) {
     pollfd pfd{fd, events, 0};
-    const int rc = ::poll(&pfd, 1, remaining_ms(deadline));
+    const timespec ts = remaining(deadline);
+    const int rc = ::ppoll(&pfd, 1, &ts, nullptr);
     if (rc > 0) {
       return pfd.revents;
     }
@@ -196,13 +199,17 @@ void TcpSocket::send_all(ByteSpan data, std::chrono::milliseconds timeout) {
 
 std::size_t TcpSocket::receive(std::uint8_t* buffer, std::size_t capacity,
                                std::chrono::milliseconds timeout) {
+  return receive_until(buffer, capacity, Clock::now() + timeout);
+}
+
+std::size_t TcpSocket::receive_until(std::uint8_t* buffer, std::size_t capacity,
+                                     Clock::time_point deadline) {
   if (fd_ < 0) {
     throw SocketError("receive on a closed socket (peer " + peer_ + ")");
   }
   if (capacity == 0) {
     return 0;
   }
-  const Clock::time_point deadline = Clock::now() + timeout;
   while (true) {
     const ssize_t n = ::recv(fd_, buffer, capacity, 0);
     if (n > 0) {

@@ -1,7 +1,10 @@
 // ur5e_rtde_runner: drives a UR5e (or the virtual UR5e of `wabench serve`) through the task with
-// the same controller library and JSON config as `wabench run`.
+// the same controller library and JSON config as `wabench run`. Exit codes: 0 task done, 1
+// stopped for another reason (safety, fault, signal, connection), 2 bad config or option, 3
+// setup failed (connection, NOT_FOUND / IN_USE, refused START, program upload): nothing commanded.
 #include <CLI/CLI.hpp>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 
 #include "robot/config/controller_config.hpp"
@@ -12,6 +15,12 @@ namespace {
 wabench::runner::Ur5eRunner* g_runner = nullptr;
 void on_signal(int) {
   if (g_runner != nullptr) g_runner->request_stop();
+}
+
+// A relative file name in the config is relative to the config file's folder, not the caller's.
+void resolve_relative(std::string& path, const std::string& config_path) {
+  if (path.empty() || std::filesystem::path(path).is_absolute()) return;
+  path = (std::filesystem::path(config_path).parent_path() / path).lexically_normal().string();
 }
 }  // namespace
 
@@ -31,6 +40,9 @@ int main(int argc, char** argv) {
   app.add_option("--trace", options.trace_path, "trace.csv to write as it goes");
   app.add_flag("--dry-run", options.dry_run, "read and compute, but command zero");
   app.add_option("--max-duration", options.max_duration_s, "stop after this robot time [s]");
+  app.add_option("--realtime-priority", options.realtime_priority,
+                 "SCHED_FIFO priority 1-99 for the control loop (0: normal scheduling)")
+      ->check(CLI::Range(0, 99));
   CLI11_PARSE(app, argc, argv);
 
   wabench::controller::ControllerParams controller;
@@ -49,6 +61,8 @@ int main(int argc, char** argv) {
     if (j.contains("controller"))
       controller = wabench::config::controller_params_from_json(j.at("controller"));
     if (j.contains("runner")) runner = wabench::runner::runner_params_from_json(j.at("runner"));
+    resolve_relative(runner.gripper.urcap_preamble_file, config_path);
+    resolve_relative(runner.script_file, config_path);
     if (!host.empty()) runner.robot_host = host;
     if (rtde_port != 0) runner.rtde_port = rtde_port;
     if (script_port != 0) runner.script_port = script_port;
@@ -70,7 +84,8 @@ int main(int argc, char** argv) {
               << (result.arm_still ? "still" : "NOT confirmed still") << "\n";
     return result.reason == wabench::runner::StopReason::kDone ? 0 : 1;
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    // run() throws only during setup, before any command left.
+    std::cerr << "error: " << e.what() << "\nsetup failed; nothing was commanded\n";
     return 3;
   }
 }

@@ -45,6 +45,8 @@ void RunnerParams::validate() const {
              std::to_string(s.workspace_min_m[i]), "below workspace_max_m on every axis");
   }
   positive("runner.safety.max_force_N", s.max_force_N);
+  if (s.force_limit_samples < 1 || s.force_limit_samples > 500)
+    reject("runner.safety.force_limit_samples", std::to_string(s.force_limit_samples), "1-500");
   if (s.max_missed_packages < 0)
     reject("runner.safety.max_missed_packages", std::to_string(s.max_missed_packages), ">= 0");
   positive("runner.safety.package_timeout_s", s.package_timeout_s);

@@ -24,24 +24,33 @@ const char* stop_reason_name(StopReason reason) {
       return "done";
     case StopReason::kDisconnected:
       return "disconnected";
+    case StopReason::kProgramStopped:
+      return "program_stopped";
   }
   return "unknown";
 }
 
-StopReason SafetySupervisor::check_input(const controller::ControllerInput& in,
-                                         int safety_mode) const {
+StopReason SafetySupervisor::check_input(const controller::ControllerInput& in, int safety_mode) {
+  const double f = in.ft_raw_wrench.head<3>().norm();
+  force_over_in_a_row_ = f <= limits_.max_force_N ? 0 : force_over_in_a_row_ + 1;
   if (safety_mode != 1) return StopReason::kSafetyMode;
   const Eigen::Vector3d p = in.tcp_pose_base.head<3>();
   if (!p.allFinite() || (p.array() < limits_.workspace_min_m.array()).any() ||
       (p.array() > limits_.workspace_max_m.array()).any())
     return StopReason::kWorkspace;
-  const double f = in.ft_raw_wrench.head<3>().norm();
-  if (!(f <= limits_.max_force_N)) return StopReason::kForceLimit;
+  // NaN counts as over the limit: !(f <= max).
+  if (force_over_in_a_row_ >= limits_.force_limit_samples) return StopReason::kForceLimit;
   return StopReason::kNone;
 }
 
-StopReason SafetySupervisor::count_package(bool arrived) {
-  missed_in_a_row_ = arrived ? 0 : missed_in_a_row_ + 1;
+StopReason SafetySupervisor::package_arrived(long gap_cycles) {
+  missed_in_a_row_ = static_cast<int>(std::clamp(gap_cycles - 1, 0L, 1L << 30));
+  return missed_in_a_row_ > limits_.max_missed_packages ? StopReason::kMissedDeadline
+                                                        : StopReason::kNone;
+}
+
+StopReason SafetySupervisor::package_overdue() {
+  ++missed_in_a_row_;
   return missed_in_a_row_ > limits_.max_missed_packages ? StopReason::kMissedDeadline
                                                         : StopReason::kNone;
 }

@@ -19,7 +19,9 @@ ctl::ControllerInput input_at(double x, double y, double z) {
 }  // namespace
 
 TEST(RunnerSafety, StopsOnSafetyModeWorkspaceAndForce) {
-  const rn::SafetySupervisor s{rn::SafetyLimits{}};
+  rn::SafetyLimits limits;
+  limits.force_limit_samples = 1;
+  rn::SafetySupervisor s{limits};
   EXPECT_EQ(s.check_input(input_at(0.0, 0.5, 0.2), 1), rn::StopReason::kNone);
   EXPECT_EQ(s.check_input(input_at(0.0, 0.5, 0.2), 3), rn::StopReason::kSafetyMode);
   EXPECT_EQ(s.check_input(input_at(0.0, 0.5, 0.9), 1), rn::StopReason::kWorkspace);
@@ -29,18 +31,53 @@ TEST(RunnerSafety, StopsOnSafetyModeWorkspaceAndForce) {
   auto nan = input_at(0.0, 0.5, 0.2);
   nan.tcp_pose_base[0] = std::nan("");
   EXPECT_EQ(s.check_input(nan, 1), rn::StopReason::kWorkspace);
+  auto nan_force = input_at(0.0, 0.5, 0.2);
+  nan_force.ft_raw_wrench[2] = std::nan("");
+  EXPECT_EQ(s.check_input(nan_force, 1), rn::StopReason::kForceLimit);
+}
+
+TEST(RunnerSafety, ForceLimitNeedsConsecutiveSamples) {
+  rn::SafetyLimits limits;  // force_limit_samples 3
+  rn::SafetySupervisor s{limits};
+  auto pushed = input_at(0.0, 0.5, 0.2);
+  pushed.ft_raw_wrench[1] = 50.0;
+  const auto calm = input_at(0.0, 0.5, 0.2);
+  // A pad-impact transient: over, under, over, under: never three in a row.
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(s.check_input(i % 2 == 0 ? pushed : calm, 1), rn::StopReason::kNone) << i;
+  }
+  EXPECT_EQ(s.check_input(pushed, 1), rn::StopReason::kNone);
+  EXPECT_EQ(s.check_input(pushed, 1), rn::StopReason::kNone);
+  EXPECT_EQ(s.check_input(pushed, 1), rn::StopReason::kForceLimit);
 }
 
 TEST(RunnerSafety, MissedPackagesPolicy) {
   rn::SafetyLimits limits;
   limits.max_missed_packages = 2;
   rn::SafetySupervisor s(limits);
-  EXPECT_EQ(s.count_package(false), rn::StopReason::kNone);
-  EXPECT_EQ(s.count_package(false), rn::StopReason::kNone);
-  EXPECT_EQ(s.count_package(true), rn::StopReason::kNone);  // the count restarts
-  EXPECT_EQ(s.count_package(false), rn::StopReason::kNone);
-  EXPECT_EQ(s.count_package(false), rn::StopReason::kNone);
-  EXPECT_EQ(s.count_package(false), rn::StopReason::kMissedDeadline);
+  // Overdue packages count one by one; an arrival without a timestamp gap resets the count.
+  EXPECT_EQ(s.package_overdue(), rn::StopReason::kNone);
+  EXPECT_EQ(s.package_overdue(), rn::StopReason::kNone);
+  EXPECT_EQ(s.package_arrived(1), rn::StopReason::kNone);
+  EXPECT_EQ(s.missed_in_a_row(), 0);
+  EXPECT_EQ(s.package_overdue(), rn::StopReason::kNone);
+  EXPECT_EQ(s.package_overdue(), rn::StopReason::kNone);
+  EXPECT_EQ(s.package_overdue(), rn::StopReason::kMissedDeadline);
+  // Skipped packages show as a timestamp gap: two skipped are tolerated, three are not.
+  rn::SafetySupervisor gaps(limits);
+  EXPECT_EQ(gaps.package_arrived(3), rn::StopReason::kNone);
+  EXPECT_EQ(gaps.missed_in_a_row(), 2);
+  EXPECT_EQ(gaps.package_arrived(4), rn::StopReason::kMissedDeadline);
+  // An overdue count is replaced by the exact gap once the package arrives: late, not lost.
+  rn::SafetySupervisor late(limits);
+  EXPECT_EQ(late.package_overdue(), rn::StopReason::kNone);
+  EXPECT_EQ(late.package_overdue(), rn::StopReason::kNone);
+  EXPECT_EQ(late.package_arrived(1), rn::StopReason::kNone);
+  EXPECT_EQ(late.missed_in_a_row(), 0);
+  // max_missed_packages 0: the first missing package stops.
+  limits.max_missed_packages = 0;
+  rn::SafetySupervisor strict(limits);
+  EXPECT_EQ(strict.package_arrived(2), rn::StopReason::kMissedDeadline);
 }
 
 TEST(RunnerSafety, ClampsCommands) {
@@ -77,6 +114,12 @@ TEST(RunnerParams, JsonRoundTripAndErrors) {
     FAIL();
   } catch (const wabench::config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("urcap_preamble_file"), std::string::npos);
+  }
+  try {
+    rn::runner_params_from_json(nlohmann::json::parse(R"({"safety": {"force_limit_samples": 0}})"));
+    FAIL();
+  } catch (const wabench::config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("runner.safety.force_limit_samples"), std::string::npos);
   }
 }
 

@@ -82,6 +82,8 @@ class RtdeClient {
   /// Waits up to `timeout` for the next output data package and decodes it into `values`;
   /// returns false on timeout. Text messages arriving meanwhile go to the log callback.
   bool receive(std::vector<Value>& values, std::chrono::milliseconds timeout);
+  /// The same, waiting until `deadline` (to the microsecond, for per-cycle deadlines).
+  bool receive_until(std::vector<Value>& values, std::chrono::steady_clock::time_point deadline);
   /// Convenience form of receive(); nullopt on timeout. Allocates the returned vector.
   std::optional<std::vector<Value>> receive(std::chrono::milliseconds timeout);
 

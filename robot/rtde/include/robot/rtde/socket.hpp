@@ -1,7 +1,7 @@
 #pragma once
 // RAII POSIX TCP sockets with timeouts: a connected stream socket for clients and servers, and a
 // loopback listener on an ephemeral port for servers and tests. Sockets are non-blocking inside;
-// every wait goes through poll() so no call blocks longer than its timeout.
+// every wait goes through ppoll() so no call blocks longer than its timeout.
 //
 // Errors are SocketError naming the peer (host:port) and the errno text. Not thread-safe, except
 // that one thread may send while another receives on the same socket.
@@ -50,6 +50,10 @@ class TcpSocket {
   /// SocketError when the peer has closed the connection or on error.
   std::size_t receive(std::uint8_t* buffer, std::size_t capacity,
                       std::chrono::milliseconds timeout);
+  /// The same, waiting until `deadline` (to the microsecond: the 2 ms RTDE cycle needs better
+  /// than millisecond deadlines).
+  std::size_t receive_until(std::uint8_t* buffer, std::size_t capacity,
+                            std::chrono::steady_clock::time_point deadline);
   /// Shuts down both directions (the peer sees end of stream) without closing the descriptor.
   void shutdown();
   /// Closes the descriptor now.

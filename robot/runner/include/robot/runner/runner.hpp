@@ -2,11 +2,17 @@
 /// ur5e_rtde_runner's core: one controller cycle per received RTDE data package, the register
 /// protocol to the robot program, per-cycle safety, and the trace written as it goes.
 ///
-/// Setup failures (connection, NOT_FOUND / IN_USE fields, refused START) throw before anything
-/// is commanded. Once streaming, every stop reason makes the runner command stopl in the same
-/// cycle, wait for the arm to be still (or stop_timeout_s), end the program and return.
+/// Setup (trace file, connection, NOT_FOUND / IN_USE fields, refused START, the program upload)
+/// throws before anything is commanded: the robot program is uploaded only once START was
+/// accepted, and no input package is sent before the first output package arrived. Once
+/// streaming, every stop reason makes the runner command stopl in the same cycle (the register
+/// write leaves with that cycle's input package), keep commanding it, wait for the arm to be
+/// still (or stop_timeout_s), end the program and return. A broken connection cannot carry a
+/// stop: the robot program's watchdog stops the arm.
 
 #include <atomic>
+#include <chrono>
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -16,10 +22,29 @@
 
 namespace wabench::runner {
 
+/// Timing of one control cycle (steady_clock), for benchmarks.
+struct CycleTiming {
+  using TimePoint = std::chrono::steady_clock::time_point;
+  long cycle = 0;                   ///< packages received so far, this one included
+  double timestamp_s = 0.0;         ///< robot timestamp of the package
+  long gap_cycles = 1;              ///< timestamp gap to the previous package (1: none skipped)
+  TimePoint arrived;                ///< receive returned the package
+  TimePoint computed;               ///< controller step and safety checks done
+  TimePoint sent;                   ///< the command package was written to the socket
+  std::int32_t counter_sent = 0;    ///< sequence counter of that command
+  std::int32_t echoed_counter = 0;  ///< counter the robot program echoed in this package
+};
+
 struct RunnerOptions {
   bool dry_run = false;           ///< read and compute, command zero (stopl) and leave the gripper
   std::string trace_path;         ///< trace.csv to write as it goes; empty = none
-  double max_duration_s = 300.0;  ///< stop after this much robot time
+  double max_duration_s = 300.0;  ///< stop after this much robot time from the first package
+  /// SCHED_FIFO priority (1-99) for the thread calling run(); 0 keeps its scheduling. If the
+  /// system refuses, a warning is logged and the run goes on.
+  int realtime_priority = 0;
+  /// Called once per received package after its command went out (from run()'s thread); must
+  /// be quick. Empty: none.
+  std::function<void(const CycleTiming&)> on_cycle;
 };
 
 struct RunResult {
@@ -27,12 +52,16 @@ struct RunResult {
   std::string message;   ///< human-readable cause
   long cycles = 0;       ///< control cycles run
   long stop_cycle = -1;  ///< cycle in which the stop was first commanded
-  double robot_time_s = 0.0;
-  bool arm_still = false;  ///< the arm was seen below still_speed after the stop
+  /// Robot time at which the stop was decided: the timestamp of the package that showed the
+  /// reason, or for missing packages the timestamp the last of them would have carried [s].
+  double stop_timestamp_s = -1.0;
+  double robot_time_s = 0.0;  ///< timestamp of the last package received [s]
+  bool arm_still = false;     ///< the arm was seen below still_speed after the stop
 };
 
 class Ur5eRunner {
  public:
+  /// Validates both parameter sets (std::invalid_argument naming the field).
   Ur5eRunner(const controller::ControllerParams& controller, const RunnerParams& runner,
              RunnerOptions options);
 

@@ -32,9 +32,17 @@ struct SafetyLimits {
   double stop_decel_m_per_s2 = 2.0;                   ///< stopl deceleration
   Eigen::Vector3d workspace_min_m{-0.7, 0.1, -0.05};  ///< TCP box, base frame; outside: stop
   Eigen::Vector3d workspace_max_m{0.4, 0.85, 0.45};
-  double max_force_N = 45.0;           ///< |ft_raw force| above this: stop
-  int max_missed_packages = 2;         ///< packages missed in a row before a stop
-  double package_timeout_s = 0.004;    ///< a package later than this after the previous is missed
+  double max_force_N = 45.0;  ///< |ft_raw force| above this ...
+  /// ... in this many consecutive samples: stop. 3 (6 ms): a contact transient of one or two
+  /// samples (a pad hitting the block) passes, a sustained push does not.
+  int force_limit_samples = 3;
+  /// Missing packages tolerated in a row (skipped by the robot or overdue); one more is a stop.
+  /// The last command holds meanwhile: at most (max_missed_packages + 1) cycles of it.
+  int max_missed_packages = 2;
+  /// The next package is overdue this long after the previous one arrived; then one more per
+  /// period [s]. 1.5 periods: a 1 ms late package is tolerated, and a stop decided on overdue
+  /// packages falls between two robot cycles, so it acts in the next one.
+  double package_timeout_s = 0.003;
   double still_speed_m_per_s = 0.001;  ///< the arm counts as stopped below this
   double stop_timeout_s = 2.0;         ///< give up waiting for the arm to be still
 };
@@ -74,6 +82,7 @@ void visit(V& v, SafetyLimits& p) {
   v("workspace_min_m", p.workspace_min_m);
   v("workspace_max_m", p.workspace_max_m);
   v("max_force_N", p.max_force_N);
+  v("force_limit_samples", p.force_limit_samples);
   v("max_missed_packages", p.max_missed_packages);
   v("package_timeout_s", p.package_timeout_s);
   v("still_speed_m_per_s", p.still_speed_m_per_s);

@@ -20,6 +20,7 @@ enum class StopReason {
   kSignal,           ///< SIGINT / SIGTERM
   kDone,             ///< the task finished
   kDisconnected,     ///< the connection to the robot broke
+  kProgramStopped,   ///< the robot program stopped or paused (watchdog, stale counter, ...)
 };
 
 const char* stop_reason_name(StopReason reason);
@@ -29,12 +30,19 @@ class SafetySupervisor {
   explicit SafetySupervisor(const SafetyLimits& limits) : limits_(limits) {}
 
   /// Checks one cycle's input and the robot's safety_mode (1 = normal); a reason to stop, or
-  /// kNone.
-  StopReason check_input(const controller::ControllerInput& in, int safety_mode) const;
+  /// kNone. Call once per package: the force limit counts consecutive samples.
+  StopReason check_input(const controller::ControllerInput& in, int safety_mode);
 
-  /// Counts a package deadline: `arrived` false for a missed one. kMissedDeadline once more
-  /// than max_missed_packages were missed in a row.
-  StopReason count_package(bool arrived);
+  /// The missed-package policy (SafetyLimits::max_missed_packages, package_timeout_s): a
+  /// package is missing when its cycle's timestamp never arrives (the robot skipped it: a gap
+  /// in the timestamps) or when it is overdue (no package package_timeout_s after the last
+  /// one, then one more per period). More than max_missed_packages missing in a row is a stop.
+  ///
+  /// A package arrived `gap_cycles` cycles after the previous one (1 = none skipped): the
+  /// count becomes gap_cycles - 1, replacing overdue counts with the exact one.
+  StopReason package_arrived(long gap_cycles);
+  /// One more package is overdue.
+  StopReason package_overdue();
 
   /// Clamps a command to the speed and acceleration limits (in place).
   void clamp(controller::ControllerOutput& out) const;
@@ -45,6 +53,7 @@ class SafetySupervisor {
  private:
   SafetyLimits limits_;
   int missed_in_a_row_ = 0;
+  int force_over_in_a_row_ = 0;
 };
 
 }  // namespace wabench::runner
