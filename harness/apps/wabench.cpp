@@ -1,6 +1,6 @@
 // wabench: runs the controller library against the Bullet simulation - one trial (run), Monte
 // Carlo sweeps on all cores (sweep), shard merging (merge), comparing two runs (compare),
-// throughput at several thread counts (bench).
+// throughput at several thread counts (bench), the virtual UR5e over RTDE (serve).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -18,6 +18,7 @@
 #include "harness/trial/trial.hpp"
 #include "robot/config/json_fields.hpp"
 #include "robot/trace/csv.hpp"
+#include "wabench_serve.hpp"
 
 namespace hs = wabench::harness;
 namespace fs = std::filesystem;
@@ -232,6 +233,7 @@ int main(int argc, char** argv) {
   merge->add_option("--out", out_dir, "merged run folder")->required();
   merge->add_option("shards", merge_inputs, "shard run folders")->required();
 
+  wabench::apps::ServeCommand serve(app);  // wabench_serve.cpp
 
   std::vector<std::string> compare_dirs, compare_metrics, fail_if;
   bool compare_json = false;
@@ -261,6 +263,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
 
   CLI11_PARSE(app, argc, argv);
+  if (serve.chosen()) return serve.run();
 
   try {
     if (*bench) return run_bench(config_path, bench_trials, thread_counts, repetitions);

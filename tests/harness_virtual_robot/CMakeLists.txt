@@ -9,3 +9,30 @@ wabench_add_test(test_virtual_robot
 )
 target_link_libraries(test_virtual_robot PRIVATE virtual_robot rtde rigid_plant runner
                       Threads::Threads)
+
+# `wabench serve --fault` schedules (rigid plant, loopback).
+target_sources(test_virtual_robot PRIVATE test_fault_schedule.cpp)
+
+# The Bullet backend is run_trial's simulation (no sockets; physics label, not sanitized).
+wabench_add_test(test_bullet_backend test_bullet_backend.cpp LABEL physics)
+target_link_libraries(test_bullet_backend PRIVATE virtual_robot_bullet trial runner)
+target_compile_definitions(test_bullet_backend PRIVATE
+                           WABENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The runner against the Bullet simulation in real time over loopback: faults while moving and
+# setup faults in one process; ur5e_rtde_runner against `wabench serve` as processes. Real time,
+# so each case runs alone (SERIAL).
+wabench_add_test(test_runner_faults test_runner_faults.cpp LABEL e2e SERIAL)
+target_link_libraries(test_runner_faults PRIVATE virtual_robot_bullet runner Threads::Threads)
+target_compile_definitions(test_runner_faults PRIVATE WABENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+wabench_add_test(test_runner_e2e test_runner_e2e.cpp LABEL e2e SERIAL)
+target_link_libraries(test_runner_e2e PRIVATE trial virtual_robot runner trace)
+target_compile_definitions(test_runner_e2e PRIVATE WABENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           WABENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_runner_e2e wabench ur5e_rtde_runner)
+
+# A bad `wabench serve` option is an error naming it, exit code 2, before anything is served.
+add_test(NAME wabench_serve_bad_fault
+         COMMAND sh -c "out=$('$<TARGET_FILE:wabench>' serve '${PROJECT_SOURCE_DIR}/sweeps/virtual_ur5e.json' --port-rtde 0 --port-script 0 --fault explode@1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q \"fault 'explode@1': unknown fault\"")
+set_tests_properties(wabench_serve_bad_fault PROPERTIES LABELS e2e)

@@ -25,6 +25,7 @@
 #include "robot/rtde/packages.hpp"
 #include "robot/rtde/recipe.hpp"
 #include "robot/rtde/socket.hpp"
+#include "robot/runner/realtime.hpp"
 
 namespace wabench::harness {
 namespace {
@@ -278,6 +279,7 @@ struct VirtualUr5eServer::Impl {
   bool pstop_requested_ = false;
   bool pstop_clear_requested_ = false;
   bool pstop_active_ = false;
+  bool refuse_start_ = false;
   std::optional<WabenchProgram> pending_program_;
   bool abort_program_ = false;
   ServerStats stats_;
@@ -333,6 +335,9 @@ void VirtualUr5eServer::Impl::log(const std::string& line) const {
 // Cycle thread
 
 void VirtualUr5eServer::Impl::cycle_loop() {
+  if (const std::string why = runner::set_realtime_priority(options_.realtime_priority);
+      !why.empty())
+    log(why + "; the cycle runs with normal scheduling");
   Clock::time_point deadline = Clock::now();
   while (!stop_) {
     run_cycle();
@@ -422,43 +427,55 @@ void VirtualUr5eServer::Impl::run_cycle() {
   snapshot_ = backend_.snapshot();
   const double t = backend_.timestamp_s();
 
-  const std::lock_guard<std::mutex> lock(mutex_);
-  if (status) {
-    stats_.program = *status;
+  CycleRecord record;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (status) {
+      stats_.program = *status;
+    }
+    if (!text.empty()) {
+      broadcast_text_locked(text, rtde::MessageLevel::kWarning);
+      log(text);
+    }
+    if (pstop_begins) {
+      stats_.protective_stop = true;
+      log("protective stop (injected)");
+    }
+    if (pstop_ends) {
+      stats_.protective_stop = false;
+      log("protective stop cleared");
+    }
+    Frame frame;
+    frame.timestamp_s = t;
+    frame.snapshot = &snapshot_;
+    frame.outputs = &outputs_;
+    frame.inputs = &inputs_.values;
+    const bool running = stats_.program == ProgramStatus::kRunning;
+    frame.safety_mode = pstop ? kSafetyProtectiveStop : kSafetyNormal;
+    if (running) {
+      frame.runtime_state = pstop ? kRuntimePaused : kRuntimePlaying;
+    } else {
+      frame.runtime_state =
+          stats_.program == ProgramStatus::kWatchdogPaused ? kRuntimePaused : kRuntimeStopped;
+    }
+    // Bit 0 power on, bit 1 program running; safety bit 0 normal, 2 protective stop, 10 stopped
+    // due to safety.
+    frame.robot_status_bits = 1U | (running && !pstop ? 2U : 0U);
+    frame.safety_status_bits = pstop ? (1U << 2) | (1U << 10) : 1U;
+    frame.execution_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+    ++stats_.cycles;
+    publish_locked(frame, Clock::now());
+    record.cycle = stats_.cycles;
+    record.program = stats_.program;
+    cv_.notify_all();
   }
-  if (!text.empty()) {
-    broadcast_text_locked(text, rtde::MessageLevel::kWarning);
-    log(text);
+  if (options_.on_cycle) {
+    record.timestamp_s = t;
+    record.inputs = &in;
+    record.snapshot = &snapshot_;
+    record.protective_stop = pstop;
+    options_.on_cycle(record);
   }
-  if (pstop_begins) {
-    stats_.protective_stop = true;
-    log("protective stop (injected)");
-  }
-  if (pstop_ends) {
-    stats_.protective_stop = false;
-    log("protective stop cleared");
-  }
-  Frame frame;
-  frame.timestamp_s = t;
-  frame.snapshot = &snapshot_;
-  frame.outputs = &outputs_;
-  frame.inputs = &inputs_.values;
-  const bool running = stats_.program == ProgramStatus::kRunning;
-  frame.safety_mode = pstop ? kSafetyProtectiveStop : kSafetyNormal;
-  if (running) {
-    frame.runtime_state = pstop ? kRuntimePaused : kRuntimePlaying;
-  } else {
-    frame.runtime_state =
-        stats_.program == ProgramStatus::kWatchdogPaused ? kRuntimePaused : kRuntimeStopped;
-  }
-  // Bit 0 power on, bit 1 program running; safety bit 0 normal, 2 protective stop, 10 stopped
-  // due to safety.
-  frame.robot_status_bits = 1U | (running && !pstop ? 2U : 0U);
-  frame.safety_status_bits = pstop ? (1U << 2) | (1U << 10) : 1U;
-  frame.execution_time_s = std::chrono::duration<double>(Clock::now() - start).count();
-  ++stats_.cycles;
-  publish_locked(frame, Clock::now());
-  cv_.notify_all();
 }
 
 void VirtualUr5eServer::Impl::publish_locked(const Frame& frame, Clock::time_point now) {
@@ -614,6 +631,8 @@ void VirtualUr5eServer::Impl::reap_sessions(bool all) {
 }
 
 void VirtualUr5eServer::Impl::session_loop(Session& s) {
+  // Inputs take effect in the cycle they arrive: their thread must not wait for a time slice.
+  runner::set_realtime_priority(options_.realtime_priority);
   rtde::Framer framer;
   std::array<std::uint8_t, 16384> buf{};
   try {
@@ -677,7 +696,7 @@ void VirtualUr5eServer::Impl::handle_package(Session& s, ByteSpan package) {
     case PackageType::kControlPackageStart: {
       rtde::StartRequest::decode(package);
       const std::lock_guard<std::mutex> lock(mutex_);
-      const bool ok = s.output_recipe.has_value();
+      const bool ok = s.output_recipe.has_value() && !refuse_start_;
       if (ok && !s.started) {
         s.started = true;
         s.countdown = 0;
@@ -977,8 +996,14 @@ void VirtualUr5eServer::set_input_in_use(const std::string& name, bool enabled) 
   }
 }
 
+void VirtualUr5eServer::set_refuse_start(bool enabled) {
+  const std::lock_guard<std::mutex> lock(impl_->mutex_);
+  impl_->refuse_start_ = enabled;
+}
+
 void VirtualUr5eServer::clear_faults() {
   const std::lock_guard<std::mutex> lock(impl_->mutex_);
+  impl_->refuse_start_ = false;
   for (const auto& s : impl_->sessions_) {
     s->drop_remaining = 0;
     s->delay_remaining = 0;

@@ -24,7 +24,7 @@
 ///   answer in; simulated time then lags wall time. Simulated time advances exactly one cycle per
 ///   output package.
 /// - Fault injection (thread-safe): dropped packages, delayed packages, disconnects, protective
-///   stop, NOT_FOUND outputs, IN_USE inputs.
+///   stop, NOT_FOUND outputs, IN_USE inputs, a refused START.
 ///
 /// Status fields: robot_mode 7 (running); safety_mode 1 (normal) or 3 (protective stop);
 /// runtime_state 1 (stopped), 2 (playing) or 4 (paused: protective stop, watchdog "pause").
@@ -44,6 +44,30 @@
 #include "robot/rtde/packages/urcontrol_version.hpp"
 
 namespace wabench::harness {
+
+/// State of the robot-side program.
+enum class ProgramStatus : std::uint8_t {
+  kNone,             ///< nothing uploaded (or the last upload was refused)
+  kRunning,          ///< wabench_speedl executing
+  kEnded,            ///< ended on mode 2
+  kWatchdogStopped,  ///< stopped by rtde_set_watchdog
+  kWatchdogPaused,   ///< paused by rtde_set_watchdog
+};
+
+/// What one controller cycle did, as handed to VirtualUr5eOptions::on_cycle.
+struct CycleRecord {
+  long long cycle = 0;                      ///< cycles run so far, this one included
+  double timestamp_s = 0.0;                 ///< timestamp of this cycle's output package
+  const InputRegisters* inputs = nullptr;   ///< the input registers the program read this cycle
+  const RobotSnapshot* snapshot = nullptr;  ///< the robot at the end of the cycle
+  ProgramStatus program = ProgramStatus::kNone;  ///< robot-side program after the cycle
+  bool protective_stop = false;                  ///< safety_mode 3 in this cycle
+};
+
+/// Called from the cycle thread at the end of every cycle, after the output packages went out
+/// and without the server's lock: it may call the server's fault injection (which then acts
+/// from the next cycle on), and must return quickly. The pointers live for the call only.
+using CycleObserver = std::function<void(const CycleRecord&)>;
 
 /// Receives the server's log lines (refused programs, watchdog, dropped clients, faults). Called
 /// from the server's threads, possibly with its lock held: it must not call the server.
@@ -69,15 +93,11 @@ struct VirtualUr5eOptions {
   std::chrono::milliseconds slow_client_timeout{2000};
   /// Log sink; empty writes to stderr.
   ServerLog log;
-};
-
-/// State of the robot-side program.
-enum class ProgramStatus : std::uint8_t {
-  kNone,             ///< nothing uploaded (or the last upload was refused)
-  kRunning,          ///< wabench_speedl executing
-  kEnded,            ///< ended on mode 2
-  kWatchdogStopped,  ///< stopped by rtde_set_watchdog
-  kWatchdogPaused,   ///< paused by rtde_set_watchdog
+  /// Per-cycle observer (tests, `wabench serve`'s fault schedule); empty: none.
+  CycleObserver on_cycle;
+  /// SCHED_FIFO priority (1-99) of the cycle thread and the client threads, which apply the
+  /// inputs; 0 keeps normal scheduling. Refused by the system: logged, and the server runs on.
+  int realtime_priority = 0;
 };
 
 /// Counters and state for tests and `wabench serve`'s status line.
@@ -139,7 +159,11 @@ class VirtualUr5eServer {
   void set_output_not_found(const std::string& name, bool enabled = true);
   /// Answers IN_USE for input `name` in later setups (or stops doing so).
   void set_input_in_use(const std::string& name, bool enabled = true);
-  /// Cancels pending drops and delays, named-field faults and a protective stop.
+  /// Refuses CONTROL_PACKAGE_START from now on even with a usable output recipe (or stops
+  /// doing so), as a controller that is not ready would.
+  void set_refuse_start(bool enabled = true);
+  /// Cancels pending drops and delays, named-field faults, a refused START and a protective
+  /// stop.
   void clear_faults();
 
  private:

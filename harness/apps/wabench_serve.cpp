@@ -1,0 +1,158 @@
+#include "wabench_serve.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <stdexcept>
+
+#include "harness/trial/trial_config.hpp"
+#include "harness/virtual_robot/bullet_backend.hpp"
+#include "harness/virtual_robot/fault_schedule.hpp"
+#include "harness/virtual_robot/virtual_ur5e_server.hpp"
+#include "robot/config/json_fields.hpp"
+
+namespace wabench::apps {
+namespace {
+
+namespace hs = harness;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_signalled{false};
+void on_signal(int) {
+  g_signalled.store(true);
+}
+
+bool program_over(hs::ProgramStatus p) {
+  return p == hs::ProgramStatus::kEnded || p == hs::ProgramStatus::kWatchdogStopped;
+}
+
+void print_stats(const hs::ServerStats& s) {
+  std::printf(
+      "served %lld cycles (%lld overruns, %lld periods skipped); packages: %lld sent, %lld "
+      "dropped (injected), %lld skipped (client not reading); %lld input packages; programs: %d "
+      "started, %d refused\n",
+      s.cycles, s.overruns, s.skipped_periods, s.packages_sent, s.packages_dropped,
+      s.packages_skipped, s.inputs_received, s.programs_started, s.programs_refused);
+}
+
+// The physics' verdict on every block, as `wabench run` takes it after the task.
+void print_outcome(const hs::BulletBackend& backend) {
+  const hs::World& world = backend.sim().world();
+  const double line_x = world.params().bar_center_xy_base_m.x();
+  for (int id = 0; id < world.payload_count(); ++id) {
+    const bool balanced = world.resting_on_support(id);
+    const double com_x = world.payload_truth(id).com_base_m.x();
+    std::printf("payload %d: %s, CoM %.2f mm from the support line\n", id,
+                balanced ? "balanced on the support" : "not resting on the support",
+                (com_x - line_x) * 1e3);
+  }
+}
+
+}  // namespace
+
+ServeCommand::ServeCommand(CLI::App& app) {
+  command_ = app.add_subcommand(
+      "serve",
+      "serve the Bullet simulation as a virtual UR5e over RTDE on loopback (real time, 500 Hz)");
+  command_->add_option("config", config_path_, "trial config (JSON)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  command_->add_option("--port-rtde", rtde_port_, "RTDE port on 127.0.0.1 (0: any free port)")
+      ->check(CLI::Range(0, 65535));
+  command_
+      ->add_option("--port-script", script_port_,
+                   "script port on 127.0.0.1, like the secondary interface (0: any free)")
+      ->check(CLI::Range(0, 65535));
+  command_->add_option("--seed", seed_, "sensor-noise seed (overrides trial.seed)");
+  command_->add_option("--fault", faults_,
+                       "inject a fault T s of robot time after the program started: "
+                       "protective_stop@T, drop:N@T, delay:MS[:N]@T, disconnect@T (repeatable)");
+  command_->add_option("--not-found", not_found_, "answer NOT_FOUND for this output (repeatable)");
+  command_->add_option("--in-use", in_use_, "answer IN_USE for this input (repeatable)");
+  command_->add_flag("--refuse-start", refuse_start_, "refuse CONTROL_PACKAGE_START");
+  command_->add_flag("--fieldbus", fieldbus_,
+                     "a fieldbus adapter owns input registers 0-23 (IN_USE to RTDE)");
+  command_->add_option("--duration", duration_s_, "serve this long [s] (0: until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  command_
+      ->add_option("--realtime-priority", realtime_priority_,
+                   "SCHED_FIFO priority 1-99 for the 500 Hz cycle (0: normal scheduling)")
+      ->check(CLI::Range(0, 99));
+  command_->add_flag("--exit-after-program", exit_after_program_,
+                     "exit once the robot program ended and every client left, after "
+                     "trial.settle_time_s for the placed blocks to settle");
+}
+
+int ServeCommand::run() const {
+  try {
+    hs::TrialConfig config = hs::trial_config_from_json(config::read_json_file(config_path_));
+    if (command_->count("--seed") != 0) config.trial.seed = seed_;
+    std::vector<hs::ScheduledFault> faults;
+    for (const std::string& spec : faults_) faults.push_back(hs::parse_fault(spec));
+
+    hs::BulletBackend backend(config);
+    hs::FaultSchedule schedule(std::move(faults));
+    const auto log = [](const std::string& line) {
+      std::fprintf(stderr, "[virtual UR5e] %s\n", line.c_str());
+    };
+    std::atomic<hs::VirtualUr5eServer*> running{nullptr};
+    hs::VirtualUr5eOptions options;
+    options.rtde_port = static_cast<std::uint16_t>(rtde_port_);
+    options.script_port = static_cast<std::uint16_t>(script_port_);
+    options.fieldbus_owns_low_registers = fieldbus_;
+    options.log = log;
+    options.realtime_priority = realtime_priority_;
+    // The cycle thread starts inside the constructor: faults fire once the pointer is set.
+    options.on_cycle = [&](const hs::CycleRecord& r) {
+      if (hs::VirtualUr5eServer* s = running.load()) schedule.on_cycle(r, *s, log);
+    };
+    hs::VirtualUr5eServer server(backend, options);
+    for (const std::string& name : not_found_) server.set_output_not_found(name);
+    for (const std::string& name : in_use_) server.set_input_in_use(name);
+    server.set_refuse_start(refuse_start_);
+    running.store(&server);
+
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::printf("wabench serve: RTDE on 127.0.0.1:%u, script port 127.0.0.1:%u; %s, seed %llu\n",
+                static_cast<unsigned>(server.rtde_port()),
+                static_cast<unsigned>(server.script_port()), config_path_.c_str(),
+                static_cast<unsigned long long>(config.trial.seed));
+    std::fflush(stdout);
+
+    const Clock::time_point begin = Clock::now();
+    Clock::time_point over_since{};
+    bool over = false;
+    while (!g_signalled.load()) {
+      const hs::ServerStats s = server.stats();
+      if (duration_s_ > 0.0 &&
+          std::chrono::duration<double>(Clock::now() - begin).count() >= duration_s_)
+        break;
+      if (exit_after_program_) {
+        const bool now_over = program_over(s.program) && s.rtde_clients == 0;
+        if (now_over && !over) over_since = Clock::now();
+        over = now_over;
+        if (over && std::chrono::duration<double>(Clock::now() - over_since).count() >=
+                        config.trial.settle_time_s)
+          break;
+      }
+      server.wait_until([](const hs::ServerStats&) { return g_signalled.load(); },
+                        std::chrono::milliseconds(50));
+    }
+    server.stop();
+    running.store(nullptr);
+    print_stats(server.stats());
+    print_outcome(backend);
+    return 0;
+  } catch (const std::invalid_argument& e) {  // ConfigError too: bad input exits 2
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace wabench::apps

@@ -1,0 +1,87 @@
+#include "harness/virtual_robot/bullet_backend.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace wabench::harness {
+namespace {
+
+const TrialConfig& checked(const TrialConfig& config) {
+  // One world step_control() per server cycle: the world's control period must be the cycle.
+  if (std::abs(config.scene.control_period_s - kCyclePeriod_s) > 1e-12)
+    throw std::invalid_argument("scene.control_period_s is " +
+                                std::to_string(config.scene.control_period_s) +
+                                " s; the virtual UR5e steps the world in 0.002 s cycles");
+  return config;
+}
+
+}  // namespace
+
+BulletBackend::BulletBackend(const TrialConfig& config)
+    : sim_(checked(config)), layers_(config.controller.placement.layers) {
+  update_snapshot();
+}
+
+void BulletBackend::update_snapshot() {
+  sim_.sense(in_);
+  const World& w = sim_.world();
+  RobotSnapshot& s = snapshot_;
+  s.actual_q_rad = in_.q_rad;
+  s.actual_qd_rad_per_s = in_.qd_rad_per_s;
+  s.target_q_rad = w.q_setpoint_rad();
+  s.target_qd_rad_per_s = in_.qd_rad_per_s;
+  s.actual_tcp_pose_base = in_.tcp_pose_base;
+  s.actual_tcp_speed_base = in_.tcp_speed_base;
+  s.target_tcp_speed_base = target_twist_;
+  // Raw wrench in base axes: R_base_sensor from the world's flange pose.
+  const Eigen::Matrix3d R_base_sensor = w.sensor_pose_base().rotation();
+  s.actual_tcp_force_base.head<3>() = R_base_sensor * in_.ft_raw_wrench.head<3>();
+  s.actual_tcp_force_base.tail<3>() = R_base_sensor * in_.ft_raw_wrench.tail<3>();
+  s.ft_raw_wrench = in_.ft_raw_wrench;
+  s.tool_accelerometer_m_per_s2 = in_.tool_accelerometer_m_per_s2;
+  s.gripper_width_m = in_.gripper.width_m;
+  s.gripper_moving = in_.gripper.moving;
+  s.gripper_object_detected = in_.gripper.object_detected;
+  s.speed_scaling = 1.0;
+}
+
+void BulletBackend::step_cycle() {
+  World& w = sim_.world();
+  w.step_control();
+  ++cycles_;
+  if (release_pending_ && w.held_payload() != block_) {
+    // The pads let go of the released block: the next layer's block waits at the pick point.
+    release_pending_ = false;
+    ++releases_;
+    if (releases_ < layers_) block_ = sim_.add_layer_object(releases_);
+  }
+  update_snapshot();
+}
+
+double BulletBackend::timestamp_s() const {
+  // A product, not the world's running sum, so the RTDE timestamp steps by 2 ms to rounding.
+  return static_cast<double>(cycles_) * kCyclePeriod_s;
+}
+
+RobotSnapshot BulletBackend::snapshot() {
+  return snapshot_;
+}
+
+void BulletBackend::command_speedl(const Vec6& twist_base, double accel_m_per_s2) {
+  target_twist_ = twist_base;
+  sim_.world().set_speedl(twist_base, accel_m_per_s2);
+}
+
+void BulletBackend::command_stop(double decel_m_per_s2) {
+  target_twist_.setZero();
+  sim_.world().set_speedl(Vec6::Zero(), decel_m_per_s2);
+}
+
+void BulletBackend::command_gripper(bool close, double force_N, double /*speed_m_per_s*/) {
+  World& w = sim_.world();
+  if (!close && w.held_payload() == block_ && releases_ < layers_) release_pending_ = true;
+  w.set_gripper(close, force_N);
+}
+
+}  // namespace wabench::harness
