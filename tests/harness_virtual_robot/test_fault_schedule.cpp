@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <thread>
 #include <string>
 
 #include "harness/virtual_robot/fault_schedule.hpp"
@@ -75,6 +76,11 @@ TEST(FaultSchedule, FiresAtItsTimeAfterTheProgramStarted) {
         rtde::ByteSpan(reinterpret_cast<const std::uint8_t*>(script.data()), script.size()), 2s);
   }
   ASSERT_TRUE(server.wait_until([](const ServerStats& s) { return s.protective_stop; }, 5s));
+  // The stats can show the stop before the observer has seen that cycle: wait for it too.
+  const auto deadline = std::chrono::steady_clock::now() + 2s;
+  while (pstop_at.load() < 0.0 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(1ms);
+  ASSERT_GE(pstop_at.load(), 0.0) << "the observer never saw the protective stop";
   EXPECT_TRUE(schedule.all_fired());
   ASSERT_GE(schedule.program_start_s(), 0.0);
   // Requested in the cycle 0.2 s after the start, in effect from the next one.
