@@ -53,6 +53,23 @@ int max_layers(const hs::SweepSpec& spec) {
   return layers;
 }
 
+// The metric columns of a sweep (per-layer ones sized by its largest stack) and the trial
+// function that fills them.
+struct TrialRunner {
+  std::vector<std::string> columns;
+  hs::TrialFunction trial;
+};
+TrialRunner trial_runner(const hs::SweepSpec& spec) {
+  const int layer_columns = max_layers(spec);
+  TrialRunner r;
+  r.columns = hs::metric_names();
+  for (auto& name : hs::layer_metric_names(layer_columns)) r.columns.push_back(std::move(name));
+  r.trial = [layer_columns](const hs::TrialPlan& plan, const std::string& trace) {
+    return run_one(plan, trace, layer_columns);
+  };
+  return r;
+}
+
 std::string default_out(const std::string& config_path) {
   char stamp[32];
   const std::time_t now = std::time(nullptr);
@@ -153,12 +170,7 @@ int run_bench(const std::string& config_path, long trials, const std::vector<int
   spec.base = hs::resolve_trial_config(config);
   spec.trials_per_cell = static_cast<int>(trials);
   const json effective = {{"base", spec.base}, {"trials_per_cell", trials}};
-  const int layer_columns = max_layers(spec);
-  std::vector<std::string> columns = hs::metric_names();
-  for (auto& name : hs::layer_metric_names(layer_columns)) columns.push_back(std::move(name));
-  const auto trial = [layer_columns](const hs::TrialPlan& plan, const std::string& trace) {
-    return run_one(plan, trace, layer_columns);
-  };
+  const TrialRunner runner = trial_runner(spec);
   const fs::path scratch = fs::temp_directory_path() / ("wabench_bench_" + std::to_string(::getpid()));
   std::vector<std::vector<double>> rates(thread_counts.size());
   std::vector<double> sim_s_per_trial;
@@ -168,7 +180,7 @@ int run_bench(const std::string& config_path, long trials, const std::vector<int
       hs::SweepOptions options;
       options.out_dir = scratch.string();
       options.threads = thread_counts[i];
-      const auto report = hs::run_sweep(effective, spec, columns, trial, options);
+      const auto report = hs::run_sweep(effective, spec, runner.columns, runner.trial, options);
       rates[i].push_back(report.trials_per_s);
       if (rep == 0 && i == 0) {
         double sim = 0.0;
@@ -322,13 +334,8 @@ int main(int argc, char** argv) {
       effective["base"] = spec.base;
       effective["trials_per_cell"] = spec.trials_per_cell;
     }
-    const int layer_columns = max_layers(spec);
-    std::vector<std::string> columns = hs::metric_names();
-    for (auto& name : hs::layer_metric_names(layer_columns)) columns.push_back(std::move(name));
-    const auto trial = [layer_columns](const hs::TrialPlan& plan, const std::string& trace) {
-      return run_one(plan, trace, layer_columns);
-    };
-    const auto report = hs::run_sweep(effective, spec, columns, trial, options);
+    const TrialRunner runner = trial_runner(spec);
+    const auto report = hs::run_sweep(effective, spec, runner.columns, runner.trial, options);
     std::printf("%s: %ld trials run, %ld resumed, %.1f s wall, %.3f trials/s on %d threads\n",
                 out_dir.c_str(), report.ran, report.resumed, report.wall_s, report.trials_per_s,
                 report.threads);
