@@ -31,19 +31,9 @@ void BulletBackend::update_snapshot() {
   s.actual_qd_rad_per_s = in_.qd_rad_per_s;
   s.target_q_rad = w.q_setpoint_rad();
   s.target_qd_rad_per_s = in_.qd_rad_per_s;
-  s.actual_tcp_pose_base = in_.tcp_pose_base;
-  s.actual_tcp_speed_base = in_.tcp_speed_base;
   s.target_tcp_speed_base = target_twist_;
   // Raw wrench in base axes: R_base_sensor from the world's flange pose.
-  const Eigen::Matrix3d R_base_sensor = w.sensor_pose_base().rotation();
-  s.actual_tcp_force_base.head<3>() = R_base_sensor * in_.ft_raw_wrench.head<3>();
-  s.actual_tcp_force_base.tail<3>() = R_base_sensor * in_.ft_raw_wrench.tail<3>();
-  s.ft_raw_wrench = in_.ft_raw_wrench;
-  s.tool_accelerometer_m_per_s2 = in_.tool_accelerometer_m_per_s2;
-  s.gripper_width_m = in_.gripper.width_m;
-  s.gripper_moving = in_.gripper.moving;
-  s.gripper_object_detected = in_.gripper.object_detected;
-  s.speed_scaling = 1.0;
+  fill_sensed_fields(in_, w.sensor_pose_base().rotation(), s);
 }
 
 void BulletBackend::step_cycle() {

@@ -39,18 +39,9 @@ RobotSnapshot RigidPlantBackend::snapshot() {
   RobotSnapshot s;
   s.actual_q_rad << 0.0, -1.57, 1.57, -1.57, -1.57, 0.0;
   s.target_q_rad = s.actual_q_rad;
-  s.actual_tcp_pose_base = in.tcp_pose_base;
-  s.actual_tcp_speed_base = in.tcp_speed_base;
   s.target_tcp_speed_base = command_.twist_base;
-  const controller::Mat3 R_base_tcp = controller::rotation_from_rotvec(in.tcp_pose_base.tail<3>());
-  s.actual_tcp_force_base.head<3>() = R_base_tcp * in.ft_raw_wrench.head<3>();
-  s.actual_tcp_force_base.tail<3>() = R_base_tcp * in.ft_raw_wrench.tail<3>();
-  s.ft_raw_wrench = in.ft_raw_wrench;
-  s.tool_accelerometer_m_per_s2 = in.tool_accelerometer_m_per_s2;
-  s.gripper_width_m = in.gripper.width_m;
-  s.gripper_moving = in.gripper.moving;
-  s.gripper_object_detected = in.gripper.object_detected;
-  s.speed_scaling = 1.0;
+  // The rigid plant's sensor axes are the TCP's.
+  fill_sensed_fields(in, controller::rotation_from_rotvec(in.tcp_pose_base.tail<3>()), s);
   return s;
 }
 

@@ -35,6 +35,23 @@ struct RobotSnapshot {
   double speed_scaling = 1.0;                               ///< speed_scaling (1 = no slowdown)
 };
 
+/// Fills the fields a UR5e reports from its sensors (TCP pose and speed, raw wrench and its base
+/// form actual_TCP_force, accelerometer, gripper) from what the sensor model gave the controller;
+/// R_base_sensor turns the raw wrench into base axes. speed_scaling is set to 1.
+inline void fill_sensed_fields(const controller::ControllerInput& in,
+                               const controller::Mat3& R_base_sensor, RobotSnapshot& s) {
+  s.actual_tcp_pose_base = in.tcp_pose_base;
+  s.actual_tcp_speed_base = in.tcp_speed_base;
+  s.actual_tcp_force_base.head<3>() = R_base_sensor * in.ft_raw_wrench.head<3>();
+  s.actual_tcp_force_base.tail<3>() = R_base_sensor * in.ft_raw_wrench.tail<3>();
+  s.ft_raw_wrench = in.ft_raw_wrench;
+  s.tool_accelerometer_m_per_s2 = in.tool_accelerometer_m_per_s2;
+  s.gripper_width_m = in.gripper.width_m;
+  s.gripper_moving = in.gripper.moving;
+  s.gripper_object_detected = in.gripper.object_detected;
+  s.speed_scaling = 1.0;
+}
+
 /// A robot simulation the server runs in real time; see the file comment for threading.
 class RobotBackend {
  public:
