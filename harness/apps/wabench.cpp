@@ -160,8 +160,12 @@ int run_compare(const std::vector<std::string>& dirs, const std::vector<std::str
   return regressions.empty() ? 0 : 1;
 }
 
-// Trials per second of one trial config at each thread count: `repetitions` interleaved runs
-// of `trials` trials each (seeds from master seed 1), medians and the speed-up over the first.
+// Trials per second of one trial config at each thread count: `repetitions` rounds of one run
+// of `trials` trials per thread count (seeds from master seed 1), the order reversed every other
+// round so slow drifts of a shared machine fall on both sides. The speed-up is the median of
+// each round's own ratio to the first thread count. Each run is also split into the mean trial
+// time and the share of the threads' time spent inside trials ("busy"): a speed-up short of the
+// thread count with busy near 100 % is trials running slower side by side, not the runner.
 int run_bench(const std::string& config_path, long trials, const std::vector<int>& thread_counts,
               int repetitions) {
   json config = wabench::config::read_json_file(config_path);
@@ -172,37 +176,48 @@ int run_bench(const std::string& config_path, long trials, const std::vector<int
   const json effective = {{"base", spec.base}, {"trials_per_cell", trials}};
   const TrialRunner runner = trial_runner(spec);
   const fs::path scratch = fs::temp_directory_path() / ("wabench_bench_" + std::to_string(::getpid()));
-  std::vector<std::vector<double>> rates(thread_counts.size());
-  std::vector<double> sim_s_per_trial;
+  const std::size_t n = thread_counts.size();
+  std::vector<std::vector<double>> rates(n), trial_s(n), busy(n), speedups(n);
+  double sim_s_per_trial = 0.0;
   for (int rep = 0; rep < repetitions; ++rep) {
-    for (std::size_t i = 0; i < thread_counts.size(); ++i) {
+    std::vector<double> round(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = rep % 2 == 0 ? k : n - 1 - k;
       fs::remove_all(scratch);
       hs::SweepOptions options;
       options.out_dir = scratch.string();
       options.threads = thread_counts[i];
       const auto report = hs::run_sweep(effective, spec, runner.columns, runner.trial, options);
-      rates[i].push_back(report.trials_per_s);
-      if (rep == 0 && i == 0) {
-        double sim = 0.0;
-        for (const auto& row : wabench::trace::read_csv(scratch.string() + "/timings.csv").rows)
-          sim += std::stod(row.at(2));
-        sim_s_per_trial.push_back(sim / static_cast<double>(trials));
+      double wall_in_trials = 0.0, sim = 0.0;
+      for (const auto& row : wabench::trace::read_csv(scratch.string() + "/timings.csv").rows) {
+        wall_in_trials += std::stod(row.at(1));
+        sim += std::stod(row.at(2));
       }
-      std::printf("rep %d threads %d: %ld trials in %.2f s, %.3f trials/s\n", rep + 1,
-                  thread_counts[i], report.ran, report.wall_s, report.trials_per_s);
+      sim_s_per_trial = sim / static_cast<double>(report.ran);
+      const double mean_trial_s = wall_in_trials / static_cast<double>(report.ran);
+      const double busy_share = wall_in_trials / (thread_counts[i] * report.wall_s);
+      round[i] = report.trials_per_s;
+      rates[i].push_back(report.trials_per_s);
+      trial_s[i].push_back(mean_trial_s);
+      busy[i].push_back(busy_share);
+      std::printf("rep %d threads %d: %ld trials in %.2f s, %.3f trials/s, trial %.3f s, busy %.1f %%\n",
+                  rep + 1, thread_counts[i], report.ran, report.wall_s, report.trials_per_s,
+                  mean_trial_s, 100.0 * busy_share);
     }
+    for (std::size_t i = 0; i < n; ++i) speedups[i].push_back(round[i] / round[0]);
   }
   fs::remove_all(scratch);
-  std::printf("%s, %ld trials per run, %d repetitions (medians):\n", config_path.c_str(), trials,
-              repetitions);
-  const double base = hs::summarize(rates[0]).median;
-  for (std::size_t i = 0; i < thread_counts.size(); ++i) {
+  std::printf("%s, %ld trials per run, %d repetitions (medians; speed-up range over rounds):\n",
+              config_path.c_str(), trials, repetitions);
+  for (std::size_t i = 0; i < n; ++i) {
     const double median = hs::summarize(rates[i]).median;
-    std::printf("  threads %d: %.3f trials/s (%.1fx real time per thread), speed-up %.2fx, "
-                "1000 trials in %.0f s\n",
+    const auto speedup = hs::summarize(speedups[i]);
+    std::printf("  threads %d: %.3f trials/s (%.1fx real time per thread), trial %.3f s, busy %.1f %%, "
+                "speed-up %.2fx [%.2f, %.2f], 1000 trials in %.0f s\n",
                 thread_counts[i], median,
-                median * sim_s_per_trial.front() / static_cast<double>(thread_counts[i]),
-                median / base, 1000.0 / median);
+                median * sim_s_per_trial / static_cast<double>(thread_counts[i]),
+                hs::summarize(trial_s[i]).median, 100.0 * hs::summarize(busy[i]).median,
+                speedup.median, speedup.min, speedup.max, 1000.0 / median);
   }
   return 0;
 }
