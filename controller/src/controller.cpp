@@ -54,8 +54,9 @@ std::string describe_faults(std::uint32_t faults) {
 
 std::string describe_warnings(std::uint32_t warnings) {
   static const char* const kNames[] = {"com_unobservable", "correction_clamped",
-                                       "settled_outside_tolerance", "speed_limited"};
-  return join_bits(warnings, kNames, 4);
+                                       "settled_outside_tolerance", "speed_limited",
+                                       "released_on_contact"};
+  return join_bits(warnings, kNames, 5);
 }
 
 WrenchAwareController::WrenchAwareController(const ControllerParams& params)
@@ -81,6 +82,7 @@ void WrenchAwareController::enter(Phase phase) {
   phase_time_s_ = 0.0;
   settle_timer_s_ = 0.0;
   hold_timer_s_ = 0.0;
+  contact_timer_s_ = 0.0;
   const auto& w = params_.task.waypoints;
   if ((phase == Phase::kDescend || phase == Phase::kPlace) && free_drift_primed_ &&
       params_.conditioning.drift_tracking_time_constant_s > 0.0) {
@@ -140,6 +142,23 @@ bool WrenchAwareController::reached(const Vec3& p_tcp, double tolerance_m) {
     return true;
   }
   return false;
+}
+
+// A support pushing the payload up before the place point (a sagging payload, a support higher
+// than planned): pressing on makes the admittance bounce on it, so the object is released there.
+bool WrenchAwareController::support_contact(const Vec3& excess_force_base, double dt) {
+  const TaskParams& task = params_.task;
+  if (!task.release_on_contact) return false;
+  const Vec3 up = -params_.conditioning.gravity_base_m_per_s2.normalized();
+  contact_timer_s_ = excess_force_base.dot(up) > task.contact_force_N ? contact_timer_s_ + dt : 0.0;
+  return contact_timer_s_ >= task.contact_time_s;
+}
+
+void WrenchAwareController::begin_release() {
+  gripper_close_ = false;
+  mass_locked_ = false;
+  compensation_gain_ = 0.0;
+  enter(Phase::kRelease);
 }
 
 void WrenchAwareController::lock_com() {
@@ -260,17 +279,19 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kPrePlace);
       break;
     case Phase::kPrePlace:
-      track_free_drift(cw.f_base + mass_.mass_kg * cw.specific_force_base, dt);
-      if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kPlace);
-      break;
-    case Phase::kPlace:
-      if (reached(p_tcp_, task.fine_tolerance_m)) {
-        gripper_close_ = false;
-        mass_locked_ = false;
-        compensation_gain_ = 0.0;
-        enter(Phase::kRelease);
+    case Phase::kPlace: {
+      const Vec3 excess = cw.f_base + mass_.mass_kg * cw.specific_force_base;
+      if (support_contact(excess, dt)) {
+        warnings_ |= warning::kReleasedOnContact;
+        begin_release();
+      } else if (phase_ == Phase::kPrePlace) {
+        track_free_drift(excess, dt);
+        if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kPlace);
+      } else if (reached(p_tcp_, task.fine_tolerance_m)) {
+        begin_release();
       }
       break;
+    }
     case Phase::kRelease:
       if (!in.gripper.moving && !in.gripper.object_detected) {
         hold_timer_s_ += dt;

@@ -111,6 +111,8 @@ void ControllerParams::validate() const {
   positive("task.segment_timeout_s", task.segment_timeout_s);
   non_negative("task.retreat_lift_m", task.retreat_lift_m);
   in_range("task.payload_lost_fraction", task.payload_lost_fraction, 0.0, 1.0, "a share in [0, 1]");
+  positive("task.contact_force_N", task.contact_force_N);
+  non_negative("task.contact_time_s", task.contact_time_s);
 
   if (!(safety.max_period_s > safety.nominal_period_s))
     reject("safety.max_period_s", safety.max_period_s, "a period > safety.nominal_period_s");

@@ -2,6 +2,7 @@
 // faults on bad input, parameter validation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <random>
@@ -96,6 +97,59 @@ TEST(ControllerTask, NominalPlacementIgnoresTheEstimate) {
   ASSERT_EQ(r.status, ctl::StepStatus::kDone);
   EXPECT_NEAR(r.release_tcp.at(0).x(), -0.300, 0.003);
   EXPECT_NEAR(r.last.diag.com_used_m.x(), -0.085, 1e-3);  // estimated all the same
+}
+
+// A support higher than planned stops the payload short of its place point: the controller
+// releases it there (and says so). Without the option the admittance bounces on the stiff
+// support and the place segment never ends.
+bool released_on_contact(const RunResult& r) {
+  return (r.last.diag.warnings & ctl::warning::kReleasedOnContact) != 0;
+}
+
+TEST(ControllerTask, ReleasesWhereASupportStopsThePayloadInThePlaceSegment) {
+  wabench::harness::RigidPlantParams plant;
+  plant.support_tcp_z_m = 0.026;  // 6 mm above the place point, below the pre-place point
+  const auto r = run_task(ctl::ControllerParams{}, plant);
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
+  EXPECT_EQ(r.phases, kOneLayer);
+  EXPECT_TRUE(released_on_contact(r));
+  ASSERT_EQ(r.release_tcp.size(), 1u);
+  EXPECT_NEAR(r.release_tcp[0].z(), 0.026, 0.001);
+  EXPECT_LT((r.release_tcp[0] - r.last.diag.place_cmd_base).head<2>().norm(),
+            ctl::TaskParams{}.via_tolerance_m);
+}
+
+TEST(ControllerTask, ReleasesWhereASupportStopsThePayloadOnTheWayToPrePlace) {
+  wabench::harness::RigidPlantParams plant;
+  plant.support_tcp_z_m = 0.040;  // above the pre-place point: the place segment never starts
+  const auto r = run_task(ctl::ControllerParams{}, plant);
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
+  const auto pre_place = std::find(r.phases.begin(), r.phases.end(), Phase::kPrePlace);
+  ASSERT_NE(pre_place, r.phases.end());
+  ASSERT_NE(pre_place + 1, r.phases.end());
+  EXPECT_EQ(*(pre_place + 1), Phase::kRelease);
+  EXPECT_TRUE(released_on_contact(r));
+  EXPECT_NEAR(r.release_tcp.at(0).z(), 0.040, 0.001);
+}
+
+TEST(ControllerTask, WithoutReleaseOnContactThePlaceSegmentTimesOutOnTheSupport) {
+  ctl::ControllerParams params;
+  params.task.release_on_contact = false;
+  wabench::harness::RigidPlantParams plant;
+  plant.support_tcp_z_m = 0.026;
+  const auto r = run_task(params, plant);
+  ASSERT_EQ(r.status, ctl::StepStatus::kFault);
+  EXPECT_TRUE(r.last.diag.faults & ctl::fault::kSegmentTimeout);
+  EXPECT_EQ(r.last.diag.phase, Phase::kFault);
+  EXPECT_EQ(r.phases.at(r.phases.size() - 2), Phase::kPlace);
+  EXPECT_FALSE(released_on_contact(r));
+  EXPECT_TRUE(r.release_tcp.empty());
+}
+
+TEST(ControllerTask, NoSupportNoContactRelease) {
+  const auto r = run_task(ctl::ControllerParams{}, wabench::harness::RigidPlantParams{});
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone);
+  EXPECT_FALSE(released_on_contact(r));
 }
 
 TEST(ControllerTask, GraspWithoutObjectFaults) {
@@ -205,6 +259,8 @@ TEST(ControllerParams, BadValuesAreRejectedNamingTheField) {
        [](ctl::ControllerParams& p) { p.task.waypoints.place_m[0] = INFINITY; }},
       {"gripper.grip_force_N", [](ctl::ControllerParams& p) { p.gripper.grip_force_N = 200.0; }},
       {"placement.layers", [](ctl::ControllerParams& p) { p.placement.layers = 0; }},
+      {"task.contact_force_N", [](ctl::ControllerParams& p) { p.task.contact_force_N = 0.0; }},
+      {"task.contact_time_s", [](ctl::ControllerParams& p) { p.task.contact_time_s = -0.01; }},
       {"safety.max_period_s", [](ctl::ControllerParams& p) { p.safety.max_period_s = 0.001; }},
   };
   for (const auto& c : cases) {

@@ -56,6 +56,7 @@ TEST(Acceptance, RepresentativeCorrectionWithinThePapersErrorAtEverySeed) {
   for (std::size_t i = 0; i < run.trials.rows.size(); ++i) {
     const std::string seed = run.text(i, "seed");
     EXPECT_EQ(run.text(i, "status"), "ok") << "seed " << seed;
+    EXPECT_EQ(run.value(i, "released_on_contact"), 0.0) << "seed " << seed;
     const double e = run.value(i, "correction_command_error_m");
     EXPECT_LE(e, 2.73e-3) << "seed " << seed;  // the paper's hardware figure
     EXPECT_EQ(run.value(i, "balanced"), 1.0) << "seed " << seed;
@@ -95,12 +96,17 @@ TEST(Acceptance, StackingBalancesEveryLayerWithTheImplementedComNearTheActual) {
   }
 }
 
+// The sagging block meets the bar before its place point; it is released there, the trial ends
+// (no timeout) and the block, let go off its place, does not balance.
 TEST(Acceptance, WithoutCompensationThePayloadSagsByItsWeightOverTheStiffness) {
   const RunFolder run = load("compensation_off");
   const double expected = run.uncompensated_sag_m();
   for (std::size_t i = 0; i < run.trials.rows.size(); ++i) {
-    EXPECT_NEAR(run.value(i, "transport_sag_m"), expected, 0.2 * expected)
-        << "seed " << run.text(i, "seed");
+    const std::string seed = run.text(i, "seed");
+    EXPECT_NEAR(run.value(i, "transport_sag_m"), expected, 0.2 * expected) << "seed " << seed;
+    EXPECT_EQ(run.text(i, "status"), "ok") << "seed " << seed;
+    EXPECT_EQ(run.value(i, "released_on_contact"), 1.0) << "seed " << seed;
+    EXPECT_EQ(run.value(i, "balanced"), 0.0) << "seed " << seed;
   }
 }
 

@@ -17,11 +17,7 @@ endif()
 
 set(scenarios ${CMAKE_BINARY_DIR}/scenarios)
 foreach(scenario paper_representative paper_nominal paper_stacking compensation_off)
-  set(pngs com_estimate.png tcp_tracking.png)
-  # Without compensation the sagging block meets the bar and the trial times out unreleased.
-  if(NOT scenario STREQUAL "compensation_off")
-    list(APPEND pngs placement.png)
-  endif()
+  set(pngs com_estimate.png tcp_tracking.png placement.png)
   if(scenario STREQUAL "paper_stacking")
     list(APPEND pngs stacking.png)
   endif()

@@ -61,6 +61,7 @@ constexpr std::uint32_t kComUnobservable = 1u << 0;  ///< a horizontal CoM direc
 constexpr std::uint32_t kCorrectionClamped = 1u << 1;        ///< eq. 17 correction clamped
 constexpr std::uint32_t kSettledOutsideTolerance = 1u << 2;  ///< a segment ended by settling
 constexpr std::uint32_t kSpeedLimited = 1u << 3;             ///< the admittance hit a limit
+constexpr std::uint32_t kReleasedOnContact = 1u << 4;  ///< released where a support stopped it
 }  // namespace warning
 
 /// "non_finite_input|force_limit" etc.; allocates, for logs and reports only.
@@ -152,6 +153,8 @@ class WrenchAwareController {
  private:
   void enter(Phase phase);
   bool reached(const Vec3& p_tcp, double tolerance_m);
+  bool support_contact(const Vec3& excess_force_base, double dt);
+  void begin_release();
   void raise(std::uint32_t fault_bits);
   void lock_com();
   void track_free_drift(const Vec3& residual_base, double dt);
@@ -171,6 +174,7 @@ class WrenchAwareController {
   double phase_time_s_ = 0.0;
   double settle_timer_s_ = 0.0;
   double hold_timer_s_ = 0.0;  // tare still-time, gripper settle, payload-lost debounce
+  double contact_timer_s_ = 0.0;  // support force above task.contact_force_N
   int layer_ = 0;
   std::uint32_t faults_ = 0;
   std::uint32_t warnings_ = 0;

@@ -137,6 +137,9 @@ struct TaskParams {
   double segment_timeout_s = 20.0;       ///< a segment lasting longer is a fault [s]
   double retreat_lift_m = 0.05;          ///< vertical lift after the release, before retreating
   double payload_lost_fraction = 0.5;    ///< payload force below this share of m g: dropped
+  bool release_on_contact = true;        ///< release where a support stops the payload early
+  double contact_force_N = 3.0;          ///<   upward force beyond the payload's weight and
+  double contact_time_s = 0.02;          ///<   inertia for this long counts as support contact
 };
 
 /// Safety limits checked every step.

@@ -5,6 +5,7 @@
 /// tau = r x f, in this project's convention) plus the tool's, plus seeded bias and white noise.
 /// It is not the simulator: no contacts, no slip, no table. The Bullet world replaces it.
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -33,6 +34,12 @@ struct RigidPlantParams {
   double torque_noise_std_Nm = 0.0;
   double accel_noise_std_m_per_s2 = 0.0;
   Vec3 gravity_base_m_per_s2{0.0, 0.0, -9.81};
+  /// A support under the held payload: a spring pushing it up at its CoM while the TCP is below
+  /// support_tcp_z_m within support_half_size_m of support_xy_m (x, y). None by default.
+  double support_tcp_z_m = -HUGE_VAL;
+  Vec3 support_xy_m{-0.215, 0.300, 0.0};
+  double support_half_size_m = 0.05;
+  double support_stiffness_N_per_m = 2e4;
   std::uint64_t seed = 1;
 };
 

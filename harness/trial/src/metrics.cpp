@@ -33,6 +33,7 @@ const std::vector<std::string>& metric_names() {
                                                  "release_com_to_line_m",
                                                  "placed_com_to_line_m",
                                                  "balanced",
+                                                 "released_on_contact",
                                                  "transport_sag_m",
                                                  "slip_rotation_deg",
                                                  "slip_translation_m",
@@ -54,6 +55,7 @@ std::vector<double> metric_values(const TrialMetricsRow& r) {
           r.release_com_to_line_m,
           r.placed_com_to_line_m,
           r.balanced,
+          r.released_on_contact,
           r.transport_sag_m,
           r.slip_rotation_deg,
           r.slip_translation_m,
@@ -97,6 +99,7 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
   const auto& d = out.diag;
   const Phase phase = d.phase;
   duration_s_ = d.time_s;
+  released_on_contact_ = (d.warnings & controller::warning::kReleasedOnContact) != 0;
   const bool first_layer = d.layer == 0;
   auto& layer = layers_.at(static_cast<std::size_t>(std::max(0, d.layer)));
 
@@ -155,6 +158,7 @@ TrialMetricsRow TrialMetrics::finish() const {
   bool all_balanced = !layers_.empty();
   for (const auto& l : layers_) all_balanced = all_balanced && l.released && l.balanced;
   r.balanced = all_balanced ? 1.0 : 0.0;
+  r.released_on_contact = released_on_contact_ ? 1.0 : 0.0;
   if (!released0_) {
     r.mass_error_kg = r.com_error_x_m = r.com_error_y_m = r.com_error_norm_m = nan;
     r.com_x_rmse_m = r.tcp_x_rmse_m = r.correction_command_error_m = nan;

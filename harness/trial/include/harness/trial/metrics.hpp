@@ -17,6 +17,8 @@
 ///   (the bar's centre line) at the moment of release.
 /// - placed_com_to_line_m: the same after settling; NaN unless balanced.
 /// - balanced: 1 if every layer rests on the support after settling (decided by the physics).
+/// - released_on_contact: 1 if a layer was released where the support stopped it short of its
+///   place point (task.release_on_contact), e.g. a payload sagging without compensation.
 /// - transport_sag_m: largest downward deviation of the TCP below the ideal admittance
 ///   trajectory during transport (after the estimation windows, up to the release).
 /// - slip_rotation_deg, slip_translation_m: largest payload motion in the grasp while held
@@ -55,6 +57,7 @@ struct TrialMetricsRow {
   double release_com_to_line_m;
   double placed_com_to_line_m;
   double balanced;
+  double released_on_contact;
   double transport_sag_m;
   double slip_rotation_deg;
   double slip_translation_m;
@@ -90,6 +93,7 @@ class TrialMetrics {
 
  private:
   controller::ControllerParams params_;
+  bool released_on_contact_ = false;
   double line_x_m_;
   controller::Phase last_phase_ = controller::Phase::kStartupTare;
   std::vector<LayerResult> layers_;

@@ -112,6 +112,9 @@ void visit(V& v, TaskParams& p) {
   v("segment_timeout_s", p.segment_timeout_s);
   v("retreat_lift_m", p.retreat_lift_m);
   v("payload_lost_fraction", p.payload_lost_fraction);
+  v("release_on_contact", p.release_on_contact);
+  v("contact_force_N", p.contact_force_N);
+  v("contact_time_s", p.contact_time_s);
 }
 template <typename V>
 void visit(V& v, SafetyParams& p) {
