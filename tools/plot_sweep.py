@@ -15,28 +15,17 @@ Exit codes: 0 done, 2 bad input (the message names the metric or axis and lists 
 """
 
 import argparse
-import csv
 import json
 import math
 import os
 import re
 import sys
 
-try:
-    import numpy as np
-    import matplotlib
+from wabench_plotting import InputError, import_pyplot, read_csv, read_json, run
 
-    matplotlib.use("Agg")  # headless: no display on CI
-    import matplotlib.pyplot as plt
-except ImportError as e:  # the pyenv python on PATH has no numpy
-    sys.exit("plot_sweep.py: error: %s (use /usr/bin/python3 with python3-matplotlib and "
-             "python3-numpy)" % e)
+np, plt = import_pyplot("plot_sweep.py")
 
 FIXED = ["index", "cell", "replicate", "seed"]
-
-
-class InputError(Exception):
-    pass
 
 
 # ----------------------------------------------------------------------------- statistics
@@ -117,31 +106,14 @@ def mean_ci(values):
 
 def read_trials(run_dir):
     path = os.path.join(run_dir, "trials.csv")
-    if not os.path.isfile(path):
-        raise InputError("%s: no such file" % path)
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        raise InputError("%s: empty file (no header)" % path)
-    header = rows[0]
-    missing = [c for c in FIXED + ["status"] if c not in header]
-    if missing:
-        raise InputError("%s: missing column%s %s" % (path, "s" if len(missing) > 1 else "",
-                                                      ", ".join(missing)))
-    body = [r for r in rows[1:] if len(r) == len(header)]  # drops a torn last line
+    header, body = read_csv(path, FIXED + ["status"])
     return path, header, body
 
 
 def read_axes(run_dir, axis_columns):
     """{axis column: (kind, grid values or None)} from config.json's axes."""
     path = os.path.join(run_dir, "config.json")
-    if not os.path.isfile(path):
-        raise InputError("%s: no such file" % path)
-    with open(path) as f:
-        try:
-            config = json.load(f)
-        except ValueError as e:
-            raise InputError("%s: not JSON: %s" % (path, e))
+    config = read_json(path)
     kinds = {}
     for axis in config.get("axes", []):
         if "latin_hypercube" in axis:
@@ -382,8 +354,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main(sys.argv[1:]))
-    except InputError as e:
-        print("plot_sweep.py: error: %s" % e, file=sys.stderr)
-        sys.exit(2)
+    run(main, "plot_sweep.py")

@@ -16,50 +16,22 @@ Exit codes: 0 done, 2 bad input (the message names the file and the missing colu
 """
 
 import argparse
-import csv
 import json
 import math
 import os
 import re
 import sys
 
-try:
-    import numpy as np
-    import matplotlib
+from wabench_plotting import InputError, import_pyplot, read_csv, read_json, run
 
-    matplotlib.use("Agg")  # headless: no display on CI or the robot PC
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import to_rgba
-    from matplotlib.patches import Rectangle
-except ImportError as e:  # the pyenv python on PATH has no numpy
-    sys.exit("plot_trial.py: error: %s (use /usr/bin/python3 with python3-matplotlib and "
-             "python3-numpy)" % e)
+np, plt = import_pyplot("plot_trial.py")
+from matplotlib.colors import to_rgba  # noqa: E402 (after the Agg backend is chosen)
+from matplotlib.patches import Rectangle  # noqa: E402
 
 MM = 1000.0
 
 
-class InputError(Exception):
-    pass
-
-
 # ----------------------------------------------------------------------------- reading
-
-def read_csv(path, required=()):
-    """Header and rows of a run-folder CSV; a torn last line (killed run) is dropped."""
-    if not os.path.isfile(path):
-        raise InputError("%s: no such file" % path)
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        raise InputError("%s: empty file (no header)" % path)
-    header = rows[0]
-    body = [r for r in rows[1:] if len(r) == len(header)]
-    missing = [c for c in required if c not in header]
-    if missing:
-        raise InputError("%s: missing column%s %s" % (path, "s" if len(missing) > 1 else "",
-                                                      ", ".join(missing)))
-    return header, body
-
 
 def number(text):
     return float(text) if text != "" else math.nan
@@ -78,16 +50,6 @@ def read_trace(path, columns, text_columns=("phase",)):
         i = header.index(c)
         out[c] = [r[i] for r in body]
     return out
-
-
-def read_json(path):
-    if not os.path.isfile(path):
-        raise InputError("%s: no such file" % path)
-    with open(path) as f:
-        try:
-            return json.load(f)
-        except ValueError as e:
-            raise InputError("%s: not JSON: %s" % (path, e))
 
 
 def path_tokens(path):
@@ -592,8 +554,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main(sys.argv[1:]))
-    except InputError as e:
-        print("plot_trial.py: error: %s" % e, file=sys.stderr)
-        sys.exit(2)
+    run(main, "plot_trial.py")

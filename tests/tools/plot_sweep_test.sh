@@ -5,16 +5,12 @@
 # code 2 and a message naming the missing metric, axis or file and listing what exists.
 set -u
 py=$1 script=$2 run=$3 work=$4 metric=$5 axis=$6
-fail() { echo "FAIL: $*"; exit 1; }
+. "$(dirname "$0")/plot_test_lib.sh"
 
 rm -rf "$work" && mkdir -p "$work"
 out="$work/$metric.png"
 "$py" "$script" "$run" --metric "$metric" --x "$axis" --out "$out" || fail "plot_sweep.py exited $?"
-[ -f "$out" ] || fail "$out not written"
-size=$(wc -c < "$out")
-[ "$size" -gt 10240 ] || fail "$out is only $size bytes"
-[ "$(head -c 4 "$out" | tail -c 3)" = "PNG" ] || fail "$out is not a PNG"
-echo "ok: $out ($size bytes)"
+check_png "$out"
 "$py" "$script" "$run" --all --metric "$metric" --x "$axis" --out "$work/all.png" \
   || fail "--all exited $?"
 
@@ -23,16 +19,6 @@ grep -q "^  $axis  grid" "$work/list.out" || fail "--list lacks the axis $axis"
 grep -q "^  $metric\$" "$work/list.out" || fail "--list lacks the metric $metric"
 echo "ok: --list"
 
-expect_error() {
-  name=$1 want=$2
-  shift 2
-  "$py" "$script" "$@" > "$work/$name.out" 2> "$work/$name.err"
-  rc=$?
-  [ "$rc" -eq 2 ] || fail "$name: exit code $rc, expected 2"
-  grep -qF -- "$want" "$work/$name.err" \
-    || fail "$name: stderr lacks '$want': $(cat "$work/$name.err")"
-  echo "ok: $name: $(cat "$work/$name.err")"
-}
 expect_error bad_metric "no metric no_such_metric; metrics: " "$run" --metric no_such_metric \
   --x "$axis"
 grep -qF "$metric" "$work/bad_metric.err" || fail "bad_metric: the metrics are not listed"

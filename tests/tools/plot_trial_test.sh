@@ -6,31 +6,13 @@
 set -u
 py=$1 script=$2 run=$3 work=$4
 shift 4
-fail() { echo "FAIL: $*"; exit 1; }
+. "$(dirname "$0")/plot_test_lib.sh"
 
 rm -rf "$run/plots"
 "$py" "$script" "$run" || fail "plot_trial.py exited $? on $run"
 for png in "$@"; do
-  f="$run/plots/$png"
-  [ -f "$f" ] || fail "$f not written"
-  size=$(wc -c < "$f")
-  # A figure with its axes, curves and labels is far above 10 kB; an empty one is not.
-  [ "$size" -gt 10240 ] || fail "$f is only $size bytes"
-  [ "$(head -c 4 "$f" | tail -c 3)" = "PNG" ] || fail "$f is not a PNG"
-  echo "ok: $f ($size bytes)"
+  check_png "$run/plots/$png"
 done
-
-# expect_error NAME SUBSTRING ARGS...: exit code 2 and SUBSTRING in stderr.
-expect_error() {
-  name=$1 want=$2
-  shift 2
-  "$py" "$script" "$@" > "$work/$name.out" 2> "$work/$name.err"
-  rc=$?
-  [ "$rc" -eq 2 ] || fail "$name: exit code $rc, expected 2"
-  grep -qF -- "$want" "$work/$name.err" \
-    || fail "$name: stderr lacks '$want': $(cat "$work/$name.err")"
-  echo "ok: $name: $(cat "$work/$name.err")"
-}
 
 rm -rf "$work" && mkdir -p "$work"
 expect_error no_folder "no such folder" "$work/absent"
