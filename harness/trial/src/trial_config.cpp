@@ -32,18 +32,8 @@ void validate_trial(const TrialParams& t) {
 }  // namespace
 
 TrialConfig trial_config_from_json(const nlohmann::json& j) {
-  if (!j.is_object()) throw config::ConfigError("a trial config must be a JSON object");
+  config::check_trial_config_sections(j, "the trial config");
   TrialConfig c;
-  for (const auto& item : j.items()) {
-    static const char* const kKnown[] = {"description", "scene",  "controller",    "sensor",
-                                         "trial",       "runner", "schema_version"};
-    bool known = false;
-    for (const char* k : kKnown) known = known || item.key() == k;
-    if (!known)
-      throw config::ConfigError("unknown key " + item.key() +
-                                " (known: description, "
-                                "scene, controller, sensor, trial, runner)");
-  }
   if (j.contains("description")) c.description = j.at("description").get<std::string>();
   if (j.contains("scene")) {
     config::JsonReader reader(j.at("scene"), "scene");

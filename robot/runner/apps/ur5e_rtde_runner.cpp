@@ -49,15 +49,7 @@ int main(int argc, char** argv) {
   wabench::runner::RunnerParams runner;
   try {
     const auto j = wabench::config::read_json_file(config_path);
-    for (const auto& item : j.items()) {
-      // The simulator's sections are read by wabench; the runner needs controller and runner.
-      static const char* const kKnown[] = {"controller", "runner", "scene",          "sensor",
-                                           "trial",      "sweep",  "schema_version", "description"};
-      bool known = false;
-      for (const char* k : kKnown) known = known || item.key() == k;
-      if (!known)
-        throw wabench::config::ConfigError("unknown key " + item.key() + " in " + config_path);
-    }
+    wabench::config::check_trial_config_sections(j, config_path);
     if (j.contains("controller"))
       controller = wabench::config::controller_params_from_json(j.at("controller"));
     if (j.contains("runner")) runner = wabench::runner::runner_params_from_json(j.at("runner"));

@@ -111,3 +111,19 @@ TEST(ControllerConfig, FileErrorsNameTheFile) {
     EXPECT_NE(std::string(e.what()).find("not valid JSON"), std::string::npos);
   }
 }
+
+TEST(TrialConfigSections, OneListForWabenchAndTheRunner) {
+  EXPECT_NO_THROW(cfg::check_trial_config_sections(
+      json::parse(R"({"description": "", "schema_version": 1, "scene": {}, "controller": {},
+                      "sensor": {}, "trial": {}, "runner": {}})"),
+      "a.json"));
+  try {
+    cfg::check_trial_config_sections(json::parse(R"({"controler": {}})"), "a.json");
+    ADD_FAILURE() << "a misspelt section was accepted";
+  } catch (const cfg::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown key controler in a.json (known: description"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(cfg::check_trial_config_sections(json::parse("[1]"), "a.json"), cfg::ConfigError);
+}

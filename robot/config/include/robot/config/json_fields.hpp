@@ -26,6 +26,10 @@ class ConfigError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// A trial config's top-level keys, one list for wabench (scene, controller, sensor, trial) and
+/// the UR5e runner (controller, runner); any other key is a ConfigError naming it and `where`.
+void check_trial_config_sections(const nlohmann::json& config, const std::string& where);
+
 /// Names of an enum's values in JSON; specialise enum_table() for each enum used in configs.
 template <typename E>
 struct EnumName {
