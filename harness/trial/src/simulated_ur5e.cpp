@@ -7,6 +7,7 @@ WorldParams trial_scene(const TrialConfig& config) {
   WorldParams scene = config.scene;
   scene.payload.start = PayloadStart::kOnTable;
   scene.start_tcp_position_base_m = config.controller.task.waypoints.start_m;
+  scene.grip_force_N = config.controller.gripper.grip_force_N;
   return scene;
 }
 

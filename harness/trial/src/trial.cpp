@@ -85,7 +85,7 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     if (static_cast<int>(pipeline.size()) > config.trial.command_latency_cycles) {
       const auto& cmd = pipeline.front();
       world.set_speedl(cmd.twist_base, cmd.accel_m_per_s2);
-      world.set_gripper(cmd.gripper.close);
+      world.set_gripper(cmd.gripper.close, cmd.gripper.force_N);
       pipeline.pop_front();
     }
     world.step_control();

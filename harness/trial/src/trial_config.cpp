@@ -29,6 +29,24 @@ void validate_trial(const TrialParams& t) {
           "> 0");
 }
 
+nlohmann::json as_json(double v) { return v; }
+nlohmann::json as_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// A scene value the controller decides on the robot too (where the task starts, the grip force
+// it commands): the scene takes the controller's; a scene key that says otherwise is an error.
+template <typename T>
+void take_from_controller(const nlohmann::json& j, const char* scene_key, T& scene_value,
+                          const T& controller_value, const char* controller_path) {
+  const bool given = j.contains("scene") && j.at("scene").contains(scene_key);
+  if (given && scene_value != controller_value) {
+    throw config::ConfigError("invalid value at scene." + std::string(scene_key) + ": got " +
+                              as_json(scene_value).dump() + ", expected " + controller_path +
+                              " = " + as_json(controller_value).dump() +
+                              " (the simulated robot takes it from the controller; leave it out)");
+  }
+  scene_value = controller_value;
+}
+
 }  // namespace
 
 TrialConfig trial_config_from_json(const nlohmann::json& j) {
@@ -47,6 +65,10 @@ TrialConfig trial_config_from_json(const nlohmann::json& j) {
   }
   c.controller =
       config::controller_params_from_json(j.value("controller", nlohmann::json::object()));
+  take_from_controller(j, "grip_force_N", c.scene.grip_force_N, c.controller.gripper.grip_force_N,
+                       "controller.gripper.grip_force_N");
+  take_from_controller(j, "start_tcp_position_base_m", c.scene.start_tcp_position_base_m,
+                       c.controller.task.waypoints.start_m, "controller.task.waypoints.start_m");
   c.sensor = sensor_params_from_json(j.value("sensor", nlohmann::json::object()));
   if (j.contains("trial")) {
     config::JsonReader reader(j.at("trial"), "trial");

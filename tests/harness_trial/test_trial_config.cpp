@@ -1,0 +1,48 @@
+// The trial config: the simulated robot takes what the controller decides on the real one too.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "harness/trial/trial_config.hpp"
+#include "robot/config/json_fields.hpp"
+
+namespace hs = wabench::harness;
+using nlohmann::json;
+
+namespace {
+
+std::string error_of(const json& j) {
+  try {
+    hs::trial_config_from_json(j);
+  } catch (const wabench::config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(TrialConfig, TheGripForceAndStartAreTheControllers) {
+  const auto c = hs::trial_config_from_json(json::parse(
+      R"({"controller": {"gripper": {"grip_force_N": 60},
+                         "task": {"waypoints": {"start_m": [-0.1, 0.4, 0.3]}}}})"));
+  EXPECT_EQ(c.scene.grip_force_N, 60.0);
+  EXPECT_EQ(c.scene.start_tcp_position_base_m, Eigen::Vector3d(-0.1, 0.4, 0.3));
+  // The resolved config repeats them in the scene and reads back the same.
+  const json resolved = hs::to_json(c);
+  EXPECT_EQ(resolved.at("scene").at("grip_force_N"), 60.0);
+  EXPECT_EQ(hs::to_json(hs::trial_config_from_json(resolved)), resolved);
+}
+
+TEST(TrialConfig, ASceneValueThatContradictsTheControllerIsNamed) {
+  const std::string grip = error_of(json::parse(
+      R"({"scene": {"grip_force_N": 50}, "controller": {"gripper": {"grip_force_N": 100}}})"));
+  EXPECT_NE(grip.find("scene.grip_force_N: got 50"), std::string::npos) << grip;
+  EXPECT_NE(grip.find("controller.gripper.grip_force_N = 100"), std::string::npos) << grip;
+  const std::string start =
+      error_of(json::parse(R"({"scene": {"start_tcp_position_base_m": [0, 0.68, 0.1]}})"));
+  EXPECT_NE(start.find("scene.start_tcp_position_base_m"), std::string::npos) << start;
+  EXPECT_NE(start.find("controller.task.waypoints.start_m"), std::string::npos) << start;
+  // Repeating the controller's value is fine.
+  EXPECT_EQ(error_of(json::parse(R"({"scene": {"grip_force_N": 100}})")), "");
+}
