@@ -28,10 +28,14 @@ TEST(TrialConfig, TheGripForceAndStartAreTheControllers) {
                          "task": {"waypoints": {"start_m": [-0.1, 0.4, 0.3]}}}})"));
   EXPECT_EQ(c.scene.grip_force_N, 60.0);
   EXPECT_EQ(c.scene.start_tcp_position_base_m, Eigen::Vector3d(-0.1, 0.4, 0.3));
-  // The resolved config repeats them in the scene and reads back the same.
-  const json resolved = hs::to_json(c);
-  EXPECT_EQ(resolved.at("scene").at("grip_force_N"), 60.0);
+  // The resolved config holds them once, in the controller, and reads back the same.
+  json resolved = hs::to_json(c);
+  EXPECT_FALSE(resolved.at("scene").contains("grip_force_N"));
+  EXPECT_FALSE(resolved.at("scene").contains("start_tcp_position_base_m"));
   EXPECT_EQ(hs::to_json(hs::trial_config_from_json(resolved)), resolved);
+  // A sweep axis sets the controller's field in the resolved base: the scene follows.
+  resolved["controller"]["gripper"]["grip_force_N"] = 40.0;
+  EXPECT_EQ(hs::trial_config_from_json(resolved).scene.grip_force_N, 40.0);
 }
 
 TEST(TrialConfig, ASceneValueThatContradictsTheControllerIsNamed) {

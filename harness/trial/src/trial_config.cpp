@@ -94,6 +94,10 @@ nlohmann::json to_json(const TrialConfig& c) {
     nlohmann::json scene = nlohmann::json::object();
     config::JsonWriter writer(scene);
     visit(writer, const_cast<WorldParams&>(c.scene));  // the writer only reads
+    // The controller's values (take_from_controller): written once, so an axis over the
+    // controller's field does not contradict a copy in the scene.
+    scene.erase("grip_force_N");
+    scene.erase("start_tcp_position_base_m");
     j["scene"] = scene;
   }
   j["controller"] = config::to_json(c.controller);

@@ -45,7 +45,8 @@ struct TrialConfig {
 
 /// Reads a trial config strictly (ConfigError naming the path), validates every part.
 TrialConfig trial_config_from_json(const nlohmann::json& j);
-/// Every field, defaults included (the resolved config written to config.json).
+/// Every field, defaults included (the resolved config written to config.json), except the
+/// scene's grip force and start position, which are the controller's.
 nlohmann::json to_json(const TrialConfig& config);
 /// to_json(trial_config_from_json(j)): the resolved form of a config, for sweeps.
 nlohmann::json resolve_trial_config(const nlohmann::json& j);
