@@ -81,6 +81,8 @@ void WrenchAwareController::enter(Phase phase) {
   phase_ = phase;
   phase_time_s_ = 0.0;
   settle_timer_s_ = 0.0;
+  settle_window_s_ = 0.0;
+  settled_by_window_ = false;
   hold_timer_s_ = 0.0;
   contact_timer_s_ = 0.0;
   const auto& w = params_.task.waypoints;
@@ -124,6 +126,7 @@ void WrenchAwareController::enter(Phase phase) {
     default:
       break;  // the other phases keep the current reference
   }
+  settle_anchor_ = admittance_.position();
 }
 
 void WrenchAwareController::track_free_drift(const Vec3& residual_base, double dt) {
@@ -137,7 +140,7 @@ void WrenchAwareController::track_free_drift(const Vec3& residual_base, double d
 
 bool WrenchAwareController::reached(const Vec3& p_tcp, double tolerance_m) {
   if ((p_tcp - p_ref_).norm() < tolerance_m) return true;
-  if (settle_timer_s_ >= params_.task.settle_time_s) {
+  if (settle_timer_s_ >= params_.task.settle_time_s || settled_by_window_) {
     warnings_ |= warning::kSettledOutsideTolerance;
     return true;
   }
@@ -403,10 +406,20 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt,
   if (admittance_.step(f_in, p_ref_, dt)) warnings_ |= warning::kSpeedLimited;
   ideal_.step(Vec3::Zero(), p_ref_, dt);
 
-  if (admittance_.velocity().norm() < params_.task.settle_speed_m_per_s) {
+  const TaskParams& task = params_.task;
+  if (admittance_.velocity().norm() < task.settle_speed_m_per_s) {
     settle_timer_s_ += dt;
   } else {
     settle_timer_s_ = 0.0;
+  }
+  // Sensor noise keeps the virtual speed up while the net motion stays small: settled also when
+  // a window of settle_time_s moved the virtual state less than settle_speed times its length.
+  settle_window_s_ += dt;
+  if (settle_window_s_ >= task.settle_time_s) {
+    const double moved_m = (admittance_.position() - settle_anchor_).norm();
+    settled_by_window_ = settled_by_window_ || moved_m < task.settle_speed_m_per_s * settle_window_s_;
+    settle_anchor_ = admittance_.position();
+    settle_window_s_ = 0.0;
   }
 
   const bool stopped = phase_ == Phase::kFault || phase_ == Phase::kDone;

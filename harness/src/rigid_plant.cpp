@@ -37,7 +37,7 @@ const controller::ControllerInput& RigidPlant::sense() {
   Vec6 wrench;
   wrench.head<3>() = R_.transpose() * f_base;
   wrench.tail<3>() = R_.transpose() * tau_sensor_base;
-  wrench += params_.wrench_bias;
+  wrench += params_.wrench_bias + params_.wrench_drift_per_s * time_s_;
   for (int i = 0; i < 3; ++i) {
     wrench[i] += params_.force_noise_std_N * normal_(rng_);
     wrench[i + 3] += params_.torque_noise_std_Nm * normal_(rng_);

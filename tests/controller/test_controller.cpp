@@ -100,8 +100,8 @@ TEST(ControllerTask, NominalPlacementIgnoresTheEstimate) {
 }
 
 // A support higher than planned stops the payload short of its place point: the controller
-// releases it there (and says so). Without the option the admittance bounces on the stiff
-// support and the place segment never ends.
+// releases it there (and says so). Without the option the admittance presses on the stiff
+// support until its net motion settles.
 bool released_on_contact(const RunResult& r) {
   return (r.last.diag.warnings & ctl::warning::kReleasedOnContact) != 0;
 }
@@ -132,24 +132,37 @@ TEST(ControllerTask, ReleasesWhereASupportStopsThePayloadOnTheWayToPrePlace) {
   EXPECT_NEAR(r.release_tcp.at(0).z(), 0.040, 0.001);
 }
 
-TEST(ControllerTask, WithoutReleaseOnContactThePlaceSegmentTimesOutOnTheSupport) {
-  ctl::ControllerParams params;
-  params.task.release_on_contact = false;
+TEST(ControllerTask, WithoutReleaseOnContactThePlaceSegmentEndsOnlyBySettling) {
   wabench::harness::RigidPlantParams plant;
   plant.support_tcp_z_m = 0.026;
+  const auto on_contact = run_task(ctl::ControllerParams{}, plant);
+  ctl::ControllerParams params;
+  params.task.release_on_contact = false;
   const auto r = run_task(params, plant);
-  ASSERT_EQ(r.status, ctl::StepStatus::kFault);
-  EXPECT_TRUE(r.last.diag.faults & ctl::fault::kSegmentTimeout);
-  EXPECT_EQ(r.last.diag.phase, Phase::kFault);
-  EXPECT_EQ(r.phases.at(r.phases.size() - 2), Phase::kPlace);
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
   EXPECT_FALSE(released_on_contact(r));
-  EXPECT_TRUE(r.release_tcp.empty());
+  EXPECT_TRUE(r.last.diag.warnings & ctl::warning::kSettledOutsideTolerance);
+  ASSERT_EQ(r.release_tcp.size(), 1u);
+  EXPECT_LT(r.release_tcp[0].z(), 0.026);  // pressed into the support
+  EXPECT_GT(r.duration_s, on_contact.duration_s + 0.5);  // after pressing on for a while
 }
 
 TEST(ControllerTask, NoSupportNoContactRelease) {
   const auto r = run_task(ctl::ControllerParams{}, wabench::harness::RigidPlantParams{});
   ASSERT_EQ(r.status, ctl::StepStatus::kDone);
   EXPECT_FALSE(released_on_contact(r));
+}
+
+// At the sensor's datasheet precision (3.5 N) with a drifting bias the fine tolerance is out of
+// reach and the virtual speed never stays below the settle speed, but the net motion over a
+// window does: segments end (settled) instead of timing out.
+TEST(ControllerTask, CompletesUnderWorstCaseForceNoiseAndDrift) {
+  wabench::harness::RigidPlantParams plant;
+  plant.force_noise_std_N = 3.5;
+  plant.wrench_drift_per_s << 0.0, 0.0, 0.1, 0.0, 0.0, 0.0;
+  const auto r = run_task(ctl::ControllerParams{}, plant);
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
+  EXPECT_EQ(r.release_tcp.size(), 1u);
 }
 
 TEST(ControllerTask, GraspWithoutObjectFaults) {

@@ -173,6 +173,9 @@ class WrenchAwareController {
   double time_s_ = 0.0;
   double phase_time_s_ = 0.0;
   double settle_timer_s_ = 0.0;
+  double settle_window_s_ = 0.0;  // net-motion window of the settle test
+  Vec3 settle_anchor_ = Vec3::Zero();  // virtual position at the window's start
+  bool settled_by_window_ = false;
   double hold_timer_s_ = 0.0;  // tare still-time, gripper settle, payload-lost debounce
   double contact_timer_s_ = 0.0;  // support force above task.contact_force_N
   int layer_ = 0;

@@ -133,7 +133,8 @@ struct TaskParams {
   double via_tolerance_m = 0.005;        ///< reach tolerance of via points [m] (paper 3-7.5 mm)
   double fine_tolerance_m = 0.001;       ///< reach tolerance at grasp and place [m]
   double settle_speed_m_per_s = 0.001;   ///< a segment also ends when the virtual state has
-  double settle_time_s = 0.5;            ///<   been slower than this for this long
+  double settle_time_s = 0.5;            ///<   been slower than this for this long, or moved
+                                         ///<   less than speed x time over one such window
   double segment_timeout_s = 20.0;       ///< a segment lasting longer is a fault [s]
   double retreat_lift_m = 0.05;          ///< vertical lift after the release, before retreating
   double payload_lost_fraction = 0.5;    ///< payload force below this share of m g: dropped

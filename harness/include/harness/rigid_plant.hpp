@@ -30,6 +30,7 @@ struct RigidPlantParams {
   double finger_speed_m_per_s = 0.1;
   double servo_time_constant_s = 0.008;                  ///< speedl tracking lag [s]
   Vec6 wrench_bias{0.5, -0.3, 1.0, 0.02, -0.01, 0.005};  ///< constant sensor bias [N, N m]
+  Vec6 wrench_drift_per_s = Vec6::Zero();                ///< bias growth [N/s, N m/s]
   double force_noise_std_N = 0.0;
   double torque_noise_std_Nm = 0.0;
   double accel_noise_std_m_per_s2 = 0.0;
