@@ -70,6 +70,15 @@ std::vector<std::string> serve_args(const std::string& config, std::vector<std::
   return a;
 }
 
+// ur5e_rtde_runner with `config` against the ports a wabench serve reported.
+std::vector<std::string> runner_args(const std::string& config, const Ports& ports,
+                                     std::vector<std::string> extra = {}) {
+  std::vector<std::string> a = {kRunner,    config,          "--rtde-port",
+                                ports.rtde, "--script-port", ports.script};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
 double last_value(const trace::CsvTable& t, const std::string& column) {
   return std::stod(t.rows.back()[t.column(column)]);
 }
@@ -111,9 +120,9 @@ TEST(RunnerEndToEnd, RepresentativeTaskAgreesWithWabenchRun) {
                       dir + "/serve.err");
   const Ports ports = start_serve(serve);
   ASSERT_FALSE(ports.rtde.empty());
-  test::Process runner({kRunner, dir + "/serve.json", "--rtde-port", ports.rtde, "--script-port",
-                        ports.script, "--trace", dir + "/runner_trace.csv"},
-                       dir + "/runner.err");
+  test::Process runner(
+      runner_args(dir + "/serve.json", ports, {"--trace", dir + "/runner_trace.csv"}),
+      dir + "/runner.err");
   const int runner_rc = runner.wait(120s);
   EXPECT_EQ(runner_rc, 0) << runner.err();
   EXPECT_NE(runner.err().find("ended: done (task done)"), std::string::npos) << runner.err();
@@ -163,8 +172,7 @@ TEST(RunnerEndToEnd, ProtectiveStopInjectedByServeStopsTheRunner) {
                       dir + "/serve.err");
   const Ports ports = start_serve(serve);
   ASSERT_FALSE(ports.rtde.empty());
-  test::Process runner({kRunner, dir + "/serve.json", "--rtde-port", ports.rtde, "--script-port",
-                        ports.script, "--trace", dir + "/trace.csv"},
+  test::Process runner(runner_args(dir + "/serve.json", ports, {"--trace", dir + "/trace.csv"}),
                        dir + "/runner.err");
   EXPECT_EQ(runner.wait(60s), 1) << runner.err();
   EXPECT_NE(runner.err().find("stopping (safety_mode): the robot reports safety_mode 3 "
@@ -196,9 +204,7 @@ TEST(RunnerEndToEnd, SetupFaultsExitNonZeroBeforeAnythingIsCommanded) {
     test::Process serve(serve_args(dir + "/serve.json", f.serve_option), dir + "/serve.err");
     const Ports ports = start_serve(serve);
     ASSERT_FALSE(ports.rtde.empty());
-    test::Process runner(
-        {kRunner, dir + "/serve.json", "--rtde-port", ports.rtde, "--script-port", ports.script},
-        dir + "/runner.err");
+    test::Process runner(runner_args(dir + "/serve.json", ports), dir + "/runner.err");
     EXPECT_EQ(runner.wait(30s), 3) << runner.err();
     EXPECT_NE(runner.err().find(f.runner_message), std::string::npos) << runner.err();
     serve.signal(SIGTERM);
