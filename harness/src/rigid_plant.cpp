@@ -27,9 +27,10 @@ const controller::ControllerInput& RigidPlant::sense() {
     f_base += f_payload;
     tau_sensor_base += lever.cross(f_payload);
     const bool over_support =
-        (p_ - params_.support_xy_m).head<2>().cwiseAbs().maxCoeff() < params_.support_half_size_m;
+        (p_.head<2>() - params_.support_xy_m).cwiseAbs().maxCoeff() < params_.support_half_size_m;
     if (over_support && p_.z() < params_.support_tcp_z_m) {
-      const Vec3 f_support(0.0, 0.0, params_.support_stiffness_N_per_m * (params_.support_tcp_z_m - p_.z()));
+      const Vec3 f_support(0.0, 0.0,
+                           params_.support_stiffness_N_per_m * (params_.support_tcp_z_m - p_.z()));
       f_base += f_support;
       tau_sensor_base += lever.cross(f_support);
     }

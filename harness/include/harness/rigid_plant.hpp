@@ -36,9 +36,9 @@ struct RigidPlantParams {
   double accel_noise_std_m_per_s2 = 0.0;
   Vec3 gravity_base_m_per_s2{0.0, 0.0, -9.81};
   /// A support under the held payload: a spring pushing it up at its CoM while the TCP is below
-  /// support_tcp_z_m within support_half_size_m of support_xy_m (x, y). None by default.
+  /// support_tcp_z_m within support_half_size_m of support_xy_m. None by default.
   double support_tcp_z_m = -HUGE_VAL;
-  Vec3 support_xy_m{-0.215, 0.300, 0.0};
+  Eigen::Vector2d support_xy_m{-0.215, 0.300};
   double support_half_size_m = 0.05;
   double support_stiffness_N_per_m = 2e4;
   std::uint64_t seed = 1;
