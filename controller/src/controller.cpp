@@ -166,8 +166,8 @@ void WrenchAwareController::begin_release() {
 
 void WrenchAwareController::lock_com() {
   const ComParams& cp = params_.com;
-  com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift),
-                   cp.torque_noise_std_Nm, cp.max_std_m);
+  com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift), cp.torque_noise_std_Nm,
+                   cp.max_std_m);
   com_locked_ = true;
   if (cp.remove_force_drift) conditioner_.add_force_bias(com_accumulator_.force_bias());
   const bool horizontal_blind =
@@ -417,7 +417,8 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt,
   settle_window_s_ += dt;
   if (settle_window_s_ >= task.settle_time_s) {
     const double moved_m = (admittance_.position() - settle_anchor_).norm();
-    settled_by_window_ = settled_by_window_ || moved_m < task.settle_speed_m_per_s * settle_window_s_;
+    settled_by_window_ =
+        settled_by_window_ || moved_m < task.settle_speed_m_per_s * settle_window_s_;
     settle_anchor_ = admittance_.position();
     settle_window_s_ = 0.0;
   }

@@ -1,6 +1,8 @@
 // wabench: runs the controller library against the Bullet simulation - one trial (run), Monte
 // Carlo sweeps on all cores (sweep), shard merging (merge), comparing two runs (compare),
 // throughput at several thread counts (bench), the virtual UR5e over RTDE (serve).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -9,7 +11,6 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
-#include <unistd.h>
 
 #include "harness/results/stats.hpp"
 #include "harness/sweep/compare.hpp"
@@ -140,9 +141,8 @@ int run_compare(const std::vector<std::string>& dirs, const std::vector<std::str
       std::printf("  %-28s %5s %11s %5s %11s %11s %24s %9s\n", "metric", "n_A", "mean_A", "n_B",
                   "mean_B", "B-A", "95 % CI of B-A", "p");
       for (const auto& m : cell.metrics) {
-        const std::string ci = m.welch.valid ? "[" + num(m.welch.ci95_low) + ", " +
-                                                   num(m.welch.ci95_high) + "]"
-                                             : "-";
+        const std::string ci =
+            m.welch.valid ? "[" + num(m.welch.ci95_low) + ", " + num(m.welch.ci95_high) + "]" : "-";
         std::printf("  %-28s %5d %11s %5d %11s %11s %24s %9s\n", m.metric.c_str(), m.a.count,
                     num(m.a.mean).c_str(), m.b.count, num(m.b.mean).c_str(),
                     num(m.b.mean - m.a.mean).c_str(), ci.c_str(),
@@ -169,13 +169,15 @@ int run_compare(const std::vector<std::string>& dirs, const std::vector<std::str
 int run_bench(const std::string& config_path, long trials, const std::vector<int>& thread_counts,
               int repetitions) {
   json config = wabench::config::read_json_file(config_path);
-  if (is_sweep(config)) throw wabench::config::ConfigError(config_path + ": expected a trial config");
+  if (is_sweep(config))
+    throw wabench::config::ConfigError(config_path + ": expected a trial config");
   hs::SweepSpec spec;
   spec.base = hs::resolve_trial_config(config);
   spec.trials_per_cell = static_cast<int>(trials);
   const json effective = {{"base", spec.base}, {"trials_per_cell", trials}};
   const TrialRunner runner = trial_runner(spec);
-  const fs::path scratch = fs::temp_directory_path() / ("wabench_bench_" + std::to_string(::getpid()));
+  const fs::path scratch =
+      fs::temp_directory_path() / ("wabench_bench_" + std::to_string(::getpid()));
   const std::size_t n = thread_counts.size();
   std::vector<std::vector<double>> rates(n), trial_s(n), busy(n), speedups(n);
   double sim_s_per_trial = 0.0;
@@ -200,9 +202,10 @@ int run_bench(const std::string& config_path, long trials, const std::vector<int
       rates[i].push_back(report.trials_per_s);
       trial_s[i].push_back(mean_trial_s);
       busy[i].push_back(busy_share);
-      std::printf("rep %d threads %d: %ld trials in %.2f s, %.3f trials/s, trial %.3f s, busy %.1f %%\n",
-                  rep + 1, thread_counts[i], report.ran, report.wall_s, report.trials_per_s,
-                  mean_trial_s, 100.0 * busy_share);
+      std::printf(
+          "rep %d threads %d: %ld trials in %.2f s, %.3f trials/s, trial %.3f s, busy %.1f %%\n",
+          rep + 1, thread_counts[i], report.ran, report.wall_s, report.trials_per_s, mean_trial_s,
+          100.0 * busy_share);
     }
     for (std::size_t i = 0; i < n; ++i) speedups[i].push_back(round[i] / round[0]);
   }
@@ -212,12 +215,12 @@ int run_bench(const std::string& config_path, long trials, const std::vector<int
   for (std::size_t i = 0; i < n; ++i) {
     const double median = hs::summarize(rates[i]).median;
     const auto speedup = hs::summarize(speedups[i]);
-    std::printf("  threads %d: %.3f trials/s (%.1fx real time per thread), trial %.3f s, busy %.1f %%, "
-                "speed-up %.2fx [%.2f, %.2f], 1000 trials in %.0f s\n",
-                thread_counts[i], median,
-                median * sim_s_per_trial / static_cast<double>(thread_counts[i]),
-                hs::summarize(trial_s[i]).median, 100.0 * hs::summarize(busy[i]).median,
-                speedup.median, speedup.min, speedup.max, 1000.0 / median);
+    std::printf(
+        "  threads %d: %.3f trials/s (%.1fx real time per thread), trial %.3f s, busy %.1f %%, "
+        "speed-up %.2fx [%.2f, %.2f], 1000 trials in %.0f s\n",
+        thread_counts[i], median, median * sim_s_per_trial / static_cast<double>(thread_counts[i]),
+        hs::summarize(trial_s[i]).median, 100.0 * hs::summarize(busy[i]).median, speedup.median,
+        speedup.min, speedup.max, 1000.0 / median);
   }
   return 0;
 }
@@ -278,7 +281,8 @@ int main(int argc, char** argv) {
   long bench_trials = 20;
   int repetitions = 3;
   std::vector<int> thread_counts{1, 2};
-  auto* bench = app.add_subcommand("bench", "trials per second of a trial config at 1, 2, ... threads");
+  auto* bench =
+      app.add_subcommand("bench", "trials per second of a trial config at 1, 2, ... threads");
   bench->add_option("config", config_path, "trial config (JSON)")
       ->required()
       ->check(CLI::ExistingFile);

@@ -143,7 +143,7 @@ TEST(ControllerTask, WithoutReleaseOnContactThePlaceSegmentEndsOnlyBySettling) {
   EXPECT_FALSE(released_on_contact(r));
   EXPECT_TRUE(r.last.diag.warnings & ctl::warning::kSettledOutsideTolerance);
   ASSERT_EQ(r.release_tcp.size(), 1u);
-  EXPECT_LT(r.release_tcp[0].z(), 0.026);  // pressed into the support
+  EXPECT_LT(r.release_tcp[0].z(), 0.026);                // pressed into the support
   EXPECT_GT(r.duration_s, on_contact.duration_s + 0.5);  // after pressing on for a while
 }
 

@@ -29,8 +29,12 @@ void validate_trial(const TrialParams& t) {
           "> 0");
 }
 
-nlohmann::json as_json(double v) { return v; }
-nlohmann::json as_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json as_json(double v) {
+  return v;
+}
+nlohmann::json as_json(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 // A scene value the controller decides on the robot too (where the task starts, the grip force
 // it commands): the scene takes the controller's; a scene key that says otherwise is an error.
