@@ -20,10 +20,9 @@ Eigen::Matrix3d expm3(const Eigen::Matrix3d& a) {
   return sum;
 }
 
-AdmittanceModel::AdmittanceModel(const AdmittanceParams& params)
-    : params_(params), damping_(params.damping()) {
-  phi_.setZero();
-  gamma_.setZero();
+AdmittanceModel::AdmittanceModel(const AdmittanceParams& params, double period_s)
+    : params_(params), damping_(params.damping()), period_s_(period_s) {
+  discretize();
 }
 
 void AdmittanceModel::reset(const Vec3& p_base, const Vec3& v_base) {
@@ -32,7 +31,8 @@ void AdmittanceModel::reset(const Vec3& p_base, const Vec3& v_base) {
   a_.setZero();
 }
 
-void AdmittanceModel::discretize(double dt) {
+void AdmittanceModel::discretize() {
+  const double dt = period_s_;
   // exp([[A, b], [0, 0]] dt) = [[phi, gamma], [0, 1]] for x' = A x + b u.
   for (int i = 0; i < 3; ++i) {
     const double m = params_.mass_kg[i];
@@ -45,11 +45,16 @@ void AdmittanceModel::discretize(double dt) {
     phi_.block<1, 4>(i, 0) << e(0, 0), e(0, 1), e(1, 0), e(1, 1);
     gamma_.block<1, 2>(i, 0) << e(0, 2), e(1, 2);
   }
-  dt_discretized_ = dt;
 }
 
-bool AdmittanceModel::step(const Vec3& f_adm_N, const Vec3& p_ref_base, double dt) {
-  if (dt != dt_discretized_) discretize(dt);
+bool AdmittanceModel::step(const Vec3& f_adm_N, const Vec3& p_ref_base, int periods) {
+  bool limited = false;
+  for (int k = 0; k < periods; ++k) limited = advance(f_adm_N, p_ref_base) || limited;
+  return limited;
+}
+
+bool AdmittanceModel::advance(const Vec3& f_adm_N, const Vec3& p_ref_base) {
+  const double dt = period_s_;
   Vec3 p_next;
   Vec3 v_next;
   for (int i = 0; i < 3; ++i) {

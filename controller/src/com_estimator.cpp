@@ -7,7 +7,9 @@
 
 namespace wabench::controller {
 
-void ComAccumulator::reset() { *this = ComAccumulator{}; }
+void ComAccumulator::reset() {
+  *this = ComAccumulator{};
+}
 
 void ComAccumulator::add(const Vec3& f, const Vec3& tau, const Vec3& lever,
                          const Vec3& force_residual) {

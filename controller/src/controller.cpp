@@ -40,6 +40,16 @@ const ControllerParams& validated(const ControllerParams& params) {
 
 }  // namespace
 
+int period_count(double dt, const SafetyParams& safety) {
+  const double period = safety.nominal_period_s;
+  if (!std::isfinite(dt) || dt <= 0.0) return 0;
+  const double k = std::round(dt / period);
+  // 1e-9: max_period_s / period of e.g. 0.02 / 0.002 is 10 up to rounding.
+  if (k < 1.0 || k > safety.max_period_s / period + 1e-9) return 0;
+  if (std::abs(dt - k * period) > kPeriodTolerance * period) return 0;
+  return static_cast<int>(k);
+}
+
 const char* phase_name(Phase phase) {
   const int i = static_cast<int>(phase);
   return (i >= 0 && i < kPhaseCount) ? kPhaseNames[static_cast<std::size_t>(i)] : "unknown";
@@ -61,13 +71,15 @@ std::string describe_warnings(std::uint32_t warnings) {
 
 WrenchAwareController::WrenchAwareController(const ControllerParams& params)
     : params_(validated(params)),
-      admittance_(params.admittance),
-      ideal_(params.admittance),
+      admittance_(params.admittance, params.safety.nominal_period_s),
+      ideal_(params.admittance, params.safety.nominal_period_s),
       conditioner_(params.conditioning, params.tool, params.safety.nominal_period_s),
       mass_estimator_(params.mass) {}
 
 void WrenchAwareController::reset() {
   initialized_ = false;
+  missed_periods_ = 0;
+  periods_this_step_ = 0;
   faults_ = 0;
   warnings_ = 0;
 }
@@ -345,11 +357,12 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
   }
 }
 
-StepStatus WrenchAwareController::step(const ControllerInput& in, double dt,
+StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_measured,
                                        ControllerOutput& out) {
   if (!finite_input(in)) faults_ |= fault::kNonFiniteInput;
-  if (!std::isfinite(dt) || dt <= 0.0 || dt > params_.safety.max_period_s)
-    faults_ |= fault::kBadPeriod;
+  const int periods = period_count(dt_measured, params_.safety);
+  if (periods == 0) faults_ |= fault::kBadPeriod;
+  periods_this_step_ = periods;
   if (faults_ != 0) {
     phase_ = Phase::kFault;
     out.twist_base.setZero();
@@ -379,12 +392,15 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt,
     enter(Phase::kStartupTare);
     initialized_ = true;
   }
+  // Every timer runs on whole periods of the fixed period, never on the measured dt.
+  missed_periods_ += periods - 1;
+  const double dt = periods * params_.safety.nominal_period_s;
   time_s_ += dt;
   phase_time_s_ += dt;
 
   const ToolFrames frames = tool_frames(in.tcp_pose_base, params_.tool);
   const ConditionedWrench& cw = conditioner_.update(
-      in.ft_raw_wrench, in.tool_accelerometer_m_per_s2, in.tcp_speed_base, frames, dt);
+      in.ft_raw_wrench, in.tool_accelerometer_m_per_s2, in.tcp_speed_base, frames, periods);
 
   advance_task(in, dt);
 
@@ -403,8 +419,8 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt,
   const bool hold = phase_ == Phase::kGrasp || phase_ == Phase::kRelease ||
                     phase_ == Phase::kTare || phase_ == Phase::kStartupTare;
   const Vec3 f_in = hold ? Vec3::Zero() : f_adm_;
-  if (admittance_.step(f_in, p_ref_, dt)) warnings_ |= warning::kSpeedLimited;
-  ideal_.step(Vec3::Zero(), p_ref_, dt);
+  if (admittance_.step(f_in, p_ref_, periods)) warnings_ |= warning::kSpeedLimited;
+  ideal_.step(Vec3::Zero(), p_ref_, periods);
 
   const TaskParams& task = params_.task;
   if (admittance_.velocity().norm() < task.settle_speed_m_per_s) {
@@ -452,6 +468,8 @@ void WrenchAwareController::fill_output(ControllerOutput& out) const {
   d.faults = faults_;
   d.warnings = warnings_;
   d.time_s = time_s_;
+  d.periods_this_step = periods_this_step_;
+  d.missed_periods = missed_periods_;
   d.p_ref_base = p_ref_;
   d.p_virtual_base = admittance_.position();
   d.v_virtual_base = admittance_.velocity();

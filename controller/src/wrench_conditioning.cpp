@@ -18,6 +18,7 @@ WrenchConditioner::WrenchConditioner(const ConditioningParams& conditioning, con
                                      double period_s)
     : conditioning_(conditioning),
       tool_(tool),
+      period_s_(period_s),
       wrench_filter_(conditioning.filter_cutoff_Hz, period_s),
       accel_filter_(conditioning.filter_cutoff_Hz, period_s) {}
 
@@ -43,7 +44,8 @@ Vec6 WrenchConditioner::tool_model_sensor(const Vec3& specific_force_sensor) con
 const ConditionedWrench& WrenchConditioner::update(const Vec6& raw_wrench,
                                                    const Vec3& accelerometer,
                                                    const Vec6& tcp_speed_base,
-                                                   const ToolFrames& frames, double dt) {
+                                                   const ToolFrames& frames, int periods) {
+  const double dt = periods * period_s_;
   const Mat3& R = frames.R_base_sensor;
   Vec6 wrench_sensor = raw_wrench;
   if (tool_.raw_wrench_frame == WrenchFrame::kBase) {
@@ -61,6 +63,10 @@ const ConditionedWrench& WrenchConditioner::update(const Vec6& raw_wrench,
     specific_force_sensor = R.transpose() * (a - conditioning_.gravity_base_m_per_s2);
   }
 
+  for (int k = 1; k < periods; ++k) {
+    wrench_filter_.update(wrench_sensor);
+    accel_filter_.update(specific_force_sensor);
+  }
   const Vec6& w = wrench_filter_.update(wrench_sensor);
   const Vec3& s_sensor = accel_filter_.update(specific_force_sensor);
   last_filtered_minus_tool_ = w - tool_model_sensor(s_sensor);

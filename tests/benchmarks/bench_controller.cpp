@@ -1,4 +1,6 @@
-// One controller step: mean (BM_ControllerStep) and the distribution with its worst case
+// One controller step: mean (BM_ControllerStep), the same with the dt a robot's timestamps give
+// (BM_ControllerStepRobotTimestamps: t0 + k x 0.002 for a large t0, as a controller clock computes
+// them, so dt jitters in its last bits) and the distribution with its worst case
 // (BM_ControllerStepDistribution). Inputs are a recorded whole task (rigid plant, sensor noise),
 // replayed in a loop, so every phase of the task is in the measurement.
 #include <benchmark/benchmark.h>
@@ -54,6 +56,34 @@ void BM_ControllerStep(benchmark::State& state) {
   state.counters["task_steps"] = static_cast<double>(inputs.size());
 }
 BENCHMARK(BM_ControllerStep);
+
+void BM_ControllerStepRobotTimestamps(benchmark::State& state) {
+  const auto& inputs = recorded_task();
+  constexpr double kT0 = 1234.567;
+  std::vector<double> dts(inputs.size());
+  long jittered = 0;
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    const double t = kT0 + static_cast<double>(k) * kDt;
+    const double previous = kT0 + (static_cast<double>(k) - 1.0) * kDt;
+    dts[k] = t - previous;
+    jittered += dts[k] != kDt ? 1 : 0;
+  }
+  ctl::WrenchAwareController controller{ctl::ControllerParams{}};
+  ctl::ControllerOutput out;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(controller.step(inputs[i], dts[i], out));
+    benchmark::ClobberMemory();
+    if (++i == inputs.size()) {
+      i = 0;
+      controller.reset();
+    }
+  }
+  state.counters["task_steps"] = static_cast<double>(inputs.size());
+  state.counters["jittered_share"] =
+      static_cast<double>(jittered) / static_cast<double>(dts.size());
+}
+BENCHMARK(BM_ControllerStepRobotTimestamps);
 
 void BM_ControllerStepDistribution(benchmark::State& state) {
   const auto& inputs = recorded_task();

@@ -52,13 +52,13 @@ class AdmittanceStep : public ::testing::TestWithParam<double> {};
 TEST_P(AdmittanceStep, MatchesClosedFormAtSampleInstants) {
   const double zeta = GetParam();
   const auto params = unlimited(zeta);
-  ctl::AdmittanceModel model(params);
+  ctl::AdmittanceModel model(params, 0.002);
   model.reset(ctl::Vec3::Zero());
   const ctl::Vec3 force(6.0, -3.0, 1.5);
   const double dt = 0.002;
   double worst = 0.0;
   for (int k = 1; k <= 5000; ++k) {
-    model.step(force, ctl::Vec3::Zero(), dt);
+    model.step(force, ctl::Vec3::Zero());
     for (int i = 0; i < 3; ++i) {
       const double expected = closed_form_step(params.mass_kg[i], params.damping()[i],
                                                params.stiffness_N_per_m[i], force[i], k * dt);
@@ -71,28 +71,46 @@ TEST_P(AdmittanceStep, MatchesClosedFormAtSampleInstants) {
 
 TEST_P(AdmittanceStep, SteadyStateIsForceOverStiffness) {
   const auto params = unlimited(GetParam());
-  ctl::AdmittanceModel model(params);
+  ctl::AdmittanceModel model(params, 0.002);
   model.reset(ctl::Vec3(0.1, 0.2, 0.3));
   const ctl::Vec3 ref(0.1, 0.2, 0.3);
   const ctl::Vec3 force(6.0, -3.0, 1.5);
-  for (int k = 0; k < 200000; ++k) model.step(force, ref, 0.002);
+  for (int k = 0; k < 200000; ++k) model.step(force, ref);
   for (int i = 0; i < 3; ++i)
     EXPECT_NEAR(model.position()[i] - ref[i], force[i] / params.stiffness_N_per_m[i], 1e-12);
+}
+
+TEST_P(AdmittanceStep, SeveralPeriodsAtOnceEqualThatManySteps) {
+  // A missed cycle (dt = k periods) advances k steps of the one discretization, the force held.
+  const auto params = unlimited(GetParam());
+  ctl::AdmittanceModel one(params, 0.002);
+  ctl::AdmittanceModel batched(params, 0.002);
+  one.reset(ctl::Vec3::Zero());
+  batched.reset(ctl::Vec3::Zero());
+  const ctl::Vec3 force(6.0, -3.0, 1.5);
+  const ctl::Vec3 ref(0.01, 0.02, -0.03);
+  for (int k = 0; k < 300; ++k) {
+    const int periods = 1 + k % 3;
+    for (int i = 0; i < periods; ++i) one.step(force, ref);
+    batched.step(force, ref, periods);
+    ASSERT_EQ(one.position(), batched.position()) << "step " << k;
+    ASSERT_EQ(one.velocity(), batched.velocity()) << "step " << k;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(DampingRatios, AdmittanceStep, ::testing::Values(0.3, 1.0, 4.0));
 
 TEST(Admittance, ConvergesToANewReference) {
-  ctl::AdmittanceModel model(ctl::AdmittanceParams{});
+  ctl::AdmittanceModel model(ctl::AdmittanceParams{}, 0.002);
   model.reset(ctl::Vec3::Zero());
   const ctl::Vec3 ref(0.2, -0.1, 0.05);
-  for (int k = 0; k < 20000; ++k) model.step(ctl::Vec3::Zero(), ref, 0.002);
+  for (int k = 0; k < 20000; ++k) model.step(ctl::Vec3::Zero(), ref);
   EXPECT_LT((model.position() - ref).norm(), 1e-9);
 }
 
 TEST(Admittance, CompensatedPayloadForceLeavesTheStatePut) {
   // The payload's weight on the robot is -m s; F_exc = m s cancels it (eq. 9), so the input is 0.
-  ctl::AdmittanceModel model(ctl::AdmittanceParams{});
+  ctl::AdmittanceModel model(ctl::AdmittanceParams{}, 0.002);
   const ctl::Vec3 p0(-0.3, 0.3, 0.02);
   model.reset(p0);
   const double m = 1.2;
@@ -100,12 +118,12 @@ TEST(Admittance, CompensatedPayloadForceLeavesTheStatePut) {
     const ctl::Vec3 s(0.3 * std::sin(k * 0.01), 0.0, 9.81 + 0.5 * std::cos(k * 0.02));
     const ctl::Vec3 f_measured = -m * s;
     const ctl::Vec3 f_exc = m * s;
-    model.step(f_measured + f_exc, p0, 0.002);
+    model.step(f_measured + f_exc, p0);
   }
   EXPECT_LT((model.position() - p0).norm(), 1e-15);
   // Without F_exc the same weight sags the virtual state by m g / K.
   model.reset(p0);
-  for (int k = 0; k < 50000; ++k) model.step(ctl::Vec3(0, 0, -m * 9.81), p0, 0.002);
+  for (int k = 0; k < 50000; ++k) model.step(ctl::Vec3(0, 0, -m * 9.81), p0);
   EXPECT_NEAR(model.position().z() - p0.z(), -m * 9.81 / 300.0, 1e-9);
 }
 
@@ -113,12 +131,12 @@ TEST(Admittance, SpeedAndAccelerationLimitsHold) {
   ctl::AdmittanceParams params;
   params.max_speed_m_per_s = 0.25;
   params.max_accel_m_per_s2 = 1.5;
-  ctl::AdmittanceModel model(params);
+  ctl::AdmittanceModel model(params, 0.002);
   model.reset(ctl::Vec3::Zero());
   ctl::Vec3 v_prev = ctl::Vec3::Zero();
   bool limited = false;
   for (int k = 0; k < 3000; ++k) {
-    limited |= model.step(ctl::Vec3::Zero(), ctl::Vec3(1.0, -1.0, 0.5), 0.002);
+    limited |= model.step(ctl::Vec3::Zero(), ctl::Vec3(1.0, -1.0, 0.5));
     EXPECT_LE(model.velocity().norm(), 0.25 + 1e-12);
     EXPECT_LE((model.velocity() - v_prev).norm() / 0.002, 1.5 + 1e-9);
     v_prev = model.velocity();

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -206,6 +207,80 @@ TEST(ControllerSafety, BadPeriodFaults) {
   EXPECT_TRUE(out.diag.faults & ctl::fault::kBadPeriod);
 }
 
+TEST(ControllerPeriod, PeriodCountAcceptsWholePeriodsWithinOnePercent) {
+  ctl::SafetyParams s;  // 2 ms period, 20 ms largest gap
+  struct Case {
+    double dt;
+    int periods;
+  };
+  for (const Case c :
+       {Case{0.002, 1}, Case{0.002019, 1}, Case{0.001981, 1}, Case{0.004, 2}, Case{0.00401, 2},
+        Case{0.02, 10}, Case{0.02001, 10}, Case{0.00203, 0}, Case{0.003, 0}, Case{0.022, 0},
+        Case{0.001, 0}, Case{0.0, 0}, Case{-0.002, 0}, Case{std::nan(""), 0}, Case{INFINITY, 0}}) {
+    EXPECT_EQ(ctl::period_count(c.dt, s), c.periods) << "dt " << c.dt;
+  }
+}
+
+// Runs the rigid-plant task, feeding the controller dt from `timestamp(k)`; its outputs by step.
+std::vector<ctl::ControllerOutput> run_with_timestamps(const std::function<double(long)>& timestamp,
+                                                       long steps) {
+  ctl::ControllerParams params;
+  wabench::harness::RigidPlantParams plant;
+  plant.start_tcp_base_m = params.task.waypoints.start_m;
+  params.tool.mass_kg = plant.tool_mass_kg;
+  ctl::WrenchAwareController c(params);
+  wabench::harness::RigidPlant world(plant);
+  std::vector<ctl::ControllerOutput> outs;
+  ctl::ControllerOutput out;
+  double last = timestamp(0) - 0.002;
+  for (long k = 0; k < steps; ++k) {
+    ctl::ControllerInput in = world.sense();
+    in.timestamp_s = timestamp(k);
+    c.step(in, in.timestamp_s - last, out);
+    last = in.timestamp_s;
+    outs.push_back(out);
+    world.apply(out, 0.002);
+  }
+  return outs;
+}
+
+TEST(ControllerPeriod, RobotTimestampsGiveTheSameStepsAsTheNominalPeriod) {
+  // Timestamps t0 + k x 0.002 with a large t0 change dt in its last bits on about half of the
+  // cycles: one discretization per task means the outputs are bit for bit those of a constant dt.
+  const long steps = 6000;
+  const auto nominal =
+      run_with_timestamps([](long k) { return 0.002 * static_cast<double>(k); }, steps);
+  const auto robot =
+      run_with_timestamps([](long k) { return 1234.567 + 0.002 * static_cast<double>(k); }, steps);
+  long jittered = 0;
+  for (long k = 1; k < steps; ++k) {
+    const double dt = (1234.567 + 0.002 * static_cast<double>(k)) -
+                      (1234.567 + 0.002 * static_cast<double>(k - 1));
+    jittered += dt != 0.002 ? 1 : 0;
+  }
+  EXPECT_GT(jittered, steps / 4) << "the timestamps should jitter dt in its last bits";
+  for (long k = 0; k < steps; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    ASSERT_EQ(robot[i].twist_base, nominal[i].twist_base) << "step " << k;
+    ASSERT_EQ(robot[i].diag.p_virtual_base, nominal[i].diag.p_virtual_base) << "step " << k;
+    ASSERT_EQ(robot[i].diag.f_base, nominal[i].diag.f_base) << "step " << k;
+  }
+  EXPECT_EQ(robot.back().diag.time_s, nominal.back().diag.time_s);
+}
+
+TEST(ControllerPeriod, AMissedCycleAdvancesTwoPeriodsAndIsCounted) {
+  ctl::WrenchAwareController c(ctl::ControllerParams{});
+  wabench::harness::RigidPlant world{wabench::harness::RigidPlantParams{}};
+  ctl::ControllerOutput out;
+  ASSERT_EQ(c.step(world.sense(), 0.002, out), ctl::StepStatus::kOk);
+  ASSERT_EQ(c.step(world.sense(), 0.00401, out), ctl::StepStatus::kOk);
+  EXPECT_EQ(out.diag.periods_this_step, 2);
+  EXPECT_EQ(out.diag.missed_periods, 1);
+  EXPECT_DOUBLE_EQ(out.diag.time_s, 0.006);
+  ASSERT_EQ(c.step(world.sense(), 0.0029, out), ctl::StepStatus::kFault);
+  EXPECT_TRUE(out.diag.faults & ctl::fault::kBadPeriod);
+}
+
 TEST(ControllerSafety, CommandsRespectLimitsUnderRandomInputs) {
   // Seeded property test; WABENCH_PROPERTY_RUNS scales the count.
   const char* env = std::getenv("WABENCH_PROPERTY_RUNS");
@@ -233,7 +308,10 @@ TEST(ControllerSafety, CommandsRespectLimitsUnderRandomInputs) {
       in.gripper.object_detected = u(rng) > 0.0;
       in.gripper.width_m = 0.07 + 0.07 * u(rng);
       if (rare(rng)) in.ft_raw_wrench[0] = std::nan("");
-      const double dt = 0.002 * (1.0 + 0.5 * u(rng));
+      // k periods within the 1 % tolerance (k - 1 missed cycles), now and then a bad one.
+      const int periods = 1 + static_cast<int>(3.0 * (0.5 + 0.5 * u(rng))) % 3;
+      double dt = periods * 0.002 * (1.0 + 0.009 * u(rng));
+      if (rare(rng)) dt = 0.002 * (1.5 + u(rng));
       const auto status = c.step(in, dt, out);
       ASSERT_TRUE(out.twist_base.allFinite()) << "seed " << seed << " step " << k;
       ASSERT_LE(out.twist_base.head<3>().norm(), params.admittance.max_speed_m_per_s + 1e-12)

@@ -71,16 +71,15 @@ double estimate_mass(const Scene& sc, const ctl::ToolParams& tool_in_controller,
   cond.begin_tare();
   for (int k = 0; k < 500; ++k) {
     cond.update(raw_wrench(sc, fr, Vec3::Zero(), false), fr.R_base_sensor.transpose() * (-kGravity),
-                Vec6::Zero(), fr, 0.002);
+                Vec6::Zero(), fr);
     if (k >= 250) cond.add_tare_sample();
   }
   EXPECT_TRUE(cond.finish_tare());
   Vec3 worst = Vec3::Zero();
   for (int k = 0; k < 3000; ++k) {
     const Vec3 a = accel_profile(k * 0.002);
-    const auto& c =
-        cond.update(raw_wrench(sc, fr, a, true), fr.R_base_sensor.transpose() * (a - kGravity),
-                    Vec6::Zero(), fr, 0.002);
+    const auto& c = cond.update(raw_wrench(sc, fr, a, true),
+                                fr.R_base_sensor.transpose() * (a - kGravity), Vec6::Zero(), fr);
     if (k < 250) continue;  // the filter's response to the payload appearing as a step
     est.add(c.f_base, c.specific_force_base);
     const Vec3 expected_tau = sc.r_tcp_base.cross(c.f_base);
@@ -155,12 +154,12 @@ TEST(WrenchConditioning, TareRemovesTheBiasAtRest) {
   cond.begin_tare();
   for (int k = 0; k < 300; ++k) {
     cond.update(raw_wrench(sc, fr, Vec3::Zero(), false), fr.R_base_sensor.transpose() * (-kGravity),
-                Vec6::Zero(), fr, 0.002);
+                Vec6::Zero(), fr);
     cond.add_tare_sample();
   }
   ASSERT_TRUE(cond.finish_tare());
   const auto& c = cond.update(raw_wrench(sc, fr, Vec3::Zero(), false),
-                              fr.R_base_sensor.transpose() * (-kGravity), Vec6::Zero(), fr, 0.002);
+                              fr.R_base_sensor.transpose() * (-kGravity), Vec6::Zero(), fr);
   EXPECT_LT(c.f_base.norm(), 1e-12);
   EXPECT_LT(c.tau_tcp_base.norm(), 1e-12);
   EXPECT_LT((cond.bias_sensor() - sc.bias).norm(), 1e-12);

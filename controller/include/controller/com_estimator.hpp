@@ -44,7 +44,7 @@ class ComAccumulator {
  private:
   int count_ = 0;
   Vec3 sum_f_ = Vec3::Zero();
-  Mat3 sum_ff_ = Mat3::Zero();       // f f^T
+  Mat3 sum_ff_ = Mat3::Zero();  // f f^T
   Vec3 sum_f_cross_tau_ = Vec3::Zero();
   Vec3 sum_tau_ = Vec3::Zero();
   double sum_tau2_ = 0.0;

@@ -46,7 +46,7 @@ const char* phase_name(Phase phase);
 /// Fault bits: any of them stops the arm (zero twist) until reset().
 namespace fault {
 constexpr std::uint32_t kNonFiniteInput = 1u << 0;  ///< NaN or inf anywhere in the input
-constexpr std::uint32_t kBadPeriod = 1u << 1;       ///< dt <= 0, non-finite or > max_period_s
+constexpr std::uint32_t kBadPeriod = 1u << 1;       ///< dt not k control periods (period_count)
 constexpr std::uint32_t kForceLimit = 1u << 2;      ///< |F_adm| above max_external_force_N
 constexpr std::uint32_t kSegmentTimeout = 1u << 3;  ///< a phase lasted longer than allowed
 constexpr std::uint32_t kGraspFailed = 1u << 4;     ///< no object detected in time
@@ -98,8 +98,10 @@ struct ControllerDiagnostics {
   int layer = 0;  ///< n of eq. 18
   std::uint32_t faults = 0;
   std::uint32_t warnings = 0;
-  double time_s = 0.0;                      ///< controller time (sum of dt) [s]
-  Vec3 p_ref_base = Vec3::Zero();           ///< current reference [m]
+  double time_s = 0.0;             ///< controller time: periods stepped x period [s]
+  int periods_this_step = 0;       ///< control periods the last step advanced (1: none missed)
+  long missed_periods = 0;         ///< periods missed since reset() (sum of periods_this_step - 1)
+  Vec3 p_ref_base = Vec3::Zero();  ///< current reference [m]
   Vec3 p_virtual_base = Vec3::Zero();       ///< admittance state p_a [m]
   Vec3 v_virtual_base = Vec3::Zero();       ///< admittance state v_a [m/s]
   Vec3 p_ideal_base = Vec3::Zero();         ///< disturbance-free admittance (F = 0) [m]
@@ -135,6 +137,15 @@ struct ControllerOutput {
 
 enum class StepStatus { kOk, kDone, kFault };
 
+/// Relative tolerance on a step's dt: within 1 % of a whole number of periods.
+inline constexpr double kPeriodTolerance = 0.01;
+
+/// Control periods a step of dt [s] spans: k when |dt - k P| <= 1 % of P for an integer k with
+/// 1 <= k <= safety.max_period_s / P (P = safety.nominal_period_s); 0 for any other dt (a bad
+/// period: non-finite, <= 0, jittered by more than 1 %, or too long). k - 1 cycles were missed.
+/// The runner counts missed packages with the same rule.
+int period_count(double dt, const SafetyParams& safety);
+
 /// The wrench-aware admittance controller of the paper (eqs. 1-18).
 class WrenchAwareController {
  public:
@@ -144,7 +155,9 @@ class WrenchAwareController {
   /// Back to the first phase; the next step() takes its pose as the start.
   void reset();
 
-  /// One control cycle of dt seconds. Never allocates or throws.
+  /// One control cycle, dt [s] after the previous one: k = period_count(dt) periods of the fixed
+  /// period (safety.nominal_period_s) on every timer and k steps of the admittance's one
+  /// discretization; k = 0 is the kBadPeriod fault. Never allocates or throws.
   StepStatus step(const ControllerInput& in, double dt, ControllerOutput& out);
 
   const ControllerParams& params() const { return params_; }
@@ -170,13 +183,15 @@ class WrenchAwareController {
 
   bool initialized_ = false;
   Phase phase_ = Phase::kStartupTare;
+  int periods_this_step_ = 0;
+  long missed_periods_ = 0;
   double time_s_ = 0.0;
   double phase_time_s_ = 0.0;
   double settle_timer_s_ = 0.0;
-  double settle_window_s_ = 0.0;  // net-motion window of the settle test
+  double settle_window_s_ = 0.0;       // net-motion window of the settle test
   Vec3 settle_anchor_ = Vec3::Zero();  // virtual position at the window's start
   bool settled_by_window_ = false;
-  double hold_timer_s_ = 0.0;  // tare still-time, gripper settle, payload-lost debounce
+  double hold_timer_s_ = 0.0;     // tare still-time, gripper settle, payload-lost debounce
   double contact_timer_s_ = 0.0;  // support force above task.contact_force_N
   int layer_ = 0;
   std::uint32_t faults_ = 0;

@@ -130,17 +130,17 @@ struct GripperParams {
 /// The task sequence.
 struct TaskParams {
   Waypoints waypoints;
-  double via_tolerance_m = 0.005;        ///< reach tolerance of via points [m] (paper 3-7.5 mm)
-  double fine_tolerance_m = 0.001;       ///< reach tolerance at grasp and place [m]
-  double settle_speed_m_per_s = 0.001;   ///< a segment also ends when the virtual state has
-  double settle_time_s = 0.5;            ///<   been slower than this for this long, or moved
-                                         ///<   less than speed x time over one such window
-  double segment_timeout_s = 20.0;       ///< a segment lasting longer is a fault [s]
-  double retreat_lift_m = 0.05;          ///< vertical lift after the release, before retreating
-  double payload_lost_fraction = 0.5;    ///< payload force below this share of m g: dropped
-  bool release_on_contact = true;        ///< release where a support stops the payload early
-  double contact_force_N = 3.0;          ///<   upward force beyond the payload's weight and
-  double contact_time_s = 0.02;          ///<   inertia for this long counts as support contact
+  double via_tolerance_m = 0.005;       ///< reach tolerance of via points [m] (paper 3-7.5 mm)
+  double fine_tolerance_m = 0.001;      ///< reach tolerance at grasp and place [m]
+  double settle_speed_m_per_s = 0.001;  ///< a segment also ends when the virtual state has
+  double settle_time_s = 0.5;           ///<   been slower than this for this long, or moved
+                                        ///<   less than speed x time over one such window
+  double segment_timeout_s = 20.0;      ///< a segment lasting longer is a fault [s]
+  double retreat_lift_m = 0.05;         ///< vertical lift after the release, before retreating
+  double payload_lost_fraction = 0.5;   ///< payload force below this share of m g: dropped
+  bool release_on_contact = true;       ///< release where a support stops the payload early
+  double contact_force_N = 3.0;         ///<   upward force beyond the payload's weight and
+  double contact_time_s = 0.02;         ///<   inertia for this long counts as support contact
 };
 
 /// Safety limits checked every step.

@@ -45,9 +45,12 @@ class WrenchConditioner {
 
   /// Filters one raw sample and returns it conditioned. raw_wrench is ft_raw_wrench (frame per
   /// ToolParams::raw_wrench_frame, torque about the sensor origin); accelerometer is the tool
-  /// accelerometer (specific force, sensor frame); tcp_speed_base is actual_TCP_speed.
+  /// accelerometer (specific force, sensor frame); tcp_speed_base is actual_TCP_speed. The sample
+  /// spans `periods` (>= 1) control periods: after missed cycles the filters take it once per
+  /// period, so their time base stays the one they were designed for.
   const ConditionedWrench& update(const Vec6& raw_wrench, const Vec3& accelerometer,
-                                  const Vec6& tcp_speed_base, const ToolFrames& frames, double dt);
+                                  const Vec6& tcp_speed_base, const ToolFrames& frames,
+                                  int periods = 1);
 
   /// Starts a tare window; add_tare_sample() takes the current filtered sample.
   void begin_tare();
@@ -67,6 +70,7 @@ class WrenchConditioner {
 
   ConditioningParams conditioning_;
   ToolParams tool_;
+  double period_s_;
   Butterworth2<6> wrench_filter_;
   Butterworth2<3> accel_filter_;
   Vec6 bias_sensor_ = Vec6::Zero();
