@@ -50,3 +50,18 @@ TEST(TrialConfig, ASceneValueThatContradictsTheControllerIsNamed) {
   // Repeating the controller's value is fine.
   EXPECT_EQ(error_of(json::parse(R"({"scene": {"grip_force_N": 100}})")), "");
 }
+
+TEST(TrialConfig, TheControlPeriodIsTheControllers) {
+  const auto c = hs::trial_config_from_json(
+      json::parse(R"({"controller": {"safety": {"nominal_period_s": 0.004}}})"));
+  EXPECT_EQ(c.scene.control_period_s, 0.004);
+  EXPECT_FALSE(hs::to_json(c).at("scene").contains("control_period_s"));
+  // The world has no period of its own to set.
+  const std::string period = error_of(json::parse(R"({"scene": {"control_period_s": 0.004}})"));
+  EXPECT_NE(period.find("unknown key scene.control_period_s"), std::string::npos) << period;
+  // A period the physics step does not divide names both.
+  const std::string steps = error_of(json::parse(
+      R"({"scene": {"physics_dt_s": 0.002}, "controller": {"safety": {"nominal_period_s": 0.003}}})"));
+  EXPECT_NE(steps.find("physics_dt_s"), std::string::npos) << steps;
+  EXPECT_NE(steps.find("controller.safety.nominal_period_s"), std::string::npos) << steps;
+}

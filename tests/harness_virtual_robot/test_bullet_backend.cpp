@@ -136,16 +136,15 @@ TEST(BulletBackend, TimestampsStepBy2msAndTheSnapshotIsTheSensorModels) {
   EXPECT_LT(backend.snapshot().actual_tcp_speed_base.head<3>().norm(), 1e-4);
 }
 
-TEST(BulletBackend, RejectsAControlPeriodOtherThan2ms) {
-  TrialConfig config = load("paper_representative.json");
-  config.scene.control_period_s = 0.004;
-  config.scene.physics_dt_s = 0.002;
-  try {
-    BulletBackend backend(config);
-    ADD_FAILURE() << "accepted a 4 ms control period";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("scene.control_period_s"), std::string::npos);
-  }
+TEST(BulletBackend, StepsThe2msServoCycleWhateverTheControllersPeriod) {
+  // A 250 Hz controller: the robot still servos at 2 ms; RTDE decimates its stream for it.
+  nlohmann::json j =
+      config::read_json_file(std::string(WABENCH_SOURCE_DIR) + "/sweeps/paper_representative.json");
+  j["controller"]["safety"]["nominal_period_s"] = 0.004;
+  const TrialConfig config = trial_config_from_json(j);
+  EXPECT_EQ(config.scene.control_period_s, 0.004);
+  const BulletBackend backend(config);
+  EXPECT_EQ(backend.sim().world().params().control_period_s, kCyclePeriod_s);
 }
 
 }  // namespace

@@ -62,17 +62,21 @@ TrialConfig trial_config_from_json(const nlohmann::json& j) {
     visit(reader, c.scene);
     reader.finish();
   }
-  try {
-    c.scene.validate();
-  } catch (const std::invalid_argument& e) {
-    throw config::ConfigError(std::string(e.what()) + " (in scene)");
-  }
   c.controller =
       config::controller_params_from_json(j.value("controller", nlohmann::json::object()));
   take_from_controller(j, "grip_force_N", c.scene.grip_force_N, c.controller.gripper.grip_force_N,
                        "controller.gripper.grip_force_N");
   take_from_controller(j, "start_tcp_position_base_m", c.scene.start_tcp_position_base_m,
                        c.controller.task.waypoints.start_m, "controller.task.waypoints.start_m");
+  // One control period: the world steps what the controller steps (not a scene key).
+  c.scene.control_period_s = c.controller.safety.nominal_period_s;
+  try {
+    c.scene.validate();
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(
+        std::string(e.what()) +
+        " (in scene; control_period_s is controller.safety.nominal_period_s)");
+  }
   c.sensor = sensor_params_from_json(j.value("sensor", nlohmann::json::object()));
   if (j.contains("trial")) {
     config::JsonReader reader(j.at("trial"), "trial");

@@ -7,19 +7,18 @@
 namespace wabench::harness {
 namespace {
 
-const TrialConfig& checked(const TrialConfig& config) {
-  // One world step_control() per server cycle: the world's control period must be the cycle.
-  if (std::abs(config.scene.control_period_s - kCyclePeriod_s) > 1e-12)
-    throw std::invalid_argument("scene.control_period_s is " +
-                                std::to_string(config.scene.control_period_s) +
-                                " s; the virtual UR5e steps the world in 0.002 s cycles");
+// The virtual UR5e is the robot: its world steps the 2 ms servo cycle, one per server cycle,
+// whatever period the client's controller runs at (RTDE decimates the output stream for it).
+TrialConfig at_servo_cycle(TrialConfig config) {
+  config.scene.control_period_s = kCyclePeriod_s;
+  config.scene.validate();
   return config;
 }
 
 }  // namespace
 
 BulletBackend::BulletBackend(const TrialConfig& config)
-    : sim_(checked(config)), layers_(config.controller.placement.layers) {
+    : sim_(at_servo_cycle(config)), layers_(config.controller.placement.layers) {
   update_snapshot();
 }
 

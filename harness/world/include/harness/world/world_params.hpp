@@ -62,9 +62,10 @@ struct WorldParams {
   /// with the gripper (false: the bare arm, no wrench, for benchmarks)
   bool gripper_enabled = true;
 
-  /// physics step [s]; must divide the 2 ms control period into an integer number of steps
+  /// physics step [s]; must divide the control period into an integer number of steps
   double physics_dt_s = 0.002;
-  /// control period of the UR servo [s]
+  /// control period [s]: one speedl per period. In a trial config it is the controller's
+  /// (controller.safety.nominal_period_s); the virtual UR5e sets its 2 ms servo cycle.
   double control_period_s = 0.002;
   /// constraint-solver iterations per physics step
   int solver_iterations = 40;
