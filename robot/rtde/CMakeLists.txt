@@ -1,11 +1,13 @@
 # RTDE protocol version 2 (Universal Robots Real-Time Data Exchange): byte I/O, field types, typed
-# packages, recipes, stream framing, sockets and the client. Written from the wire-format facts
-# in the project's RTDE reference notes; no third-party RTDE code.
+# packages, recipes, stream framing, sockets and the client, plus the field table and the UR status
+# codes. Written from Universal Robots' RTDE guide; no third-party RTDE code.
 find_package(Threads REQUIRED)
 
 add_library(rtde STATIC
   src/byte_io.cpp
   src/field_type.cpp
+  src/fields.cpp
+  src/ur_status.cpp
   src/packages/header.cpp
   src/packages/protocol_version.cpp
   src/packages/urcontrol_version.cpp

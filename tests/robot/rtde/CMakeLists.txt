@@ -4,6 +4,7 @@ find_package(Threads REQUIRED)
 wabench_add_test(test_rtde
   test_byte_io.cpp
   test_field_type.cpp
+  test_fields.cpp
   test_packages.cpp
   test_recipe.cpp
   test_framing.cpp

@@ -1,7 +1,6 @@
 #pragma once
-/// The virtual UR5e's RTDE field dictionary: every output and input name it answers a setup
-/// request for, with the type string a UR e-Series controller (software 5.x) gives, and where the
-/// value comes from or goes to. Names not listed here are NOT_FOUND. Known fields the virtual
+/// Where the virtual UR5e's RTDE fields come from or go to. Names and types are robot/rtde's
+/// field table (robot/rtde/fields.hpp); names not in it are NOT_FOUND. Known fields the virtual
 /// robot does not model (currents, voltages, analog I/O, ...) are streamed as zero.
 ///
 /// Also the register file that RTDE clients and the robot-side program share: 48 int and 48
@@ -14,13 +13,12 @@
 #include <string_view>
 
 #include "robot/rtde/field_type.hpp"
+#include "robot/rtde/fields.hpp"
 
 namespace wabench::harness {
 
-/// Registers per kind and direction (input_int_register_0 .. _47).
-inline constexpr int kRegisterCount = 48;
-/// Registers 0-23 are the ones a fieldbus adapter may claim; 24-47 belong to RTDE clients.
-inline constexpr int kFieldbusRegisterCount = 24;
+using rtde::kFieldbusRegisterCount;
+using rtde::kRegisterCount;
 
 /// Where an output field's value comes from.
 enum class OutputSource : std::uint8_t {
@@ -80,8 +78,10 @@ struct InputField {
   rtde::FieldType type = rtde::FieldType::kDouble;  ///< type string of the setup reply
 };
 
-/// Output field called `name`, or nullopt (NOT_FOUND).
-std::optional<OutputField> find_output_field(std::string_view name);
+/// Output field called `name` on a controller of `version`, or nullopt (NOT_FOUND: unknown, or
+/// newer than that version).
+std::optional<OutputField> find_output_field(std::string_view name,
+                                             rtde::SoftwareVersion version = {5, 15});
 
 /// Input field called `name`, or nullopt (NOT_FOUND).
 std::optional<InputField> find_input_field(std::string_view name);
