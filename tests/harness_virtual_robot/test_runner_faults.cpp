@@ -14,6 +14,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <future>
 #include <memory>
@@ -67,15 +68,18 @@ class Lines {
 };
 
 // The representative trial (ideal sensor) in a Bullet backend behind a running server; an
-// optional fault fired from the cycle thread once the arm moves. Members build in order.
+// optional fault fired from the cycle thread once the arm moves. `end_stats`, if given, gets the
+// server's counters once it has stopped: every Rig has its own server, so they cover this
+// attempt alone. Members build in order.
 class Rig {
  public:
   using Fault = std::function<void(Rig&)>;
 
-  explicit Rig(Fault fault = {})
+  explicit Rig(Fault fault = {}, ServerStats* end_stats = nullptr)
       : config_(trial_from(test::virtual_ur5e_config())),
         backend_(config_),
-        fault_(std::move(fault)) {
+        fault_(std::move(fault)),
+        end_stats_(end_stats) {
     VirtualUr5eOptions options;
     options.log = [this](const std::string& line) { server_log.add(line); };
     options.on_cycle = [this](const CycleRecord& r) { observe(r); };
@@ -85,6 +89,7 @@ class Rig {
   ~Rig() {
     server_ptr_.store(nullptr);
     server_->stop();
+    if (end_stats_ != nullptr) *end_stats_ = server_->stats();
   }
 
   VirtualUr5eServer& server() { return *server_; }
@@ -167,6 +172,7 @@ class Rig {
   TrialConfig config_;
   BulletBackend backend_;
   Fault fault_;
+  ServerStats* end_stats_;
   test::CycleRecorder recorder_;
   std::atomic<long long> fault_cycle_{-1};
   std::atomic<double> fault_speed_{0.0};
@@ -176,25 +182,81 @@ class Rig {
   std::unique_ptr<VirtualUr5eServer> server_;
 };
 
-// Real time on a shared machine: a scheduling stall of a few ms stops the runner on its own
-// missed-package policy, before or during the injected fault. A scenario gets three attempts;
-// the first two report their failures as a note, the last one for real.
+// Retry policy. The moving scenarios run in real time on a shared machine, where a host stall of
+// a few ms can stop the runner on its own missed-package policy before or during the fault.
+// - Setup faults (RunnerSetupFaults.*) run once: nothing in them is timed.
+// - A moving scenario that fails runs again (3 attempts at most) only if the host stalled the
+//   virtual robot in that attempt, read from the attempt's own server: ServerStats::overruns
+//   counts cycles that ended more than 1 ms after their 2 ms slot, skipped_periods the slots
+//   skipped for them, so skipped_periods > overruns means a cycle ended 3 ms or more late. A
+//   cycle 1-3 ms late is routine here (about every other passing attempt has one) and delays the
+//   next package by less than 5 ms: at most one missed package, which the runner tolerates. A
+//   failure without a stall (a wrong stop reason, a missed bound) fails at once, as does one
+//   whose stall hit only the runner's thread, which the server cannot see.
+// - Each retry goes to stderr with the failed attempt's messages and overruns. A pass after a
+//   retry ends with a "RETRIED ... passed" line, a CTest measurement "retries" and CTest details
+//   (Test.xml, for a dashboard). CTest keeps a passing test's output in
+//   Testing/Temporary/LastTest.log, prints it with -V and writes it to --output-junit files;
+//   --output-on-failure alone shows it only for a failure.
+struct AttemptFailure {
+  std::string where;  // file:line
+  std::string message;
+};
+
 template <typename Scenario>
 void with_retries(Scenario scenario) {
   constexpr int kAttempts = 3;
-  for (int attempt = 1; attempt < kAttempts; ++attempt) {
-    testing::TestPartResultArray failures;
+  const testing::TestInfo* info = testing::UnitTest::GetInstance()->current_test_info();
+  const std::string name = std::string(info->test_suite_name()) + "." + info->name();
+  for (int attempt = 1;; ++attempt) {
+    ServerStats end;
+    testing::TestPartResultArray results;
     {
       const testing::ScopedFakeTestPartResultReporter reporter(
-          testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &failures);
-      scenario();
+          testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &results);
+      scenario(end);
     }
-    if (failures.size() == 0) return;
-    std::printf("attempt %d of %d failed, retrying:\n", attempt, kAttempts);
-    for (int i = 0; i < failures.size(); ++i)
-      std::printf("  %s\n", failures.GetTestPartResult(i).message());
+    std::vector<AttemptFailure> failures;
+    for (int i = 0; i < results.size(); ++i) {
+      const testing::TestPartResult& r = results.GetTestPartResult(i);
+      if (!r.failed()) continue;
+      const std::string file = r.file_name() != nullptr ? r.file_name() : "?";
+      failures.push_back({file + ":" + std::to_string(r.line_number()), r.message()});
+    }
+    std::printf("%s attempt %d: %lld overruns (%lld slots skipped) in %lld cycles, %zu failures\n",
+                name.c_str(), attempt, end.overruns, end.skipped_periods, end.cycles,
+                failures.size());
+    std::fflush(stdout);  // before the stderr lines below, in ctest's log
+    if (failures.empty()) {
+      if (attempt > 1) {
+        testing::Test::RecordProperty("retries", attempt - 1);
+        std::fprintf(stderr,
+                     "RETRIED %s: passed on attempt %d of %d\n"
+                     "<CTestMeasurement type=\"numeric/double\" name=\"retries\">%d"
+                     "</CTestMeasurement>\n<CTestDetails>passed after %d retries</CTestDetails>\n",
+                     name.c_str(), attempt, kAttempts, attempt - 1, attempt - 1);
+      }
+      return;
+    }
+    const bool stalled = end.skipped_periods > end.overruns;  // a cycle 3 ms or more late
+    if (!stalled || attempt == kAttempts) {
+      if (!stalled) {
+        std::fprintf(stderr,
+                     "%s: attempt %d failed without a stall of the virtual robot (%lld overruns, "
+                     "%lld slots skipped): not retried\n",
+                     name.c_str(), attempt, end.overruns, end.skipped_periods);
+      }
+      for (const AttemptFailure& f : failures) ADD_FAILURE() << f.where << ": " << f.message;
+      return;
+    }
+    std::fprintf(stderr,
+                 "RETRIED %s: attempt %d of %d failed after a stall of the virtual robot (%lld "
+                 "overruns, %lld slots skipped); its failures:\n",
+                 name.c_str(), attempt, kAttempts, end.overruns, end.skipped_periods);
+    for (const AttemptFailure& f : failures)
+      std::fprintf(stderr, "  %s: %s\n", f.where.c_str(), f.message.c_str());
+    std::fflush(stderr);
   }
-  scenario();
 }
 
 // Cycles to decelerate from v at a, plus the 3 the issue allows.
@@ -238,8 +300,8 @@ void expect_stopped_in_time(Rig& rig, const runner::RunResult& result, const std
 }
 
 TEST(RunnerFaults, ProtectiveStopWhileMoving) {
-  with_retries([] {
-    Rig rig([](Rig& r) { r.server().protective_stop(); });
+  with_retries([](ServerStats& end) {
+    Rig rig([](Rig& r) { r.server().protective_stop(); }, &end);
     const std::string trace = test::fresh_dir("pstop") + "/trace.csv";
     const runner::RunResult r = rig.run(trace);
     EXPECT_EQ(r.reason, StopReason::kSafetyMode) << r.message << "\n" << rig.runner_log.all();
@@ -263,9 +325,9 @@ TEST(RunnerFaults, ProtectiveStopWhileMoving) {
 }
 
 TEST(RunnerFaults, DroppedPackagesBeyondThePolicyWhileMoving) {
-  with_retries([] {
+  with_retries([](ServerStats& end) {
     // Default policy: 2 missing packages in a row are tolerated, the third stops.
-    Rig rig([](Rig& r) { r.server().drop_next_packages(10); });
+    Rig rig([](Rig& r) { r.server().drop_next_packages(10); }, &end);
     const std::string trace = test::fresh_dir("drop") + "/trace.csv";
     const runner::RunResult r = rig.run(trace);
     EXPECT_EQ(r.reason, StopReason::kMissedDeadline) << r.message << "\n" << rig.runner_log.all();
@@ -276,9 +338,9 @@ TEST(RunnerFaults, DroppedPackagesBeyondThePolicyWhileMoving) {
 }
 
 TEST(RunnerFaults, TwoDroppedPackagesAreTolerated) {
-  with_retries([] {
+  with_retries([](ServerStats& end) {
     // Two packages lost, then the run goes on; 0.2 s later a signal ends it (not the policy).
-    Rig rig([](Rig& r) { r.server().drop_next_packages(2); });
+    Rig rig([](Rig& r) { r.server().drop_next_packages(2); }, &end);
     const std::string trace = test::fresh_dir("drop2") + "/trace.csv";
     std::atomic<bool> finished{false};
     std::thread stopper([&rig, &finished] {
@@ -300,9 +362,9 @@ TEST(RunnerFaults, TwoDroppedPackagesAreTolerated) {
 }
 
 TEST(RunnerFaults, LatePackagesWhileMoving) {
-  with_retries([] {
+  with_retries([](ServerStats& end) {
     // One package held 30 ms (those behind it wait too): overdue 4, 6, 8 ms after the last one.
-    Rig rig([](Rig& r) { r.server().delay_next_packages(30ms, 1); });
+    Rig rig([](Rig& r) { r.server().delay_next_packages(30ms, 1); }, &end);
     const std::string trace = test::fresh_dir("late") + "/trace.csv";
     const runner::RunResult r = rig.run(trace);
     EXPECT_EQ(r.reason, StopReason::kMissedDeadline) << r.message << "\n" << rig.runner_log.all();
@@ -312,8 +374,8 @@ TEST(RunnerFaults, LatePackagesWhileMoving) {
 }
 
 TEST(RunnerFaults, SignalWhileMoving) {
-  with_retries([] {
-    Rig rig([](Rig& r) { r.signal_runner(); });
+  with_retries([](ServerStats& end) {
+    Rig rig([](Rig& r) { r.signal_runner(); }, &end);
     const std::string trace = test::fresh_dir("signal") + "/trace.csv";
     const runner::RunResult r = rig.run(trace);
     EXPECT_EQ(r.reason, StopReason::kSignal) << r.message;
@@ -323,8 +385,8 @@ TEST(RunnerFaults, SignalWhileMoving) {
 }
 
 TEST(RunnerFaults, DisconnectWhileMovingIsStoppedByTheRobotsWatchdog) {
-  with_retries([] {
-    Rig rig([](Rig& r) { r.server().disconnect_clients(); });
+  with_retries([](ServerStats& end) {
+    Rig rig([](Rig& r) { r.server().disconnect_clients(); }, &end);
     const std::string trace = test::fresh_dir("disconnect") + "/trace.csv";
     const runner::RunResult r = rig.run(trace);
     EXPECT_EQ(r.reason, StopReason::kDisconnected) << r.message << "\n"
@@ -371,28 +433,23 @@ void expect_setup_failure(Rig& rig, const std::string& expected_text) {
   for (const auto& c : rig.samples()) ASSERT_LT(c.speed_m_per_s, 1e-6) << "cycle " << c.cycle;
 }
 
+// Run once each: nothing here is timed, so a failure is a defect (see the retry policy).
 TEST(RunnerSetupFaults, NotFoundOutput) {
-  with_retries([] {
-    Rig rig;
-    rig.server().set_output_not_found("ft_raw_wrench");
-    expect_setup_failure(rig, "ft_raw_wrench");
-  });
+  Rig rig;
+  rig.server().set_output_not_found("ft_raw_wrench");
+  expect_setup_failure(rig, "ft_raw_wrench");
 }
 
 TEST(RunnerSetupFaults, InUseInput) {
-  with_retries([] {
-    Rig rig;
-    rig.server().set_input_in_use("input_double_register_24");
-    expect_setup_failure(rig, "input_double_register_24");
-  });
+  Rig rig;
+  rig.server().set_input_in_use("input_double_register_24");
+  expect_setup_failure(rig, "input_double_register_24");
 }
 
 TEST(RunnerSetupFaults, RefusedStart) {
-  with_retries([] {
-    Rig rig;
-    rig.server().set_refuse_start();
-    expect_setup_failure(rig, "refused CONTROL_PACKAGE_START");
-  });
+  Rig rig;
+  rig.server().set_refuse_start();
+  expect_setup_failure(rig, "refused CONTROL_PACKAGE_START");
 }
 
 }  // namespace

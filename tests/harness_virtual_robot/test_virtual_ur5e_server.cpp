@@ -6,12 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "harness/virtual_robot/rigid_plant_backend.hpp"
@@ -19,6 +22,7 @@
 #include "robot/rtde/client.hpp"
 #include "robot/rtde/framing.hpp"
 #include "robot/rtde/packages.hpp"
+#include "robot/rtde/socket.hpp"
 #include "robot/runner/register_map.hpp"
 #include "script_text.hpp"
 
@@ -314,6 +318,62 @@ TEST(VirtualUr5eServer, InputsAreInUseForTheFieldbusAnotherClientOrOnRequest) {
   ASSERT_TRUE(
       robot.server->wait_until([](const ServerStats& s) { return s.rtde_clients == 1; }, 2s));
   EXPECT_NO_THROW(second.setup_inputs({"input_int_register_24"}));
+}
+
+// Connect, claim the runner's inputs, disconnect, at once again: a closed connection's registers
+// are free by the time its client can connect again, without waiting for the server.
+TEST(VirtualUr5eServer, QuickReconnectsFindTheirInputsFree) {
+  VirtualRobot robot;
+  const Clock::time_point deadline = Clock::now() + 30s;
+  int in_use = 0;
+  int cycles = 0;
+  for (; cycles < 100 && Clock::now() < deadline; ++cycles) {
+    RtdeClient client(client_options());
+    client.connect("127.0.0.1", robot.server->rtde_port());
+    try {
+      client.setup_inputs(runner::input_recipe_names());
+    } catch (const rtde::SetupError& e) {
+      ++in_use;
+      ADD_FAILURE() << "reconnect " << cycles << ": " << e.what();
+    }
+    client.disconnect();
+  }
+  EXPECT_EQ(cycles, 100) << "100 reconnects took more than 30 s";
+  EXPECT_EQ(in_use, 0);
+}
+
+// The same when the server closes the connection: the client sees the close only after the
+// session's registers were released.
+TEST(VirtualUr5eServer, AfterAServerCloseTheRegistersAreFreeAtOnce) {
+  VirtualRobot robot;
+  for (int i = 0; i < 20; ++i) {
+    RtdeClient client(client_options());
+    client.connect("127.0.0.1", robot.server->rtde_port());
+    client.setup_outputs(500.0, {"timestamp"});  // not started: nothing but the close arrives
+    ASSERT_NO_THROW(client.setup_inputs(runner::input_recipe_names())) << "reconnect " << i;
+    robot.server->disconnect_clients();
+    std::vector<rtde::Value> values;
+    EXPECT_THROW(client.receive(values, 2s), rtde::SocketError);  // the close, seen
+  }
+}
+
+// A busy port is reported under its own name, not as an RTDE socket failure.
+TEST(VirtualUr5eServer, ABusyPortIsNamedInTheError) {
+  const rtde::TcpListener taken = rtde::TcpListener::bind_loopback();
+  const std::string address = "127.0.0.1:" + std::to_string(taken.port());
+  RigidPlantBackend backend;
+  for (const bool script : {true, false}) {
+    VirtualUr5eOptions options;
+    (script ? options.script_port : options.rtde_port) = taken.port();
+    const std::string expected = (script ? "script port " : "RTDE port ") + address + ": ";
+    try {
+      VirtualUr5eServer server(backend, options);
+      ADD_FAILURE() << expected << "was bound twice";
+    } catch (const std::system_error& e) {
+      EXPECT_EQ(e.code(), std::errc::address_in_use) << e.what();
+      EXPECT_EQ(std::string(e.what()), expected + std::strerror(EADDRINUSE));
+    }
+  }
 }
 
 TEST(VirtualUr5eServer, TimestampsStepByExactly2ms) {

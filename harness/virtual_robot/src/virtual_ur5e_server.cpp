@@ -1,5 +1,6 @@
 #include "harness/virtual_robot/virtual_ur5e_server.hpp"
 
+#include <poll.h>
 #include <sys/socket.h>
 #include <time.h>
 
@@ -16,6 +17,8 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <stdexcept>
+#include <system_error>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -25,6 +28,7 @@
 #include "robot/rtde/packages.hpp"
 #include "robot/rtde/recipe.hpp"
 #include "robot/rtde/socket.hpp"
+#include "robot/rtde/ur_status.hpp"
 #include "robot/runner/realtime.hpp"
 
 namespace wabench::harness {
@@ -44,12 +48,12 @@ constexpr std::size_t kMaxTextBytes = 255;
 constexpr const char* kSource = "VirtualUR5e";
 
 // UR status codes reported over RTDE.
-constexpr std::int32_t kRobotModeRunning = 7;
-constexpr std::int32_t kSafetyNormal = 1;
-constexpr std::int32_t kSafetyProtectiveStop = 3;
-constexpr std::uint32_t kRuntimeStopped = 1;
-constexpr std::uint32_t kRuntimePlaying = 2;
-constexpr std::uint32_t kRuntimePaused = 4;
+constexpr std::int32_t kRobotModeRunning = rtde::code(rtde::RobotMode::kRunning);
+constexpr std::int32_t kSafetyNormal = rtde::code(rtde::SafetyMode::kNormal);
+constexpr std::int32_t kSafetyProtectiveStop = rtde::code(rtde::SafetyMode::kProtectiveStop);
+constexpr std::uint32_t kRuntimeStopped = rtde::code(rtde::RuntimeState::kStopped);
+constexpr std::uint32_t kRuntimePlaying = rtde::code(rtde::RuntimeState::kPlaying);
+constexpr std::uint32_t kRuntimePaused = rtde::code(rtde::RuntimeState::kPaused);
 constexpr std::int32_t kJointRunning = 253;
 
 std::array<double, 6> to_array(const Vec6& v) {
@@ -69,6 +73,31 @@ void sleep_until(Clock::time_point deadline) {
   ts.tv_nsec = static_cast<long>(ns % 1000000000);
   while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
   }
+}
+
+// Binds one of the server's ports; the error names the port (its role and address) rather than
+// the socket layer, so a busy script port does not read as an RTDE failure.
+rtde::TcpListener bind_port(const char* role, std::uint16_t port) {
+  try {
+    return rtde::TcpListener::bind_loopback(port);
+  } catch (const rtde::SocketError& e) {
+    const std::string where = std::string(role) + " 127.0.0.1:" + std::to_string(port);
+    if (e.error_number() != 0) {
+      throw std::system_error(e.error_number(), std::generic_category(), where);
+    }
+    throw std::runtime_error(where + ": " + e.what());
+  }
+}
+
+// True once the peer has closed or reset the connection as far as the kernel knows now, whether
+// or not the session thread has read the end of stream yet. A client's close reaches us before
+// anything it sends on a later connection.
+bool peer_hung_up(const rtde::TcpSocket& socket) {
+  if (!socket.is_open()) {
+    return true;
+  }
+  pollfd p{socket.fd(), POLLRDHUP, 0};
+  return ::poll(&p, 1, 0) > 0 && (p.revents & (POLLRDHUP | POLLHUP | POLLERR | POLLNVAL)) != 0;
 }
 
 std::string truncated(std::string s) {
@@ -213,7 +242,7 @@ struct Session {
   int period_cycles = 1;
   int countdown = 0;
   bool started = false;
-  bool closing = false;           // shut down: nothing more is sent
+  bool closing = false;           // shut down: nothing more is sent, inputs released
   std::vector<std::uint8_t> out;  // complete packages not yet written to the socket
   std::size_t out_sent = 0;
   bool blocked = false;
@@ -242,6 +271,8 @@ struct VirtualUr5eServer::Impl {
   void flush_locked(Session& s, Clock::time_point now);
   void send_locked(Session& s, const std::vector<std::uint8_t>& bytes);
   void broadcast_text_locked(const std::string& message, rtde::MessageLevel level);
+  void close_session_locked(Session& s);
+  void close_hung_up_sessions_locked(const Session& except);
 
   void rtde_accept_loop();
   void reap_sessions(bool all);
@@ -296,8 +327,8 @@ struct VirtualUr5eServer::Impl {
 VirtualUr5eServer::Impl::Impl(RobotBackend& backend, VirtualUr5eOptions options)
     : backend_(backend),
       options_(std::move(options)),
-      rtde_listener_(rtde::TcpListener::bind_loopback(options_.rtde_port)),
-      script_listener_(rtde::TcpListener::bind_loopback(options_.script_port)),
+      rtde_listener_(bind_port("RTDE port", options_.rtde_port)),
+      script_listener_(bind_port("script port", options_.script_port)),
       rtde_port_(rtde_listener_.port()),
       script_port_(script_listener_.port()) {
   snapshot_ = backend_.snapshot();
@@ -312,8 +343,7 @@ void VirtualUr5eServer::Impl::stop() {
     {
       const std::lock_guard<std::mutex> lock(mutex_);
       for (const auto& s : sessions_) {
-        s->closing = true;
-        s->socket.shutdown();  // wakes the session thread's poll at once
+        close_session_locked(*s);  // the shutdown wakes the session thread's poll at once
       }
     }
     cycle_thread_.join();
@@ -538,8 +568,7 @@ void VirtualUr5eServer::Impl::flush_locked(Session& s, Clock::time_point now) {
       break;
     } else {
       // The peer is gone; the session thread sees it on its next receive.
-      s.closing = true;
-      s.socket.shutdown();
+      close_session_locked(s);
     }
   }
   if (s.out_sent >= s.out.size()) {
@@ -553,8 +582,7 @@ void VirtualUr5eServer::Impl::flush_locked(Session& s, Clock::time_point now) {
     s.blocked_since = now;
   } else if (now - s.blocked_since > options_.slow_client_timeout && !s.closing) {
     log("client " + s.socket.peer() + " stopped reading; disconnecting it");
-    s.closing = true;
-    s.socket.shutdown();
+    close_session_locked(s);
   }
 }
 
@@ -572,6 +600,31 @@ void VirtualUr5eServer::Impl::broadcast_text_locked(const std::string& message,
   rtde::TextMessage{truncated(message), kSource, level}.encode(bytes);
   for (const auto& s : sessions_) {
     send_locked(*s, bytes);
+  }
+}
+
+// Every way a session ends goes through here, under the lock: its inputs are released and its
+// stream stops before the socket is shut down, so a client that sees the close and connects
+// again finds its registers free. The session thread wakes on the shutdown and finishes.
+void VirtualUr5eServer::Impl::close_session_locked(Session& s) {
+  for (auto it = input_owner_.begin(); it != input_owner_.end();) {
+    it = it->second == s.id ? input_owner_.erase(it) : std::next(it);
+  }
+  if (s.started) {
+    s.started = false;
+    --stats_.streaming_clients;
+  }
+  s.closing = true;
+  s.socket.shutdown();
+}
+
+// Closes the sessions whose client has closed its end but whose thread has not yet read it (it
+// may not have run since): their registers must not stay claimed by a connection that is gone.
+void VirtualUr5eServer::Impl::close_hung_up_sessions_locked(const Session& except) {
+  for (const auto& other : sessions_) {
+    if (other.get() != &except && !other->closing && peer_hung_up(other->socket)) {
+      close_session_locked(*other);
+    }
   }
 }
 
@@ -598,8 +651,7 @@ void VirtualUr5eServer::Impl::rtde_accept_loop() {
       sessions_.push_back(session);
       stats_.rtde_clients = static_cast<int>(sessions_.size());
       if (stop_) {
-        session->closing = true;
-        session->socket.shutdown();
+        close_session_locked(*session);
       }
     }
     Session* raw = session.get();
@@ -653,17 +705,8 @@ void VirtualUr5eServer::Impl::session_loop(Session& s) {
   }
   {
     const std::lock_guard<std::mutex> lock(mutex_);
-    for (auto it = input_owner_.begin(); it != input_owner_.end();) {
-      it = it->second == s.id ? input_owner_.erase(it) : std::next(it);
-    }
-    s.started = false;
-    s.closing = true;
+    close_session_locked(s);
     s.socket.close();
-    int streaming = 0;
-    for (const auto& other : sessions_) {
-      streaming += other->started ? 1 : 0;
-    }
-    stats_.streaming_clients = streaming;
   }
   s.done = true;
   cv_.notify_all();
@@ -697,7 +740,7 @@ void VirtualUr5eServer::Impl::handle_package(Session& s, ByteSpan package) {
       rtde::StartRequest::decode(package);
       const std::lock_guard<std::mutex> lock(mutex_);
       const bool ok = s.output_recipe.has_value() && !refuse_start_;
-      if (ok && !s.started) {
+      if (ok && !s.started && !s.closing) {
         s.started = true;
         s.countdown = 0;
         ++stats_.streaming_clients;
@@ -741,7 +784,8 @@ void VirtualUr5eServer::Impl::setup_outputs(Session& s, ByteSpan package) {
   const std::lock_guard<std::mutex> lock(mutex_);
   bool usable = rate_ok && !request.names.empty();
   for (const std::string& name : request.names) {
-    std::optional<OutputField> f = find_output_field(name);
+    std::optional<OutputField> f =
+        find_output_field(name, {options_.version.major, options_.version.minor});
     if (!rate_ok || not_found_outputs_.count(name) != 0) {
       f.reset();
     }
@@ -787,7 +831,9 @@ void VirtualUr5eServer::Impl::setup_inputs(Session& s, ByteSpan package) {
   std::vector<InputField> fields;
   std::vector<rtde::RecipeField> recipe_fields;
   const std::lock_guard<std::mutex> lock(mutex_);
-  bool usable = !request.names.empty() && s.next_input_id <= 255;
+  close_hung_up_sessions_locked(s);
+  // A closing session claims nothing: its registers were released when it was closed.
+  bool usable = !request.names.empty() && s.next_input_id <= 255 && !s.closing;
   for (const std::string& name : request.names) {
     const std::optional<InputField> f = find_input_field(name);
     if (!f) {
@@ -830,6 +876,9 @@ void VirtualUr5eServer::Impl::apply_inputs(Session& s, ByteSpan package) {
     }
     r.recipe.decode(package, s.input_values);  // outside the lock: session-owned buffers
     const std::lock_guard<std::mutex> lock(mutex_);
+    if (s.closing) {
+      return;  // released: the registers may belong to another client by now
+    }
     for (std::size_t i = 0; i < r.fields.size(); ++i) {
       apply_input(r.fields[i], s.input_values[i], inputs_);
     }
@@ -960,8 +1009,7 @@ void VirtualUr5eServer::delay_next_packages(std::chrono::milliseconds delay, int
 void VirtualUr5eServer::disconnect_clients() {
   const std::lock_guard<std::mutex> lock(impl_->mutex_);
   for (const auto& s : impl_->sessions_) {
-    s->closing = true;
-    s->socket.shutdown();
+    impl_->close_session_locked(*s);
   }
   impl_->log("disconnecting every RTDE client (injected)");
 }

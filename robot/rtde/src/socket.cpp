@@ -25,7 +25,7 @@ std::string errno_text(int err) {
 }
 
 [[noreturn]] void fail(const std::string& what, const std::string& peer, int err) {
-  throw SocketError(what + " " + peer + ": " + errno_text(err));
+  throw SocketError(what + " " + peer + ": " + errno_text(err), err);
 }
 
 void set_nonblocking(int fd) {

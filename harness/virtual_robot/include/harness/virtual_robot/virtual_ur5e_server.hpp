@@ -11,7 +11,9 @@
 ///   a lower setup frequency); a package that cannot be written at once because the client is
 ///   not reading is skipped, never queued or resent; a client that stays unread for
 ///   `slow_client_timeout` is dropped, as the controller does. Client sockets are drained
-///   continuously by a thread per client.
+///   continuously by a thread per client. A closed connection's input registers are free at
+///   once: released before the server closes a socket, and a client's own close is seen at the
+///   next input setup, so a client that reconnects at once can claim them again.
 /// - Script port (`script_port`, like the secondary interface 30002): program text is read until
 ///   the connection closes or a `def ... end` block is followed by its call. The runner's
 ///   wabench_speedl program is recognised (parse_wabench_program) and its register protocol
@@ -29,9 +31,9 @@
 /// Status fields: robot_mode 7 (running); safety_mode 1 (normal) or 3 (protective stop);
 /// runtime_state 1 (stopped), 2 (playing) or 4 (paused: protective stop, watchdog "pause").
 ///
-/// Throws rtde::SocketError from the constructor when a port cannot be bound. Every public
-/// member function is thread-safe. The backend must outlive the server and is used only from the
-/// cycle thread.
+/// Throws std::system_error from the constructor when a port cannot be bound, naming the port
+/// ("script port 127.0.0.1:30002: Address already in use"). Every public member function is
+/// thread-safe. The backend must outlive the server and is used only from the cycle thread.
 
 #include <chrono>
 #include <cstdint>

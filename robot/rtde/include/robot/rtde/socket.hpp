@@ -20,8 +20,15 @@ namespace wabench::rtde {
 /// A socket call failed, or the peer closed the connection.
 class SocketError : public Error {
  public:
-  /// Wraps a message naming the operation, the peer and the errno text.
-  explicit SocketError(const std::string& message) : Error("RTDE socket: " + message) {}
+  /// Wraps a message naming the operation, the peer and the errno text; `error_number` is that
+  /// errno (0 for failures without one: timeout, closed by the peer).
+  explicit SocketError(const std::string& message, int error_number = 0)
+      : Error("RTDE socket: " + message), error_number_(error_number) {}
+  /// The errno of the failed call, or 0 (lets a caller report it under its own name).
+  int error_number() const { return error_number_; }
+
+ private:
+  int error_number_ = 0;
 };
 
 /// Connected TCP stream socket (TCP_NODELAY set). Move-only; closes on destruction.
