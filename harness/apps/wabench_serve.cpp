@@ -5,11 +5,13 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 
 #include "harness/trial/trial_config.hpp"
 #include "harness/virtual_robot/bullet_backend.hpp"
 #include "harness/virtual_robot/fault_schedule.hpp"
+#include "harness/virtual_robot/robotiq_socket_server.hpp"
 #include "harness/virtual_robot/virtual_ur5e_server.hpp"
 #include "robot/config/json_fields.hpp"
 
@@ -50,6 +52,22 @@ void print_outcome(const hs::BulletBackend& backend) {
   }
 }
 
+// "5.8.2" -> {5, 8, 2, 0}; anything else names the option.
+rtde::UrcontrolVersionReply parse_controller_version(const std::string& text) {
+  rtde::UrcontrolVersionReply v;
+  unsigned major = 0;
+  unsigned minor = 0;
+  unsigned bugfix = 0;
+  char end = 0;
+  if (std::sscanf(text.c_str(), "%u.%u.%u%c", &major, &minor, &bugfix, &end) != 3)
+    throw std::invalid_argument("--controller-version '" + text +
+                                "': expected MAJOR.MINOR.BUGFIX, e.g. 5.15.0");
+  v.major = major;
+  v.minor = minor;
+  v.bugfix = bugfix;
+  return v;
+}
+
 }  // namespace
 
 ServeCommand::ServeCommand(CLI::App& app) {
@@ -65,6 +83,11 @@ ServeCommand::ServeCommand(CLI::App& app) {
       ->add_option("--port-script", script_port_,
                    "script port on 127.0.0.1, like the secondary interface (0: any free)")
       ->check(CLI::Range(0, 65535));
+  command_
+      ->add_option("--port-gripper", gripper_port_,
+                   "serve the Robotiq URCap's gripper socket (robot port 63352) on 127.0.0.1 "
+                   "(0: any free port; default: not served)")
+      ->check(CLI::Range(0, 65535));
   command_->add_option("--seed", seed_, "sensor-noise seed (overrides trial.seed)");
   command_->add_option("--fault", faults_,
                        "inject a fault T s of robot time after the program started: "
@@ -72,6 +95,11 @@ ServeCommand::ServeCommand(CLI::App& app) {
   command_->add_option("--not-found", not_found_, "answer NOT_FOUND for this output (repeatable)");
   command_->add_option("--in-use", in_use_, "answer IN_USE for this input (repeatable)");
   command_->add_flag("--refuse-start", refuse_start_, "refuse CONTROL_PACKAGE_START");
+  command_
+      ->add_option("--controller-version", controller_version_,
+                   "controller software version to report, MAJOR.MINOR.BUGFIX (fields newer "
+                   "than it are NOT_FOUND)")
+      ->capture_default_str();
   command_->add_flag("--fieldbus", fieldbus_,
                      "a fieldbus adapter owns input registers 0-23 (IN_USE to RTDE)");
   command_->add_option("--duration", duration_s_, "serve this long [s] (0: until SIGINT/SIGTERM)")
@@ -93,12 +121,22 @@ int ServeCommand::run() const {
     for (const std::string& spec : faults_) faults.push_back(hs::parse_fault(spec));
 
     hs::BulletBackend backend(config);
+    // The URCap's gripper socket sits between the server and the simulation (it hands socket
+    // commands to the server's cycle thread).
+    std::optional<hs::RobotiqSocketServer> gripper;
+    if (command_->count("--port-gripper") != 0) {
+      hs::RobotiqSocketServerOptions gripper_options;
+      gripper_options.port = static_cast<std::uint16_t>(gripper_port_);
+      gripper.emplace(backend, gripper_options);
+    }
+    hs::RobotBackend& served = gripper ? static_cast<hs::RobotBackend&>(*gripper) : backend;
     hs::FaultSchedule schedule(std::move(faults));
     const auto log = [](const std::string& line) {
       std::fprintf(stderr, "[virtual UR5e] %s\n", line.c_str());
     };
     std::atomic<hs::VirtualUr5eServer*> running{nullptr};
     hs::VirtualUr5eOptions options;
+    options.version = parse_controller_version(controller_version_);
     options.rtde_port = static_cast<std::uint16_t>(rtde_port_);
     options.script_port = static_cast<std::uint16_t>(script_port_);
     options.fieldbus_owns_low_registers = fieldbus_;
@@ -108,7 +146,7 @@ int ServeCommand::run() const {
     options.on_cycle = [&](const hs::CycleRecord& r) {
       if (hs::VirtualUr5eServer* s = running.load()) schedule.on_cycle(r, *s, log);
     };
-    hs::VirtualUr5eServer server(backend, options);
+    hs::VirtualUr5eServer server(served, options);
     for (const std::string& name : not_found_) server.set_output_not_found(name);
     for (const std::string& name : in_use_) server.set_input_in_use(name);
     server.set_refuse_start(refuse_start_);
@@ -116,10 +154,14 @@ int ServeCommand::run() const {
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    std::printf("wabench serve: RTDE on 127.0.0.1:%u, script port 127.0.0.1:%u; %s, seed %llu\n",
-                static_cast<unsigned>(server.rtde_port()),
-                static_cast<unsigned>(server.script_port()), config_path_.c_str(),
-                static_cast<unsigned long long>(config.trial.seed));
+    const std::string gripper_port =
+        gripper ? "127.0.0.1:" + std::to_string(gripper->port()) : std::string("off");
+    std::printf(
+        "wabench serve: RTDE on 127.0.0.1:%u, script port 127.0.0.1:%u, gripper port %s; %s, "
+        "seed %llu\n",
+        static_cast<unsigned>(server.rtde_port()), static_cast<unsigned>(server.script_port()),
+        gripper_port.c_str(), config_path_.c_str(),
+        static_cast<unsigned long long>(config.trial.seed));
     std::fflush(stdout);
 
     const Clock::time_point begin = Clock::now();
@@ -142,6 +184,7 @@ int ServeCommand::run() const {
                         std::chrono::milliseconds(50));
     }
     server.stop();
+    if (gripper) gripper->stop();
     running.store(nullptr);
     print_stats(server.stats());
     print_outcome(backend);

@@ -24,12 +24,14 @@ class ServeCommand {
   std::string config_path_;
   int rtde_port_ = 30004;
   int script_port_ = 30002;
+  int gripper_port_ = 63352;  // used only when --port-gripper is given
   std::uint64_t seed_ = 0;
   std::vector<std::string> faults_;
   std::vector<std::string> not_found_;
   std::vector<std::string> in_use_;
   bool refuse_start_ = false;
   bool fieldbus_ = false;
+  std::string controller_version_ = "5.15.0";
   double duration_s_ = 0.0;
   bool exit_after_program_ = false;
   int realtime_priority_ = 0;

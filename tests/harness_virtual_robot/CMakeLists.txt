@@ -36,3 +36,17 @@ add_dependencies(test_runner_e2e wabench ur5e_rtde_runner)
 add_test(NAME wabench_serve_bad_fault
          COMMAND sh -c "out=$('$<TARGET_FILE:wabench>' serve '${PROJECT_SOURCE_DIR}/sweeps/virtual_ur5e.json' --port-rtde 0 --port-script 0 --fault explode@1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q \"fault 'explode@1': unknown fault\"")
 set_tests_properties(wabench_serve_bad_fault PROPERTIES LABELS e2e)
+
+# The Robotiq URCap socket: the runner's gripper client against the virtual UR5e's gripper
+# server over loopback (rigid plant and a scripted gripper, no Bullet).
+wabench_add_test(test_robotiq_socket test_robotiq_socket.cpp)
+target_link_libraries(test_robotiq_socket PRIVATE virtual_robot gripper rigid_plant rtde
+                      allocation_counter Threads::Threads)
+
+# `wabench serve --port-gripper 0`: the gripper client against the served Bullet gripper
+# (processes, real time: alone).
+wabench_add_test(test_robotiq_serve test_robotiq_serve.cpp LABEL e2e SERIAL)
+target_link_libraries(test_robotiq_serve PRIVATE gripper)
+target_compile_definitions(test_robotiq_serve PRIVATE WABENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           WABENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_robotiq_serve wabench)

@@ -92,6 +92,38 @@ TEST(ParseWabenchProgram, RecognisesWhatTheRunnerRenders) {
   EXPECT_DOUBLE_EQ(out.double_registers[runner::kGripperWidthRegister], -1.0);
 }
 
+// The URCap program reports the gripper and drives it from the registers; the robotiq_socket
+// program neither (the runner drives the gripper over the URCap's server), so a close request
+// in the registers must not reach the simulated gripper.
+TEST(ParseWabenchProgram, RecognisesTheRobotiqRenderings) {
+  runner::RunnerParams params;
+  params.gripper.interface = runner::GripperInterface::kRobotiqUrcap;
+  params.gripper.urcap_preamble_file =
+      std::string(WABENCH_URSCRIPT_DIR) + "/virtual_robotiq_preamble.script";
+  ProgramParse parse = parse_wabench_program(runner::render_robot_program(params));
+  ASSERT_TRUE(parse.program.has_value()) << parse.error;
+  EXPECT_TRUE(parse.program->gripper_feedback);
+  EXPECT_TRUE(parse.program->gripper_commanded);
+
+  params.gripper.interface = runner::GripperInterface::kRobotiqSocket;
+  parse = parse_wabench_program(runner::render_robot_program(params));
+  ASSERT_TRUE(parse.program.has_value()) << parse.error;
+  EXPECT_FALSE(parse.program->gripper_feedback);
+  EXPECT_FALSE(parse.program->gripper_commanded);
+  EXPECT_DOUBLE_EQ(parse.program->constant_width_m, -1.0);
+
+  RegisterProgram program(*parse.program);
+  RecordingBackend backend;
+  InputRegisters in;
+  in.values.int_registers[runner::kGripperCloseRegister] = 1;
+  RobotSnapshot previous;
+  RegisterBank out;
+  program.step(in, previous, backend, out);
+  program.step(in, previous, backend, out);
+  EXPECT_EQ(backend.gripper_calls, 0);
+  EXPECT_EQ(out.int_registers[runner::kGripperStatusRegister], 0);
+}
+
 TEST(ParseWabenchProgram, IndentationDoesNotMatter) {
   // URScript blocks are closed by `end`, not by indentation.
   std::string text = wabench_script();

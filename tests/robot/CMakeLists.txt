@@ -1,4 +1,4 @@
-foreach(part model rtde config trace runner)
+foreach(part model rtde gripper config trace runner)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

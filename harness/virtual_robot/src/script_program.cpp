@@ -261,6 +261,8 @@ ProgramParse parse_wabench_program(std::string_view text) {
   if (!p.gripper_feedback && std::regex_search(s, m, kConstantWidth)) {
     p.constant_width_m = parse_number(m[1].str()).value_or(-1.0);
   }
+  static const std::regex kGripperCall(R"re(\b(rq_close|rq_open|set_tool_digital_out)\s*\()re");
+  p.gripper_commanded = std::regex_search(s, kGripperCall);
   out.program = std::move(p);
   out.error.clear();
   return out;
@@ -395,8 +397,10 @@ ProgramEvent RegisterProgram::iterate(const InputRegisters& in, RobotBackend& ba
   const bool close_cmd = ints[runner::kGripperCloseRegister] == 1;
   if (close_cmd != gripper_close_) {
     gripper_close_ = close_cmd;
-    backend.command_gripper(close_cmd, doubles[runner::kGripForceRegister],
-                            doubles[runner::kFingerSpeedRegister]);
+    if (program_.gripper_commanded) {
+      backend.command_gripper(close_cmd, doubles[runner::kGripForceRegister],
+                              doubles[runner::kFingerSpeedRegister]);
+    }
   }
 
   if (mode == static_cast<std::int32_t>(runner::RobotMode::kExit)) {

@@ -43,6 +43,10 @@ struct WabenchProgram {
   /// constants (tool digital output: 0 and the constant width, -1 = unknown).
   bool gripper_feedback = true;
   double constant_width_m = -1.0;  ///< width written without feedback [m]
+  /// The gripper thread drives the gripper from the register protocol (a URCap rq_close/rq_open
+  /// or set_tool_digital_out call); false when the program has no gripper call (robotiq_socket:
+  /// the runner drives the gripper over the URCap's server).
+  bool gripper_commanded = true;
 };
 
 /// Outcome of parse_wabench_program: a program, or the reason it was refused.

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "controller/params.hpp"
@@ -16,6 +17,7 @@ namespace wabench::runner {
 enum class GripperInterface {
   kRobotiqUrcap,       ///< the Robotiq URCap's script functions (preamble file required)
   kToolDigitalOutput,  ///< a tool digital output (closed = high); no width or object feedback
+  kRobotiqSocket,      ///< the Robotiq URCap's ASCII server (socket_port), driven by the runner
 };
 
 struct GripperScriptParams {
@@ -23,6 +25,8 @@ struct GripperScriptParams {
   std::string urcap_preamble_file;  ///< Robotiq URCap script preamble to include (robotiq_urcap)
   int tool_output = 0;              ///< tool digital output index (tool_digital_output)
   double assumed_travel_s = 1.0;    ///< without feedback: time after which a grasp counts as done
+  std::string socket_host;          ///< Robotiq URCap server (robotiq_socket); empty = robot_host
+  int socket_port = 63352;          ///< Robotiq URCap server port (robotiq_socket)
 };
 
 struct SafetyLimits {
@@ -50,16 +54,29 @@ struct SafetyLimits {
 struct RunnerParams {
   std::string robot_host = "192.168.1.10";  ///< the robot's IP address
   int rtde_port = 30004;
-  int script_port = 30002;      ///< secondary interface (Remote Control mode)
-  double frequency_hz = 500.0;  ///< RTDE output rate (e-Series: 500)
-  int watchdog_hz = 250;        ///< rtde_set_watchdog minimum update rate
-  int stale_cycles = 3;         ///< counter unchanged this many cycles: stopl
+  int script_port = 30002;  ///< secondary interface (Remote Control mode)
+  /// RTDE output rate [Hz]: 1 / controller.safety.nominal_period_s, the one control period. A
+  /// config may repeat it; a value that differs is an error (check_control_period).
+  std::optional<double> frequency_hz;
+  int watchdog_hz = 250;  ///< rtde_set_watchdog minimum update rate
+  int stale_cycles = 3;   ///< counter unchanged this many cycles: stopl
+  /// The robot program must report running this long after the upload [s]; robotiq_urcap
+  /// activates an inactive gripper first, which takes a few seconds.
+  double program_start_timeout_s = 2.0;
   GripperScriptParams gripper;
   SafetyLimits safety;
   std::string script_file;  ///< robot program template; empty = the shipped one
 
   void validate() const;
 };
+
+/// The UR5e's servo cycle [s]: RTDE streams one package per cycle at 500 Hz, or every k-th.
+inline constexpr double kRobotCycle_s = 0.002;
+
+/// Checks that the runner can run the controller's period: a whole number of robot cycles (so
+/// robot timestamps fall on it) and, if runner.frequency_hz is given, its inverse. Throws
+/// config::ConfigError naming both keys. Returns the RTDE output rate [Hz].
+double check_control_period(const RunnerParams& runner, const controller::ControllerParams& c);
 
 /// The runner section from JSON (strict; ConfigError names the path).
 RunnerParams runner_params_from_json(const nlohmann::json& j, const std::string& path = "runner");
@@ -72,6 +89,8 @@ void visit(V& v, GripperScriptParams& p) {
   v("urcap_preamble_file", p.urcap_preamble_file);
   v("tool_output", p.tool_output);
   v("assumed_travel_s", p.assumed_travel_s);
+  v("socket_host", p.socket_host);
+  v("socket_port", p.socket_port);
 }
 template <typename V>
 void visit(V& v, SafetyLimits& p) {
@@ -96,14 +115,16 @@ void visit(V& v, RunnerParams& p) {
   v("frequency_hz", p.frequency_hz);
   v("watchdog_hz", p.watchdog_hz);
   v("stale_cycles", p.stale_cycles);
+  v("program_start_timeout_s", p.program_start_timeout_s);
   v("gripper", p.gripper);
   v("safety", p.safety);
   v("script_file", p.script_file);
 }
-inline const std::array<config::EnumName<GripperInterface>, 2>& enum_table(GripperInterface) {
-  static const std::array<config::EnumName<GripperInterface>, 2> t{
+inline const std::array<config::EnumName<GripperInterface>, 3>& enum_table(GripperInterface) {
+  static const std::array<config::EnumName<GripperInterface>, 3> t{
       {{GripperInterface::kRobotiqUrcap, "robotiq_urcap"},
-       {GripperInterface::kToolDigitalOutput, "tool_digital_output"}}};
+       {GripperInterface::kToolDigitalOutput, "tool_digital_output"},
+       {GripperInterface::kRobotiqSocket, "robotiq_socket"}}};
   return t;
 }
 
