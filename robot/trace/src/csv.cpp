@@ -55,8 +55,11 @@ CsvFile::~CsvFile() {
 }
 
 void CsvFile::write_row(const std::string& row) {
-  const std::string line = row + '\n';
-  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
+  write_lines(row + '\n');
+}
+
+void CsvFile::write_lines(const std::string& lines) {
+  if (std::fwrite(lines.data(), 1, lines.size(), file_) != lines.size() || std::fflush(file_) != 0)
     throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
 }
 

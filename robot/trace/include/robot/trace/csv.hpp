@@ -30,6 +30,8 @@ class CsvFile {
 
   /// Writes one row (without its newline) and flushes it.
   void write_row(const std::string& row);
+  /// Writes whole rows, each ending in a newline, in one write, and flushes them.
+  void write_lines(const std::string& lines);
 
   const std::string& path() const { return path_; }
 

@@ -1,0 +1,108 @@
+#include "robot/trace/trace_recorder.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace wabench::trace {
+namespace {
+
+std::size_t power_of_two_at_least(std::size_t n) {
+  std::size_t p = 1;
+  while (p < n) p <<= 1;
+  return p;
+}
+
+}  // namespace
+
+TraceRecorder::TraceRecorder(const std::string& path, std::size_t capacity,
+                             std::chrono::milliseconds drain_period)
+    : file_(path, trace_header()),
+      slots_(power_of_two_at_least(std::max<std::size_t>(capacity, 2))),
+      mask_(slots_.size() - 1),
+      drain_period_(drain_period) {
+  block_.reserve(1 << 20);
+  writer_ = std::thread([this] { write_loop(); });
+}
+
+TraceRecorder::~TraceRecorder() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  writer_.join();
+}
+
+bool TraceRecorder::push(const controller::ControllerInput& in,
+                         const controller::ControllerOutput& out, const RobotStatus& robot) {
+  const std::size_t head = head_.load(std::memory_order_relaxed);
+  const std::size_t waiting = head - tail_.load(std::memory_order_acquire);
+  if (waiting >= slots_.size()) return false;
+  TraceRecord& slot = slots_[head & mask_];
+  slot.input = in;
+  slot.output = out;
+  slot.robot = robot;
+  head_.store(head + 1, std::memory_order_release);
+  if (waiting + 1 > high_water_.load(std::memory_order_relaxed))
+    high_water_.store(waiting + 1, std::memory_order_relaxed);
+  return true;
+}
+
+bool TraceRecorder::drain() {
+  const std::size_t head = head_.load(std::memory_order_acquire);
+  std::size_t tail = tail_.load(std::memory_order_relaxed);
+  while (tail != head) {
+    block_.clear();
+    // Blocks of up to 256 rows: large writes, and the ring frees up as they go out.
+    for (int n = 0; n < 256 && tail != head; ++n, ++tail) {
+      const TraceRecord& r = slots_[tail & mask_];
+      row_.clear();
+      append_trace_row(row_, {&r.input, &r.output, nullptr, &r.robot});
+      block_ += row_;
+      block_ += '\n';
+    }
+    try {
+      file_.write_lines(block_);
+    } catch (const std::exception& e) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      error_ = e.what();
+      failed_.store(true, std::memory_order_release);
+      return false;
+    }
+    tail_.store(tail, std::memory_order_release);
+  }
+  return true;
+}
+
+void TraceRecorder::write_loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    wake_.wait_for(lock, drain_period_, [this] { return stop_ || flush_requested_; });
+    const bool stopping = stop_;
+    lock.unlock();
+    const bool ok = !failed_.load(std::memory_order_acquire) && drain();
+    lock.lock();
+    if (flush_requested_) {
+      flush_requested_ = false;
+      wake_.notify_all();
+    }
+    if (stopping || !ok) break;
+  }
+  flush_requested_ = false;
+  wake_.notify_all();
+}
+
+void TraceRecorder::flush() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (failed_.load(std::memory_order_acquire) || stop_) return;
+  flush_requested_ = true;
+  wake_.notify_all();
+  wake_.wait(lock, [this] { return !flush_requested_; });
+}
+
+std::string TraceRecorder::error() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return error_;
+}
+
+}  // namespace wabench::trace
