@@ -165,6 +165,46 @@ TEST(RunnerEndToEnd, RepresentativeTaskAgreesWithWabenchRun) {
   EXPECT_EQ(verdict[1].str() == "balanced on the support", run_balanced) << serve_out;
 }
 
+// The other two gripper interfaces (robotiq_urcap is the test above): the runner completes the
+// task and the physics balances the block. robotiq_socket talks to `wabench serve
+// --port-gripper`; tool_digital_output has no feedback and waits runner.gripper.assumed_travel_s.
+TEST(RunnerEndToEnd, EachGripperInterfaceCompletesTheTask) {
+  struct Case {
+    const char* interface;
+    std::vector<std::string> serve_extra;
+  };
+  for (const Case& c :
+       {Case{"robotiq_socket", {"--port-gripper", "0"}}, Case{"tool_digital_output", {}}}) {
+    SCOPED_TRACE(c.interface);
+    const std::string dir = test::fresh_dir(std::string("gripper_") + c.interface);
+    json config = e2e_config();
+    config["runner"]["gripper"] = {{"interface", c.interface}};
+    write_json(dir + "/serve.json", config);
+    std::vector<std::string> extra = {"--exit-after-program"};
+    extra.insert(extra.end(), c.serve_extra.begin(), c.serve_extra.end());
+    test::Process serve(serve_args(dir + "/serve.json", extra), dir + "/serve.err");
+    const std::string first_line = serve.read_line(30s);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(
+        first_line, m,
+        std::regex(R"(RTDE on 127\.0\.0\.1:(\d+), script port 127\.0\.0\.1:(\d+), gripper port )"
+                   R"((127\.0\.0\.1:(\d+)|off))")))
+        << first_line << serve.err();
+    const Ports ports{m[1].str(), m[2].str()};
+    if (m[4].matched) {
+      config["runner"]["gripper"]["socket_host"] = "127.0.0.1";
+      config["runner"]["gripper"]["socket_port"] = std::stoi(m[4].str());
+    }
+    write_json(dir + "/runner.json", config);
+    test::Process runner(runner_args(dir + "/runner.json", ports), dir + "/runner.err");
+    EXPECT_EQ(runner.wait(120s), 0) << runner.err();
+    EXPECT_NE(runner.err().find("ended: done (task done)"), std::string::npos) << runner.err();
+    ASSERT_EQ(serve.wait(30s), 0) << serve.err();
+    EXPECT_NE(serve.out().find("payload 0: balanced on the support"), std::string::npos)
+        << serve.out();
+  }
+}
+
 TEST(RunnerEndToEnd, ProtectiveStopInjectedByServeStopsTheRunner) {
   const std::string dir = test::fresh_dir("serve_pstop");
   write_json(dir + "/serve.json", e2e_config());
@@ -196,7 +236,11 @@ TEST(RunnerEndToEnd, SetupFaultsExitNonZeroBeforeAnythingIsCommanded) {
   const std::vector<SetupFault> faults = {
       {"not_found", {"--not-found", "ft_raw_wrench"}, "NOT_FOUND"},
       {"in_use", {"--in-use", "input_int_register_24"}, "IN_USE"},
-      {"refused_start", {"--refuse-start"}, "refused CONTROL_PACKAGE_START"}};
+      {"refused_start", {"--refuse-start"}, "refused CONTROL_PACKAGE_START"},
+      // A controller older than 5.9 has no ft_raw_wrench: refused before any setup request.
+      {"old_controller",
+       {"--controller-version", "5.8.2"},
+       "controller software 5.8.2 build 0 has no RTDE field ft_raw_wrench (from 5.9 on)"}};
   for (const SetupFault& f : faults) {
     SCOPED_TRACE(f.name);
     const std::string dir = test::fresh_dir(std::string("setup_") + f.name);

@@ -110,9 +110,11 @@ class Rig {
 
   // Runs the runner to its end (30 s at most) writing `trace`; the result, or the exception's
   // text in `error`.
-  runner::RunResult run(const std::string& trace, std::string* error = nullptr) {
+  runner::RunResult run(const std::string& trace, std::string* error = nullptr,
+                        std::function<void(const runner::CycleTiming&)> on_cycle = {}) {
     runner::RunnerOptions options;
     options.trace_path = trace;
+    options.on_cycle = std::move(on_cycle);
     runner::Ur5eRunner r(config_.controller, runner_params(), options);
     r.set_log([this](const std::string& line) { runner_log.add(line); });
     runner_.store(&r);
@@ -299,6 +301,13 @@ void expect_stopped_in_time(Rig& rig, const runner::RunResult& result, const std
   test::expect_intact_trace(trace, result.stop_timestamp_s, gap_in_trace);
 }
 
+// The runner's own stop came first: the robot program's watchdog never fired.
+void expect_watchdog_quiet(Rig& rig) {
+  for (const test::CycleSample& c : rig.samples())
+    ASSERT_NE(c.program, ProgramStatus::kWatchdogStopped)
+        << "the watchdog stopped the program at cycle " << c.cycle << ", before the runner";
+}
+
 TEST(RunnerFaults, ProtectiveStopWhileMoving) {
   with_retries([](ServerStats& end) {
     Rig rig([](Rig& r) { r.server().protective_stop(); }, &end);
@@ -334,6 +343,7 @@ TEST(RunnerFaults, DroppedPackagesBeyondThePolicyWhileMoving) {
     EXPECT_TRUE(rig.runner_log.contains("packages missing in a row"));
     EXPECT_TRUE(rig.runner_log.contains("runner.safety.max_missed_packages = 2"));
     expect_stopped_in_time(rig, r, trace, true);
+    expect_watchdog_quiet(rig);
   });
 }
 
@@ -370,6 +380,46 @@ TEST(RunnerFaults, LatePackagesWhileMoving) {
     EXPECT_EQ(r.reason, StopReason::kMissedDeadline) << r.message << "\n" << rig.runner_log.all();
     EXPECT_TRUE(rig.runner_log.contains("(overdue)")) << rig.runner_log.all();
     expect_stopped_in_time(rig, r, trace, false);
+    expect_watchdog_quiet(rig);
+    EXPECT_GE(r.resent_commands, 2) << "overdue packages should resend the last command";
+  });
+}
+
+TEST(RunnerFaults, AnExceptionInTheLoopWhileMovingStops) {
+  with_retries([](ServerStats& end) {
+    // The loop throws (here from its per-cycle hook) once the arm moves: the stop path runs.
+    std::atomic<bool> throw_now{false};
+    Rig rig([&throw_now](Rig&) { throw_now.store(true); }, &end);
+    const std::string trace = test::fresh_dir("throw") + "/trace.csv";
+    const runner::RunResult r = rig.run(trace, nullptr, [&throw_now](const runner::CycleTiming&) {
+      if (throw_now.exchange(false)) throw std::runtime_error("injected failure");
+    });
+    EXPECT_EQ(r.reason, StopReason::kInternalError) << r.message << "\n" << rig.runner_log.all();
+    EXPECT_TRUE(rig.runner_log.contains(
+        "stopping (internal_error): unexpected error in the control loop: injected failure"))
+        << rig.runner_log.all();
+    expect_stopped_in_time(rig, r, trace, false);
+  });
+}
+
+TEST(RunnerFaults, AConnectionLostInTheFirstSecondsNamesTheBootRestart) {
+  with_retries([](ServerStats& end) {
+    Rig rig({}, &end);
+    std::atomic<bool> finished{false};
+    std::thread breaker([&rig, &finished] {
+      // Half a second into the program, before the arm moves far.
+      rig.server().wait_until(
+          [&](const ServerStats& st) {
+            return finished.load() || (st.program == ProgramStatus::kRunning && st.cycles > 400);
+          },
+          20s);
+      rig.server().disconnect_clients();
+    });
+    const runner::RunResult r = rig.run(test::fresh_dir("early_disconnect") + "/trace.csv");
+    finished.store(true);
+    breaker.join();
+    EXPECT_EQ(r.reason, StopReason::kDisconnected) << r.message;
+    EXPECT_NE(r.message.find("restarts its RTDE server once"), std::string::npos) << r.message;
   });
 }
 

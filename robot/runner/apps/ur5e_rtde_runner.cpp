@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
     if (rtde_port != 0) runner.rtde_port = rtde_port;
     if (script_port != 0) runner.script_port = script_port;
     runner.validate();
+    wabench::runner::check_control_period(runner, controller);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
@@ -75,9 +76,14 @@ int main(int argc, char** argv) {
               << result.message << ") after " << result.cycles << " cycles, arm "
               << (result.arm_still ? "still" : "NOT confirmed still") << "\n";
     return result.reason == wabench::runner::StopReason::kDone ? 0 : 1;
-  } catch (const std::exception& e) {
-    // run() throws only during setup, before any command left.
+  } catch (const wabench::runner::SetupFailure& e) {
+    // run() throws SetupFailure only before any command left.
     std::cerr << "error: " << e.what() << "\nsetup failed; nothing was commanded\n";
     return 3;
+  } catch (const std::exception& e) {
+    // Anything else: a defect; whether the arm moved is unknown, so say so.
+    std::cerr << "error: " << e.what()
+              << "\nthe runner ended unexpectedly; the robot program's watchdog stops the arm\n";
+    return 1;
   }
 }

@@ -1,35 +1,55 @@
 #include "robot/runner/register_map.hpp"
 
 namespace wabench::runner {
+namespace {
+
+struct NameCollector {
+  std::vector<std::string> names;
+  template <typename Field>
+  void operator()(const std::string& name, Field&) {
+    names.push_back(name);
+  }
+};
+
+struct Binder {
+  const rtde::Recipe& recipe;
+  rtde::RecipeDirection direction;
+  template <typename T>
+  void operator()(const std::string& name, rtde::BoundField<T>& field) {
+    field = rtde::BoundField<T>::bind(recipe, name, direction);
+  }
+};
+
+template <typename Fields>
+std::vector<std::string> names_of() {
+  Fields fields;
+  NameCollector c;
+  visit_fields(c, fields);
+  return c.names;
+}
+
+}  // namespace
 
 std::vector<std::string> input_recipe_names() {
-  std::vector<std::string> names = {"input_int_register_" + std::to_string(kCounterRegister),
-                                    "input_int_register_" + std::to_string(kModeRegister),
-                                    "input_int_register_" + std::to_string(kGripperCloseRegister)};
-  for (int i = 0; i < 6; ++i)
-    names.push_back("input_double_register_" + std::to_string(kTwistRegister0 + i));
-  names.push_back("input_double_register_" + std::to_string(kAccelRegister));
-  names.push_back("input_double_register_" + std::to_string(kGripForceRegister));
-  names.push_back("input_double_register_" + std::to_string(kFingerSpeedRegister));
-  return names;
+  return names_of<InputFields>();
 }
 
 std::vector<std::string> output_recipe_names() {
-  return {"timestamp",
-          "actual_q",
-          "actual_qd",
-          "actual_TCP_pose",
-          "actual_TCP_speed",
-          "ft_raw_wrench",
-          "actual_tool_accelerometer",
-          "robot_mode",
-          "safety_mode",
-          "runtime_state",
-          "speed_scaling",
-          "output_int_register_" + std::to_string(kEchoRegister),
-          "output_int_register_" + std::to_string(kProgramStateRegister),
-          "output_int_register_" + std::to_string(kGripperStatusRegister),
-          "output_double_register_" + std::to_string(kGripperWidthRegister)};
+  return names_of<OutputFields>();
+}
+
+OutputFields bind_outputs(const rtde::Recipe& recipe) {
+  OutputFields f;
+  Binder b{recipe, rtde::RecipeDirection::kOutputs};
+  visit_fields(b, f);
+  return f;
+}
+
+InputFields bind_inputs(const rtde::Recipe& recipe) {
+  InputFields f;
+  Binder b{recipe, rtde::RecipeDirection::kInputs};
+  visit_fields(b, f);
+  return f;
 }
 
 }  // namespace wabench::runner

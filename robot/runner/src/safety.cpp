@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "robot/rtde/ur_status.hpp"
+
 namespace wabench::runner {
 
 const char* stop_reason_name(StopReason reason) {
@@ -26,6 +28,12 @@ const char* stop_reason_name(StopReason reason) {
       return "disconnected";
     case StopReason::kProgramStopped:
       return "program_stopped";
+    case StopReason::kInternalError:
+      return "internal_error";
+    case StopReason::kTrace:
+      return "trace";
+    case StopReason::kGripper:
+      return "gripper";
   }
   return "unknown";
 }
@@ -33,7 +41,7 @@ const char* stop_reason_name(StopReason reason) {
 StopReason SafetySupervisor::check_input(const controller::ControllerInput& in, int safety_mode) {
   const double f = in.ft_raw_wrench.head<3>().norm();
   force_over_in_a_row_ = f <= limits_.max_force_N ? 0 : force_over_in_a_row_ + 1;
-  if (safety_mode != 1) return StopReason::kSafetyMode;
+  if (safety_mode != rtde::code(rtde::SafetyMode::kNormal)) return StopReason::kSafetyMode;
   const Eigen::Vector3d p = in.tcp_pose_base.head<3>();
   if (!p.allFinite() || (p.array() < limits_.workspace_min_m.array()).any() ||
       (p.array() > limits_.workspace_max_m.array()).any())

@@ -1,6 +1,15 @@
 // The runner's parts that test alone: safety supervisor, parameters, the robot program.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <utility>
+
+#include "robot/rtde/fields.hpp"
 #include "robot/runner/register_map.hpp"
 #include "robot/runner/robot_program.hpp"
 #include "robot/runner/runner_params.hpp"
@@ -140,6 +149,137 @@ TEST(RobotProgram, RendersEveryPlaceholderAndKeepsTheProtocol) {
   EXPECT_NE(program.find("stale_cycles < 3"), std::string::npos);
 }
 
+namespace {
+std::string file_text(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+const std::string kVirtualPreamble =
+    std::string(WABENCH_URSCRIPT_DIR) + "/virtual_robotiq_preamble.script";
+
+// Comma-separated items of an argument or parameter list (none nest in these scripts).
+int items(const std::string& list) {
+  if (list.find_first_not_of(" \t") == std::string::npos) return 0;
+  int n = 1;
+  for (const char c : list) n += c == ',' ? 1 : 0;
+  return n;
+}
+}  // namespace
+
+// A static check that would fail on the robot only: every rq_ function the rendered program
+// calls outside its definitions is defined by the shipped stand-in for the URCap preamble,
+// with a parameter list that takes the call's arguments.
+TEST(RobotProgram, UrcapCallsAreDefinedByThePreamble) {
+  rn::RunnerParams p;
+  p.gripper.interface = rn::GripperInterface::kRobotiqUrcap;
+  p.gripper.urcap_preamble_file = kVirtualPreamble;
+  const std::string program = rn::render_robot_program(p);
+
+  std::map<std::string, std::pair<int, int>> defined;  // name -> [required, all]
+  const std::string preamble = file_text(kVirtualPreamble);
+  static const std::regex kDef(R"re(def\s+(rq_\w+)\s*\(([^)]*)\)\s*:)re");
+  for (std::sregex_iterator it(preamble.begin(), preamble.end(), kDef), end; it != end; ++it) {
+    const std::string params = (*it)[2].str();
+    const int all = items(params);
+    int optional = 0;
+    for (const char c : params) optional += c == '=' ? 1 : 0;
+    defined[(*it)[1].str()] = {all - optional, all};
+  }
+  ASSERT_GE(defined.size(), 8U);
+
+  int checked = 0;
+  static const std::regex kCall(R"re(\b(rq_\w+)\s*\(([^()]*)\))re");
+  std::istringstream lines(program);
+  std::string line;
+  while (std::getline(lines, line)) {
+    line = line.substr(0, line.find('#'));
+    if (line.find("def ") != std::string::npos) continue;
+    for (std::sregex_iterator it(line.begin(), line.end(), kCall), end; it != end; ++it) {
+      const std::string name = (*it)[1].str();
+      const auto def = defined.find(name);
+      ASSERT_NE(def, defined.end()) << name << " is called but not defined: " << line;
+      const int args = items((*it)[2].str());
+      EXPECT_GE(args, def->second.first) << line;
+      EXPECT_LE(args, def->second.second) << line;
+      ++checked;
+    }
+  }
+  // activate, force, speed, close, open, motion complete, object detected, position
+  EXPECT_EQ(checked, 8);
+  EXPECT_EQ(program.find("rq_is_gripper_moving"), std::string::npos);
+  // URScript's and/or take booleans only: no Python-style "x and 1 or 0".
+  EXPECT_EQ(program.find(" and 1 or 0"), std::string::npos);
+  // Activation before the watchdog is armed, i.e. before the arm can move.
+  EXPECT_LT(program.find("rq_activate_and_wait()"), program.find("rtde_set_watchdog("));
+}
+
+TEST(RobotProgram, RefusesAPreambleThatLacksACalledFunction) {
+  const std::string path = ::testing::TempDir() + "wabench_old_preamble.script";
+  rn::RunnerParams p;
+  p.gripper.interface = rn::GripperInterface::kRobotiqUrcap;
+  p.gripper.urcap_preamble_file = path;
+  {
+    std::ofstream out(path);
+    out << std::regex_replace(file_text(kVirtualPreamble), std::regex("rq_is_motion_complete"),
+                              "rq_is_gripper_moving");
+  }
+  try {
+    rn::render_robot_program(p);
+    FAIL() << "a preamble without rq_is_motion_complete was accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("rq_is_motion_complete"), std::string::npos) << what;
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+  }
+  {
+    std::ofstream out(path);
+    out << std::regex_replace(file_text(kVirtualPreamble),
+                              std::regex(R"(def rq_close\(gripper_socket="1"\))"),
+                              "def rq_close(position, gripper_socket=\"1\")");
+  }
+  try {
+    rn::render_robot_program(p);
+    FAIL() << "rq_close() called with too few arguments was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("rq_close takes 1-2 arguments"), std::string::npos)
+        << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+TEST(RobotProgram, RobotiqSocketRendersNoGripperCall) {
+  rn::RunnerParams p;
+  p.gripper.interface = rn::GripperInterface::kRobotiqSocket;
+  const std::string program = rn::render_robot_program(p);
+  EXPECT_EQ(program.find("{{"), std::string::npos);
+  EXPECT_EQ(program.find("rq_"), std::string::npos);
+  EXPECT_EQ(program.find("set_tool_digital_out"), std::string::npos);
+  EXPECT_NE(program.find("write_output_integer_register(26, 0)"), std::string::npos);
+  EXPECT_NE(program.find("write_output_float_register(24, -1.0)"), std::string::npos);
+}
+
+TEST(RunnerParams, RobotiqSocketFields) {
+  rn::RunnerParams p;
+  EXPECT_EQ(p.gripper.socket_port, 63352);
+  EXPECT_EQ(p.gripper.socket_host, "");
+  const auto parsed = rn::runner_params_from_json(nlohmann::json::parse(
+      R"({"gripper": {"interface": "robotiq_socket", "socket_host": "10.0.0.7",
+                      "socket_port": 1234}})"));
+  EXPECT_EQ(parsed.gripper.interface, rn::GripperInterface::kRobotiqSocket);
+  EXPECT_EQ(parsed.gripper.socket_host, "10.0.0.7");
+  EXPECT_EQ(parsed.gripper.socket_port, 1234);
+  EXPECT_EQ(rn::to_json(rn::runner_params_from_json(rn::to_json(parsed))), rn::to_json(parsed));
+  try {
+    rn::runner_params_from_json(nlohmann::json::parse(R"({"gripper": {"socket_port": 0}})"));
+    FAIL();
+  } catch (const wabench::config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("runner.gripper.socket_port"), std::string::npos);
+  }
+}
+
 TEST(RegisterMap, RecipesUseRegistersFrom24Up) {
   for (const auto& name : rn::input_recipe_names()) {
     const auto n = std::stoi(name.substr(name.rfind('_') + 1));
@@ -148,4 +288,64 @@ TEST(RegisterMap, RecipesUseRegistersFrom24Up) {
   }
   EXPECT_EQ(rn::input_recipe_names().size(), 12u);
   EXPECT_EQ(rn::output_recipe_names().front(), "timestamp");
+}
+
+// Every field the runner binds has, in C++, the type the RTDE field table gives it: a recipe
+// the controller answers with the table's types binds, so a mistyped member fails here.
+struct TableTypeCheck {
+  bool input;
+  template <typename T>
+  void operator()(const std::string& name, wabench::rtde::BoundField<T>&) {
+    const auto spec =
+        input ? wabench::rtde::find_input_spec(name) : wabench::rtde::find_output_spec(name);
+    ASSERT_TRUE(spec.has_value()) << name << " is not in the RTDE field table";
+    EXPECT_EQ(spec->type, wabench::rtde::BoundField<T>::kType) << name;
+  }
+};
+
+TEST(RegisterMap, EveryBoundFieldHasTheTablesType) {
+  rn::OutputFields outputs;
+  TableTypeCheck out_check{false};
+  rn::visit_fields(out_check, outputs);
+  rn::InputFields inputs;
+  TableTypeCheck in_check{true};
+  rn::visit_fields(in_check, inputs);
+  EXPECT_EQ(rn::output_recipe_names().size(), 15u);
+  EXPECT_EQ(rn::input_recipe_names().size(), 12u);
+}
+
+TEST(RegisterMap, ARecipeOfTheTablesTypesBindsAndAMistypedOneIsASetupError) {
+  std::vector<wabench::rtde::RecipeField> fields;
+  for (const std::string& name : rn::output_recipe_names())
+    fields.push_back({name, wabench::rtde::find_output_spec(name)->type});
+  const rn::OutputFields bound = rn::bind_outputs(wabench::rtde::Recipe(1, fields));
+  EXPECT_EQ(bound.safety_mode.index(), 8u);
+  fields[9].type = wabench::rtde::FieldType::kInt32;  // runtime_state as INT32
+  EXPECT_THROW(rn::bind_outputs(wabench::rtde::Recipe(1, fields)), wabench::rtde::BindError);
+}
+
+TEST(RunnerParams, OneControlPeriod) {
+  rn::RunnerParams runner;
+  ctl::ControllerParams c;
+  EXPECT_EQ(rn::check_control_period(runner, c), 500.0);
+  runner.frequency_hz = 500.0;  // repeating it is fine
+  EXPECT_EQ(rn::check_control_period(runner, c), 500.0);
+  runner.frequency_hz = 250.0;
+  try {
+    rn::check_control_period(runner, c);
+    ADD_FAILURE() << "accepted runner.frequency_hz 250 with a 2 ms controller";
+  } catch (const wabench::config::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("runner.frequency_hz = 250"), std::string::npos) << what;
+    EXPECT_NE(what.find("controller.safety.nominal_period_s = 0.002"), std::string::npos) << what;
+  }
+  runner.frequency_hz.reset();
+  c.safety.nominal_period_s = 0.003;
+  c.safety.max_period_s = 0.03;
+  EXPECT_THROW(rn::check_control_period(runner, c), wabench::config::ConfigError);
+  c.safety.nominal_period_s = 0.004;
+  runner.watchdog_hz = 125;
+  EXPECT_EQ(rn::check_control_period(runner, c), 250.0);
+  runner.watchdog_hz = 250;  // a command every 4 ms against a 4 ms watchdog: too tight
+  EXPECT_THROW(rn::check_control_period(runner, c), wabench::config::ConfigError);
 }

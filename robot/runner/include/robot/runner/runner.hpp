@@ -1,19 +1,25 @@
 #pragma once
-/// ur5e_rtde_runner's core: one controller cycle per received RTDE data package, the register
-/// protocol to the robot program, per-cycle safety, and the trace written as it goes.
+/// ur5e_rtde_runner's core: one controller cycle per received RTDE data package at the
+/// controller's one control period (controller.safety.nominal_period_s; the RTDE output rate is
+/// its inverse), the register protocol to the robot program, per-cycle safety, and the trace
+/// recorded off the real-time thread.
 ///
-/// Setup (trace file, connection, NOT_FOUND / IN_USE fields, refused START, the program upload)
-/// throws before anything is commanded: the robot program is uploaded only once START was
-/// accepted, and no input package is sent before the first output package arrived. Once
-/// streaming, every stop reason makes the runner command stopl in the same cycle (the register
-/// write leaves with that cycle's input package), keep commanding it, wait for the arm to be
-/// still (or stop_timeout_s), end the program and return. A broken connection cannot carry a
-/// stop: the robot program's watchdog stops the arm.
+/// Setup (trace file, connection, controller version, NOT_FOUND / IN_USE fields, the recipes
+/// bound by name and type, refused START, the program upload) throws SetupFailure before
+/// anything is commanded: the robot program is uploaded only once START was accepted, and no
+/// input package is sent before the first output package arrived. Once streaming, every stop
+/// reason, an exception inside the loop included, makes the runner command stopl in the same
+/// cycle (the register write leaves with that cycle's input package), keep commanding it, wait
+/// for the arm to be still (or stop_timeout_s), end the program and return. A broken connection
+/// cannot carry a stop: the robot program's watchdog stops the arm. While packages are overdue
+/// the runner resends its last command (same counter), so the watchdog sees the runner alive and
+/// the missed-package stop stays the runner's.
 
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 #include "controller/controller.hpp"
@@ -35,9 +41,18 @@ struct CycleTiming {
   std::int32_t echoed_counter = 0;  ///< counter the robot program echoed in this package
 };
 
+/// Setup failed: nothing was commanded (the message names the cause).
+class SetupFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct RunnerOptions {
-  bool dry_run = false;           ///< read and compute, command zero (stopl) and leave the gripper
-  std::string trace_path;         ///< trace.csv to write as it goes; empty = none
+  bool dry_run = false;    ///< read and compute, command zero (stopl) and leave the gripper
+  std::string trace_path;  ///< trace.csv to write as it goes; empty = none
+  /// Trace rows the ring between the loop and the trace writer holds (16 s at 500 Hz); a full
+  /// ring stops the run (StopReason::kTrace), it never drops a row.
+  std::size_t trace_buffer_rows = 8192;
   double max_duration_s = 300.0;  ///< stop after this much robot time from the first package
   /// SCHED_FIFO priority (1-99) for the thread calling run(); 0 keeps its scheduling. If the
   /// system refuses, a warning is logged and the run goes on.
@@ -57,6 +72,10 @@ struct RunResult {
   double stop_timestamp_s = -1.0;
   double robot_time_s = 0.0;  ///< timestamp of the last package received [s]
   bool arm_still = false;     ///< the arm was seen below still_speed after the stop
+  long missed_periods = 0;   ///< control periods missed (timestamp gaps), as the controller counted
+  long resent_commands = 0;  ///< commands resent while packages were overdue (watchdog refresh)
+  std::size_t trace_high_water = 0;  ///< most trace rows waiting for the writer at once
+  std::string controller_version;    ///< "5.15.0 build 0", as the robot reported it
 };
 
 class Ur5eRunner {
@@ -65,7 +84,7 @@ class Ur5eRunner {
   Ur5eRunner(const controller::ControllerParams& controller, const RunnerParams& runner,
              RunnerOptions options);
 
-  /// Runs the task; see the file comment. Throws on setup failures.
+  /// Runs the task; see the file comment. Throws SetupFailure before anything was commanded.
   RunResult run();
 
   /// Asks the loop to stop (async-signal-safe: sets an atomic flag).
@@ -78,6 +97,7 @@ class Ur5eRunner {
   controller::ControllerParams controller_params_;
   RunnerParams params_;
   RunnerOptions options_;
+  double output_rate_hz_ = 0.0;
   std::atomic<bool> stop_requested_{false};
   std::function<void(const std::string&)> log_;
 };

@@ -21,6 +21,9 @@ enum class StopReason {
   kDone,             ///< the task finished
   kDisconnected,     ///< the connection to the robot broke
   kProgramStopped,   ///< the robot program stopped or paused (watchdog, stale counter, ...)
+  kInternalError,    ///< an exception or unexpected state inside the control loop
+  kTrace,            ///< the trace could not keep up (ring full) or failed to write
+  kGripper,          ///< the gripper reported a fault or its connection broke
 };
 
 const char* stop_reason_name(StopReason reason);
@@ -29,7 +32,7 @@ class SafetySupervisor {
  public:
   explicit SafetySupervisor(const SafetyLimits& limits) : limits_(limits) {}
 
-  /// Checks one cycle's input and the robot's safety_mode (1 = normal); a reason to stop, or
+  /// Checks one cycle's input and the robot's safety_mode (normal); a reason to stop, or
   /// kNone. Call once per package: the force limit counts consecutive samples.
   StopReason check_input(const controller::ControllerInput& in, int safety_mode);
 
