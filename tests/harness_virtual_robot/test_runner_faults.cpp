@@ -193,13 +193,44 @@ class Rig {
 //   skipped for them, so skipped_periods > overruns means a cycle ended 3 ms or more late. A
 //   cycle 1-3 ms late is routine here (about every other passing attempt has one) and delays the
 //   next package by less than 5 ms: at most one missed package, which the runner tolerates. A
-//   failure without a stall (a wrong stop reason, a missed bound) fails at once, as does one
-//   whose stall hit only the runner's thread, which the server cannot see.
+//   stall that spares the cycle thread (the runner's thread or a server session not scheduled,
+//   so the watchdog misses an update) is measured by a StallProbe thread that wakes every 1 ms:
+//   a wake-up 3 ms or more late counts too. A failure without either (a wrong stop reason, a
+//   missed bound on a quiet host) fails at once.
 // - Each retry goes to stderr with the failed attempt's messages and overruns. A pass after a
 //   retry ends with a "RETRIED ... passed" line, a CTest measurement "retries" and CTest details
 //   (Test.xml, for a dashboard). CTest keeps a passing test's output in
 //   Testing/Temporary/LastTest.log, prints it with -V and writes it to --output-junit files;
 //   --output-on-failure alone shows it only for a failure.
+// Wakes every millisecond and records how late it woke: a wake-up 3 ms or more late means the
+// host did not schedule this process's threads (the runner's, the server's sessions) for that
+// long, a stall the server's cycle counters cannot see when it spares the cycle thread.
+class StallProbe {
+ public:
+  StallProbe()
+      : thread_([this] {
+          auto next = std::chrono::steady_clock::now();
+          while (!stop_.load()) {
+            next += 1ms;
+            std::this_thread::sleep_until(next);
+            const auto late = std::chrono::steady_clock::now() - next;
+            const double late_ms = std::chrono::duration<double, std::milli>(late).count();
+            if (late_ms > max_late_ms_.load()) max_late_ms_.store(late_ms);
+            if (late > 1ms) next = std::chrono::steady_clock::now();  // no catch-up burst
+          }
+        }) {}
+  ~StallProbe() {
+    stop_.store(true);
+    thread_.join();
+  }
+  double max_late_ms() const { return max_late_ms_.load(); }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::atomic<double> max_late_ms_{0.0};
+  std::thread thread_;
+};
+
 struct AttemptFailure {
   std::string where;  // file:line
   std::string message;
@@ -213,10 +244,13 @@ void with_retries(Scenario scenario) {
   for (int attempt = 1;; ++attempt) {
     ServerStats end;
     testing::TestPartResultArray results;
+    double probe_late_ms = 0.0;
     {
+      const StallProbe probe;
       const testing::ScopedFakeTestPartResultReporter reporter(
           testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &results);
       scenario(end);
+      probe_late_ms = probe.max_late_ms();
     }
     std::vector<AttemptFailure> failures;
     for (int i = 0; i < results.size(); ++i) {
@@ -225,9 +259,11 @@ void with_retries(Scenario scenario) {
       const std::string file = r.file_name() != nullptr ? r.file_name() : "?";
       failures.push_back({file + ":" + std::to_string(r.line_number()), r.message()});
     }
-    std::printf("%s attempt %d: %lld overruns (%lld slots skipped) in %lld cycles, %zu failures\n",
-                name.c_str(), attempt, end.overruns, end.skipped_periods, end.cycles,
-                failures.size());
+    std::printf(
+        "%s attempt %d: %lld overruns (%lld slots skipped) in %lld cycles, stall probe %.1f ms "
+        "late at most, %zu failures\n",
+        name.c_str(), attempt, end.overruns, end.skipped_periods, end.cycles, probe_late_ms,
+        failures.size());
     std::fflush(stdout);  // before the stderr lines below, in ctest's log
     if (failures.empty()) {
       if (attempt > 1) {
@@ -240,21 +276,23 @@ void with_retries(Scenario scenario) {
       }
       return;
     }
-    const bool stalled = end.skipped_periods > end.overruns;  // a cycle 3 ms or more late
+    // A cycle 3 ms or more late, or a thread of this process not scheduled for 3 ms or more.
+    const bool stalled = end.skipped_periods > end.overruns || probe_late_ms >= 3.0;
     if (!stalled || attempt == kAttempts) {
       if (!stalled) {
         std::fprintf(stderr,
-                     "%s: attempt %d failed without a stall of the virtual robot (%lld overruns, "
-                     "%lld slots skipped): not retried\n",
-                     name.c_str(), attempt, end.overruns, end.skipped_periods);
+                     "%s: attempt %d failed without a stall of the host (%lld overruns, %lld slots "
+                     "skipped, stall probe %.1f ms late): not retried\n",
+                     name.c_str(), attempt, end.overruns, end.skipped_periods, probe_late_ms);
       }
       for (const AttemptFailure& f : failures) ADD_FAILURE() << f.where << ": " << f.message;
       return;
     }
     std::fprintf(stderr,
-                 "RETRIED %s: attempt %d of %d failed after a stall of the virtual robot (%lld "
-                 "overruns, %lld slots skipped); its failures:\n",
-                 name.c_str(), attempt, kAttempts, end.overruns, end.skipped_periods);
+                 "RETRIED %s: attempt %d of %d failed after a stall of the host (%lld overruns, "
+                 "%lld slots skipped, stall probe %.1f ms late); its failures:\n",
+                 name.c_str(), attempt, kAttempts, end.overruns, end.skipped_periods,
+                 probe_late_ms);
     for (const AttemptFailure& f : failures)
       std::fprintf(stderr, "  %s: %s\n", f.where.c_str(), f.message.c_str());
     std::fflush(stderr);

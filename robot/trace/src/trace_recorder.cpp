@@ -1,5 +1,9 @@
 #include "robot/trace/trace_recorder.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -75,6 +79,9 @@ bool TraceRecorder::drain() {
 }
 
 void TraceRecorder::write_loop() {
+  // The writer yields to the control loop when cores are short: nice 19 for this thread only
+  // (Linux applies nice per thread). Failing to lower the priority only loses that preference.
+  setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
     wake_.wait_for(lock, drain_period_, [this] { return stop_ || flush_requested_; });
