@@ -7,6 +7,12 @@ add_test(NAME sweep_sigkill_resume
                  ${PROJECT_SOURCE_DIR}/sweeps/quick.json ${CMAKE_BINARY_DIR}/sigkill_resume)
 set_tests_properties(sweep_sigkill_resume PROPERTIES LABELS e2e RUN_SERIAL TRUE)
 
+# One writer per run folder: a --resume while the sweep still runs is refused naming its pid.
+add_test(NAME sweep_two_writers_one_folder
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/two_writers.sh $<TARGET_FILE:wabench>
+                 ${PROJECT_SOURCE_DIR}/sweeps/quick.json ${CMAKE_BINARY_DIR}/two_writers)
+set_tests_properties(sweep_two_writers_one_folder PROPERTIES LABELS e2e)
+
 # Progress (done/total, trials/s, ETA) goes to a terminal, and not to a pipe or file.
 add_test(NAME sweep_progress_on_a_terminal
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/progress_tty.sh $<TARGET_FILE:wabench>

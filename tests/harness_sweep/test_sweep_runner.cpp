@@ -1,10 +1,13 @@
 // Sweep runs: thread-count independence, resume after a torn run, shards and merge.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "harness/results/run_files.hpp"
 #include "harness/rigid_plant.hpp"
 #include "harness/sweep/sweep_runner.hpp"
 #include "harness/trial/metrics.hpp"
@@ -159,6 +162,88 @@ TEST(SweepRunner, RefusesAFolderOfAnotherConfigOrWithoutResume) {
   } catch (const cfg::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("another config"), std::string::npos);
   }
+}
+
+// Rewrites a finished run's trials.csv as `lines` (header first) and marks it incomplete.
+void tamper(const std::string& dir, const std::vector<std::string>& lines) {
+  std::ofstream out(dir + "/trials.csv", std::ios::trunc);
+  for (const auto& l : lines) out << l << '\n';
+  json m = json::parse(slurp(dir + "/manifest.json"));
+  m["completed"] = false;
+  std::ofstream(dir + "/manifest.json") << m.dump(2);
+}
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::vector<std::string> lines;
+  std::stringstream ss(slurp(path));
+  for (std::string l; std::getline(ss, l);) lines.push_back(l);
+  return lines;
+}
+
+TEST(SweepRunner, ResumeKeepsAnIdenticalDuplicateOnceAndRefusesAConflictingOne) {
+  const Sweep s;
+  const auto full = fresh_dir("dup_full");
+  run(s, full, 2);
+  const auto dup = fresh_dir("dup");
+  run(s, dup, 2);
+  auto lines = lines_of(dup + "/trials.csv");
+  tamper(dup, {lines[0], lines[1], lines[2], lines[2], lines[3]});
+  const auto r = run(s, dup, 2, /*resume=*/true);
+  EXPECT_EQ(r.resumed, 3);
+  EXPECT_EQ(slurp(dup + "/trials.csv"), slurp(full + "/trials.csv"));
+  EXPECT_EQ(slurp(dup + "/summary.json"), slurp(full + "/summary.json"));
+  EXPECT_EQ(json::parse(slurp(dup + "/summary.json"))["cells"][0]["count"], 3);
+
+  std::string conflicting = lines[2];
+  conflicting.back() = conflicting.back() == '1' ? '2' : '1';
+  tamper(dup, {lines[0], lines[1], lines[2], conflicting});
+  try {
+    run(s, dup, 2, true);
+    ADD_FAILURE() << "resumed with two different rows for one trial";
+  } catch (const cfg::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("two different rows for trial 1"), std::string::npos)
+        << e.what();
+  }
+  tamper(dup, {lines[0], "x7" + lines[1].substr(1)});
+  try {
+    run(s, dup, 2, true);
+    ADD_FAILURE() << "resumed with a garbage trial index";
+  } catch (const cfg::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("trials.csv row 1: trial index 'x7"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(SweepRunner, OneWriterPerRunFolder) {
+  const Sweep s;
+  const auto dir = fresh_dir("locked");
+  run(s, dir, 2);
+  {
+    // Another writer holds the folder (a second open file description locks apart).
+    const hs::RunFolderLock holder(dir);
+    try {
+      run(s, dir, 2, true);
+      ADD_FAILURE() << "resumed a folder another writer holds";
+    } catch (const hs::RunFolderBusy& e) {
+      EXPECT_NE(std::string(e.what()).find("(pid " + std::to_string(::getpid()) + ")"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  // A holder that dies leaves no stale lock.
+  const pid_t child = fork();
+  if (child == 0) {
+    const hs::RunFolderLock held(dir);
+    _exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_NO_THROW(run(s, dir, 2, true));
+  // --out naming a file is refused, and the file stays.
+  const std::string file = fresh_dir("a_file");
+  std::ofstream(file) << "keep me\n";
+  EXPECT_THROW(run(s, file, 2), cfg::ConfigError);
+  EXPECT_EQ(slurp(file), "keep me\n");
 }
 
 TEST(SweepRunner, ShardsMergeIntoTheUnshardedRun) {

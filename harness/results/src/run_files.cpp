@@ -1,6 +1,9 @@
 #include "harness/results/run_files.hpp"
 
+#include <fcntl.h>
 #include <openssl/evp.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -51,6 +54,38 @@ void write_json_atomic(const std::string& path, const nlohmann::json& j) {
 const BuildInfo& build_info() {
   static const BuildInfo info{WABENCH_VERSION_STRING, WABENCH_BUILD_TYPE, WABENCH_COMPILER};
   return info;
+}
+
+}  // namespace wabench::harness
+
+namespace wabench::harness {
+
+RunFolderLock::RunFolderLock(const std::string& folder) {
+  const std::string path = folder + "/.lock";
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    char pid[32] = {0};
+    const ssize_t n = ::pread(fd_, pid, sizeof pid - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK) {
+      const std::string holder = n > 0 ? std::string(pid, static_cast<std::size_t>(n)) : "?";
+      throw RunFolderBusy("run folder " + folder + " is being written by another process (pid " +
+                          holder + "); wait for it to end or choose another --out");
+    }
+    throw std::runtime_error("cannot lock " + path + ": " + std::strerror(err));
+  }
+  const std::string me = std::to_string(::getpid());
+  if (::ftruncate(fd_, 0) != 0 ||
+      ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
+    // The lock holds without the pid; only the busy message loses it.
+  }
+}
+
+RunFolderLock::~RunFolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing releases the lock
 }
 
 }  // namespace wabench::harness

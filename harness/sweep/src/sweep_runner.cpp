@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include "harness/results/run_files.hpp"
@@ -93,6 +95,20 @@ class Appender {
   std::FILE* file_;
 };
 
+// The trial index in a row's first field: a whole number in [0, trial_count), or an error
+// naming the file and the row.
+long row_index(const std::string& path, std::size_t row, const std::string& field,
+               long trial_count) {
+  long index = -1;
+  const char* end = field.data() + field.size();
+  const auto [ptr, ec] = std::from_chars(field.data(), end, index);
+  if (ec != std::errc() || ptr != end || index < 0 || index >= trial_count)
+    throw ConfigError(path + " row " + std::to_string(row + 1) + ": trial index '" + field +
+                      "' is not a trial of this sweep (0-" + std::to_string(trial_count - 1) +
+                      "); the file was edited or belongs to another run");
+  return index;
+}
+
 std::vector<std::string> timings_header() {
   return {std::begin(kTimingsHeader), std::end(kTimingsHeader)};
 }
@@ -118,6 +134,9 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
   const auto header = trials_header(spec, metric_names);
 
   std::set<long> done;
+  std::optional<RunFolderLock> folder_lock;  // held until the run ends
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw ConfigError("--out " + dir + " is a file, not a run folder");
   if (fs::exists(dir + "/manifest.json")) {
     if (!options.resume)
       throw ConfigError("run folder " + dir +
@@ -129,27 +148,52 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
     if (manifest.value("shard", "1/1") != shard)
       throw ConfigError("run folder " + dir + " holds shard " + manifest.value("shard", "?") +
                         ", not " + shard);
-    // Keep the complete rows; a row torn by a kill is dropped and its trial runs again.
+    folder_lock.emplace(dir);
+    // Keep the complete rows; a row torn by a kill is dropped and its trial runs again. A row
+    // that appears twice is kept once; two different rows for one trial are an error.
     auto trials = trace::read_csv(trials_path);
     if (trials.header != header) throw ConfigError(trials_path + " has another header");
-    for (const auto& r : trials.rows) done.insert(std::stol(r.front()));
-    std::vector<std::vector<std::string>> timing_rows;
-    if (fs::exists(timings_path)) {
-      for (auto& r : trace::read_csv(timings_path).rows)
-        if (done.count(std::stol(r.front())) != 0) timing_rows.push_back(std::move(r));
+    std::map<long, std::vector<std::string>> by_index;
+    for (std::size_t i = 0; i < trials.rows.size(); ++i) {
+      auto& r = trials.rows[i];
+      const long index = row_index(trials_path, i, r.front(), spec.trial_count());
+      const auto [it, fresh] = by_index.emplace(index, r);
+      if (!fresh && it->second != r)
+        throw ConfigError(trials_path + ": two different rows for trial " + std::to_string(index) +
+                          "; remove the wrong one or start afresh");
     }
-    write_sorted(trials_path, header, std::move(trials.rows));
+    std::vector<std::vector<std::string>> trial_rows;
+    for (auto& [index, r] : by_index) {
+      done.insert(index);
+      trial_rows.push_back(std::move(r));
+    }
+    std::map<long, std::vector<std::string>> timing_by_index;
+    if (fs::exists(timings_path)) {
+      const auto timings = trace::read_csv(timings_path);
+      for (std::size_t i = 0; i < timings.rows.size(); ++i) {
+        const long index = row_index(timings_path, i, timings.rows[i].front(), spec.trial_count());
+        if (done.count(index) != 0) timing_by_index.emplace(index, timings.rows[i]);
+      }
+    }
+    std::vector<std::vector<std::string>> timing_rows;
+    for (auto& [index, r] : timing_by_index) timing_rows.push_back(std::move(r));
+    write_sorted(trials_path, header, std::move(trial_rows));
     write_sorted(timings_path, timings_header(), std::move(timing_rows));
   } else {
     if (fs::exists(dir) && !fs::is_empty(dir))
       throw ConfigError("run folder " + dir + " exists and is not a run; choose another --out");
+
     // Built aside and renamed into place, so a kill at any moment leaves either no run folder
     // or one that --resume accepts.
     fs::path target = fs::path(dir).lexically_normal();
     if (target.filename().empty()) target = target.parent_path();  // "out/" names "out"
     const std::string partial = target.string() + ".partial";
-    fs::remove_all(partial);
+    // Locked before it is cleared: a second process starting the same --out waits for nothing
+    // and fails; the lock moves with the folder when it is renamed into place.
     fs::create_directories(partial);
+    folder_lock.emplace(partial);
+    for (const auto& entry : fs::directory_iterator(partial))
+      if (entry.path().filename() != ".lock") fs::remove_all(entry.path());
     write_json_atomic(partial + "/config.json", config);
     write_sorted(partial + "/trials.csv", header, {});
     write_sorted(partial + "/timings.csv", timings_header(), {});

@@ -2,6 +2,7 @@
 /// Files of a run folder: JSON written atomically, the config hash, the program's build identity.
 
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 
 namespace wabench::harness {
@@ -18,6 +19,28 @@ std::string config_hash(const nlohmann::json& config);
 /// Writes j (indented) to path through a temporary file and a rename, so readers never see a
 /// half-written file. Throws std::runtime_error naming the path.
 void write_json_atomic(const std::string& path, const nlohmann::json& j);
+
+/// An exclusive kernel lock (flock) on `<folder>/.lock`, held while the object lives: one writer
+/// per run folder. The kernel releases it when the holder exits or dies, so no stale lock
+/// survives a crash and a requeued task can take it again. The holder's pid is written into the
+/// file. Throws RunFolderBusy (naming the holder's pid) when another process holds it, and
+/// std::runtime_error naming the path if the file cannot be created.
+class RunFolderLock {
+ public:
+  explicit RunFolderLock(const std::string& folder);
+  ~RunFolderLock();
+  RunFolderLock(const RunFolderLock&) = delete;
+  RunFolderLock& operator=(const RunFolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+/// Another process writes the run folder.
+class RunFolderBusy : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
 
 /// What built this program.
 struct BuildInfo {
