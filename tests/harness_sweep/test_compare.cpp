@@ -26,8 +26,8 @@ std::string make_run(const std::string& name, const json& axes,
       << ",status,err_m,balanced\n";
   long index = 0;
   for (const auto& [k, err, balanced] : rows) {
-    csv << index << ',' << k << ",0," << index + 1 << ',' << k << ",ok," << err << ','
-        << balanced << '\n';
+    csv << index << ',' << k << ",0," << index + 1 << ',' << k << ",ok," << err << ',' << balanced
+        << '\n';
     ++index;
   }
   return dir.string();
@@ -48,10 +48,10 @@ std::string error_of(const std::function<void()>& f) {
 
 TEST(Compare, MatchesCellsByAxisValuesAndGivesWelchFigures) {
   // B lists its cells in the other order; k=1 differs by +1 mm, k=2 not at all.
-  const auto a = make_run("a", kAxisK,
-                          {{1, 0.001, 1}, {1, 0.0012, 1}, {1, 0.0011, 1}, {2, 0.005, 0}, {2, 0.006, 0}});
-  const auto b = make_run("b", kAxisK,
-                          {{2, 0.005, 0}, {2, 0.006, 0}, {1, 0.002, 1}, {1, 0.0022, 1}, {1, 0.0021, 1}});
+  const auto a = make_run(
+      "a", kAxisK, {{1, 0.001, 1}, {1, 0.0012, 1}, {1, 0.0011, 1}, {2, 0.005, 0}, {2, 0.006, 0}});
+  const auto b = make_run(
+      "b", kAxisK, {{2, 0.005, 0}, {2, 0.006, 0}, {1, 0.002, 1}, {1, 0.0022, 1}, {1, 0.0021, 1}});
   const auto c = hs::compare_runs(a, b);
   ASSERT_EQ(c.cells.size(), 2u);
   EXPECT_EQ(c.cells[0].axes, json({{"k", 1}}));
@@ -91,19 +91,27 @@ TEST(Compare, MismatchedOrMissingInputIsAClearError) {
   const auto a = make_run("a2", kAxisK, {{1, 0.001, 1}, {2, 0.002, 1}});
   const json other_axis = json::array({{{"path", "q"}, {"values", {1, 2}}}});
   const auto b = make_run("b2", other_axis, {{1, 0.001, 1}});
-  EXPECT_NE(error_of([&] { hs::compare_runs(a, b); }).find("mismatched sweeps"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { hs::compare_runs(a, b); }).find("mismatched sweeps"), std::string::npos);
   const auto c = make_run("c2", kAxisK, {{7, 0.001, 1}});
   EXPECT_NE(error_of([&] { hs::compare_runs(a, c); }).find("no cell"), std::string::npos);
   EXPECT_NE(error_of([&] { hs::compare_runs(a, "/nonexistent"); }).find("not a run folder"),
             std::string::npos);
   EXPECT_NE(error_of([&] { hs::compare_runs(a, a, {"nope_m"}); }).find("nope_m"),
             std::string::npos);
-  EXPECT_NE(error_of([] { hs::parse_fail_rule("err_m"); }).find("METRIC:DELTA"),
-            std::string::npos);
+  EXPECT_NE(error_of([] { hs::parse_fail_rule("err_m"); }).find("METRIC:DELTA"), std::string::npos);
   EXPECT_NE(error_of([] { hs::parse_fail_rule("err_m:1mm"); }).find("METRIC:DELTA"),
             std::string::npos);
   const auto same = hs::compare_runs(a, a);
-  EXPECT_NE(error_of([&] { hs::find_regressions(same, {{"nope_m", 0.1}}, 0.05); }).find("nope_m"),
+  EXPECT_NE(error_of([&] {
+              hs::find_regressions(same, {{"nope_m", 0.1}}, 0.05);
+            }).find("nope_m"),
+            std::string::npos);
+  // A run that is not complete, or one shard of a sweep, is refused.
+  const auto partial = make_run("partial", kAxisK, {{1, 0.001, 1}});
+  std::ofstream(fs::path(partial) / "manifest.json") << R"({"completed": false, "shard": "1/1"})";
+  EXPECT_NE(error_of([&] { hs::compare_runs(a, partial); }).find("is not complete"),
+            std::string::npos);
+  std::ofstream(fs::path(partial) / "manifest.json") << R"({"completed": true, "shard": "2/4"})";
+  EXPECT_NE(error_of([&] { hs::compare_runs(partial, a); }).find("is shard 2/4"),
             std::string::npos);
 }

@@ -49,6 +49,18 @@ Run load_run(const std::string& dir) {
     if (!fs::exists(fs::path(dir) / f))
       throw ConfigError(dir + ": not a run folder (no " + std::string(f) + ")");
   }
+  // A run still going, killed or sharded holds fewer trials than its sweep: comparing it would
+  // compare counts as much as results.
+  if (fs::exists(fs::path(dir) / "manifest.json")) {
+    const nlohmann::json m = config::read_json_file(dir + "/manifest.json");
+    if (!m.value("completed", true))
+      throw ConfigError(dir +
+                        " is not complete (manifest.json: completed false); finish it with "
+                        "wabench sweep --resume before comparing");
+    if (m.value("shard", std::string("1/1")) != "1/1")
+      throw ConfigError(dir + " is shard " + m.value("shard", std::string("?")) +
+                        " of a sweep; wabench merge its shards and compare the merged folder");
+  }
   Run run;
   run.grid_axes = grid_axes_of(config::read_json_file(dir + "/config.json"), dir + "/config.json");
   const trace::CsvTable table = trace::read_csv(dir + "/trials.csv");
@@ -92,7 +104,9 @@ std::string join(const std::vector<std::string>& v) {
   return s + "]";
 }
 
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json num(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
 
 }  // namespace
 
@@ -103,8 +117,8 @@ Comparison compare_runs(const std::string& dir_a, const std::string& dir_b,
   const std::set<std::string> axes_a(a.grid_axes.begin(), a.grid_axes.end());
   const std::set<std::string> axes_b(b.grid_axes.begin(), b.grid_axes.end());
   if (axes_a != axes_b) {
-    throw ConfigError("mismatched sweeps: " + dir_a + " has grid axes " + join(a.grid_axes) +
-                      ", " + dir_b + " has " + join(b.grid_axes));
+    throw ConfigError("mismatched sweeps: " + dir_a + " has grid axes " + join(a.grid_axes) + ", " +
+                      dir_b + " has " + join(b.grid_axes));
   }
   std::vector<std::string> names = metrics;
   if (names.empty()) {
@@ -114,9 +128,8 @@ Comparison compare_runs(const std::string& dir_a, const std::string& dir_b,
   for (const auto& m : names) {
     for (const Run* r : {&a, &b}) {
       if (std::find(r->metrics.begin(), r->metrics.end(), m) == r->metrics.end()) {
-        throw ConfigError("--metric " + m + ": not a column of " +
-                          (r == &a ? dir_a : dir_b) + "/trials.csv (metrics: " +
-                          join(r->metrics) + ")");
+        throw ConfigError("--metric " + m + ": not a column of " + (r == &a ? dir_a : dir_b) +
+                          "/trials.csv (metrics: " + join(r->metrics) + ")");
       }
     }
   }
@@ -199,8 +212,12 @@ std::vector<Regression> find_regressions(const Comparison& comparison,
 }
 
 json to_json(const Comparison& c, const std::vector<Regression>& regressions) {
-  json out = {{"a", c.dir_a}, {"b", c.dir_b}, {"grid_axes", c.grid_axes},
-              {"cells", json::array()}, {"only_in_a", c.only_in_a}, {"only_in_b", c.only_in_b}};
+  json out = {{"a", c.dir_a},
+              {"b", c.dir_b},
+              {"grid_axes", c.grid_axes},
+              {"cells", json::array()},
+              {"only_in_a", c.only_in_a},
+              {"only_in_b", c.only_in_b}};
   for (const auto& cell : c.cells) {
     json metrics = json::object();
     for (const auto& m : cell.metrics) {
