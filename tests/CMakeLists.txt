@@ -39,6 +39,7 @@ endif()
 add_subdirectory(harness_world)
 add_subdirectory(harness_virtual_robot)
 add_subdirectory(tools)
+add_subdirectory(cli)
 
 # `unit_tests` builds every program labelled unit, so the sanitizer stage of .ci/run runs them
 # all without a list of its own.

@@ -4,14 +4,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "controller/number_text.hpp"
+
 namespace wabench::controller {
 namespace {
 
 [[noreturn]] void reject(const std::string& field, double value, const char* expected) {
-  std::ostringstream msg;
-  msg.precision(17);
-  msg << "invalid controller parameter " << field << " = " << value << ": expected " << expected;
-  throw std::invalid_argument(msg.str());
+  throw std::invalid_argument("invalid controller parameter " + field + " = " + number_text(value) +
+                              ": expected " + expected);
 }
 
 void finite(const std::string& field, double v) {

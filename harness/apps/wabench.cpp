@@ -5,12 +5,15 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <tuple>
+#include <utility>
 
 #include "harness/results/stats.hpp"
 #include "harness/sweep/compare.hpp"
@@ -76,6 +79,23 @@ std::string default_out(const std::string& config_path) {
   const std::time_t now = std::time(nullptr);
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
   return "results/" + fs::path(config_path).stem().string() + "_" + stamp;
+}
+
+// "K/N" with whole numbers 1 <= K <= N.
+std::pair<int, int> parse_shard(const std::string& text) {
+  int k = 0;
+  int n = 0;
+  const char* end = text.data() + text.size();
+  const auto [after_k, ek] = std::from_chars(text.data(), end, k);
+  bool ok = ek == std::errc() && after_k != end && *after_k == '/';
+  if (ok) {
+    const auto [after_n, en] = std::from_chars(after_k + 1, end, n);
+    ok = en == std::errc() && after_n == end && k >= 1 && k <= n;
+  }
+  if (!ok)
+    throw wabench::config::ConfigError("--shard '" + text +
+                                       "': expected K/N with whole numbers 1 <= K <= N, e.g. 2/8");
+  return {k, n};
 }
 
 bool is_sweep(const json& j) {
@@ -250,10 +270,10 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   sweep->add_option("--out", out_dir, "run folder (default results/<config>_<time>)");
-  sweep->add_option("--threads", threads, "threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  sweep->add_option("--threads", threads, "threads (default 0: all cores)")
+      ->check(CLI::Range(0, 4096));
   sweep->add_option("--trials", trials, "trials per cell (overrides the config)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000000));
   sweep->add_flag("--resume", resume, "continue a killed run in --out");
   sweep->add_option("--shard", shard, "run shard K of N (K/N)");
   sweep->add_flag("--quiet", quiet, "no summary table");
@@ -287,13 +307,18 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   bench->add_option("--trials", bench_trials, "trials per run (default 20)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000000));
   bench->add_option("--threads", thread_counts, "thread counts (default 1 2)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 4096));
   bench->add_option("--repetitions", repetitions, "interleaved runs per thread count (default 3)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 10000));
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; a bad option or argument exits 2, like a bad config.
+    return app.exit(e) == 0 ? 0 : kExitConfigError;
+  }
   if (serve.chosen()) return serve.run();
 
   try {
@@ -341,11 +366,7 @@ int main(int argc, char** argv) {
     } else {
       if (trials > 0) config["trials_per_cell"] = trials;
       spec = hs::parse_sweep(config, base_dir.empty() ? "." : base_dir, hs::resolve_trial_config);
-      const auto slash = shard.find('/');
-      if (slash == std::string::npos)
-        throw wabench::config::ConfigError("--shard: expected K/N, got " + shard);
-      options.shard_index = std::stoi(shard.substr(0, slash));
-      options.shard_count = std::stoi(shard.substr(slash + 1));
+      std::tie(options.shard_index, options.shard_count) = parse_shard(shard);
       options.threads = threads;
       options.resume = resume;
       effective = config;

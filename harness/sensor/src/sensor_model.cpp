@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "controller/number_text.hpp"
 #include "robot/config/json_fields.hpp"
 
 namespace wabench::harness {
@@ -13,10 +14,8 @@ namespace {
 // ---- validation ------------------------------------------------------------------------------
 
 [[noreturn]] void reject(const char* field, double value, const char* expected) {
-  std::ostringstream msg;
-  msg.precision(17);
-  msg << "invalid sensor parameter " << field << " = " << value << ": expected " << expected;
-  throw std::invalid_argument(msg.str());
+  throw std::invalid_argument(std::string("invalid sensor parameter ") + field + " = " +
+                              controller::number_text(value) + ": expected " + expected);
 }
 
 void non_negative(const char* field, double v) {

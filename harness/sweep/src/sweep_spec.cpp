@@ -5,6 +5,7 @@
 #include <numeric>
 #include <random>
 
+#include "controller/number_text.hpp"
 #include "harness/sweep/json_path.hpp"
 #include "robot/config/json_fields.hpp"
 
@@ -84,7 +85,13 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
   if (j.contains("base") == j.contains("base_file"))
     throw ConfigError("sweep: give exactly one of \"base\" and \"base_file\"");
   nlohmann::json base = j.contains("base") ? j.at("base") : nlohmann::json();
+  if (j.contains("description") && !j.at("description").is_string())
+    throw ConfigError("invalid value at sweep.description: got " + j.at("description").dump() +
+                      ", expected a string");
   if (j.contains("base_file")) {
+    if (!j.at("base_file").is_string())
+      throw ConfigError("invalid value at sweep.base_file: got " + j.at("base_file").dump() +
+                        ", expected a file name (string)");
     const std::string file = j.at("base_file").get<std::string>();
     base = config::read_json_file(file.rfind('/', 0) == 0 ? file : base_dir + "/" + file);
   }
@@ -142,6 +149,10 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
       ++kinds;
       axis.kind = AxisKind::kUniform;
       std::tie(axis.a, axis.b) = pair_of(a.at("uniform"), where + ".uniform");
+      if (!(axis.a <= axis.b))
+        throw ConfigError(where + ".uniform: got [" + controller::number_text(axis.a) + ", " +
+                          controller::number_text(axis.b) +
+                          "], expected [low, high] with low <= high");
     }
     if (a.contains("log_uniform")) {
       ++kinds;
@@ -149,6 +160,10 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
       std::tie(axis.a, axis.b) = pair_of(a.at("log_uniform"), where + ".log_uniform");
       if (!(axis.a > 0.0 && axis.b > 0.0))
         throw ConfigError(where + ".log_uniform: bounds must be > 0");
+      if (!(axis.a <= axis.b))
+        throw ConfigError(where + ".log_uniform: got [" + controller::number_text(axis.a) + ", " +
+                          controller::number_text(axis.b) +
+                          "], expected [low, high] with low <= high");
     }
     if (a.contains("normal")) {
       ++kinds;
@@ -161,8 +176,13 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
     spec.axes.push_back(axis);
   }
   if (j.contains("trace_trials")) {
+    if (!j.at("trace_trials").is_array())
+      throw ConfigError("invalid value at sweep.trace_trials: expected an array of trial indices");
     for (const auto& t : j.at("trace_trials")) {
-      if (!t.is_number_integer()) throw ConfigError("sweep.trace_trials: expected integers");
+      if (!t.is_number_integer() || t.get<long long>() < 0 ||
+          t.get<long long>() >= spec.trial_count())
+        throw ConfigError("invalid value at sweep.trace_trials: got " + t.dump() +
+                          ", expected trial indices 0-" + std::to_string(spec.trial_count() - 1));
       spec.trace_trials.push_back(t.get<long>());
     }
   }

@@ -56,7 +56,12 @@ void take_from_controller(const nlohmann::json& j, const char* scene_key, T& sce
 TrialConfig trial_config_from_json(const nlohmann::json& j) {
   config::check_trial_config_sections(j, "the trial config");
   TrialConfig c;
-  if (j.contains("description")) c.description = j.at("description").get<std::string>();
+  if (j.contains("description")) {
+    if (!j.at("description").is_string())
+      throw config::ConfigError("invalid value at description: got " + j.at("description").dump() +
+                                ", expected a string");
+    c.description = j.at("description").get<std::string>();
+  }
   if (j.contains("scene")) {
     config::JsonReader reader(j.at("scene"), "scene");
     visit(reader, c.scene);
@@ -73,9 +78,11 @@ TrialConfig trial_config_from_json(const nlohmann::json& j) {
   try {
     c.scene.validate();
   } catch (const std::invalid_argument& e) {
-    throw config::ConfigError(
-        std::string(e.what()) +
-        " (in scene; control_period_s is controller.safety.nominal_period_s)");
+    const std::string what = e.what();
+    throw config::ConfigError(what + (what.find("control_period_s") != std::string::npos
+                                          ? " (in scene; control_period_s is "
+                                            "controller.safety.nominal_period_s)"
+                                          : " (in scene)"));
   }
   c.sensor = sensor_params_from_json(j.value("sensor", nlohmann::json::object()));
   if (j.contains("trial")) {

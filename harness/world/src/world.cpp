@@ -14,11 +14,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "controller/number_text.hpp"
 #include "harness/analysis/grasp_friction.hpp"
 #include "robot/model/ur5e_kinematics.hpp"
 #include "urdf_tree.hpp"
@@ -114,10 +116,14 @@ Eigen::Matrix3d point_inertia(double mass_kg, const Eigen::Vector3d& d) {
 }
 
 std::string value_text(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
+  return controller::number_text(v);
+}
+
+// A derived limit (0.45 x 0.04 = 0.018000000000000002) to 6 significant digits.
+std::string rounded_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
 }
 
 void require(bool ok, const std::string& field, double value, const std::string& expected) {
@@ -205,7 +211,7 @@ void WorldParams::validate() const {
     require(std::isfinite(payload.com_offset_block_m[i]) &&
                 std::abs(payload.com_offset_block_m[i]) <= limit,
             "payload.com_offset_block_m[" + std::to_string(i) + "]", payload.com_offset_block_m[i],
-            "within 90 % of the half extent");
+            "within 90 % of the half extent: |value| <= " + rounded_text(limit) + " m");
   }
   require(std::isfinite(payload.grasp_point_m) &&
               std::abs(payload.grasp_point_m) <= 0.5 * payload.size_m.x(),

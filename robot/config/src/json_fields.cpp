@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <vector>
 
 namespace wabench::config {
 
@@ -81,11 +83,43 @@ void JsonReader::read(const nlohmann::json& j, std::string& v, const std::string
 nlohmann::json read_json_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError("cannot open config file " + path);
+  // A key given twice in one object would silently keep the last value: refuse it, naming
+  // its path. Per open object: the keys seen and the key being read.
+  struct Level {
+    std::set<std::string> keys;
+    std::string key;
+  };
+  std::vector<Level> levels;
+  std::string duplicate;
+  const auto path_of = [&levels](const std::string& last) {
+    std::string p;
+    for (const Level& l : levels)
+      if (!l.key.empty() && &l != &levels.back()) p += l.key + ".";
+    return p + last;
+  };
+  const nlohmann::json::parser_callback_t check = [&](int, nlohmann::json::parse_event_t event,
+                                                      nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    if (event == E::object_start) levels.emplace_back();
+    if (event == E::object_end && !levels.empty()) levels.pop_back();
+    if (event == E::key && !levels.empty()) {
+      const std::string key = parsed.get<std::string>();
+      if (!levels.back().keys.insert(key).second && duplicate.empty()) duplicate = path_of(key);
+      levels.back().key = key;
+    }
+    return true;
+  };
+  nlohmann::json j;
   try {
-    return nlohmann::json::parse(in, nullptr, true, /*ignore_comments=*/false);
-  } catch (const nlohmann::json::parse_error& e) {
+    j = nlohmann::json::parse(in, check, true, /*ignore_comments=*/false);
+  } catch (const nlohmann::json::exception& e) {
+    // Syntax errors name the line; a number too large for a double (1e999) is one too.
     throw ConfigError("config file " + path + " is not valid JSON: " + e.what());
   }
+  if (!duplicate.empty())
+    throw ConfigError("config file " + path + ": key " + duplicate +
+                      " is given twice; give each key once");
+  return j;
 }
 
 }  // namespace wabench::config

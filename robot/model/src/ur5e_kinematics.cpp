@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "controller/number_text.hpp"
+
 namespace wabench::robot {
 namespace {
 
@@ -27,10 +29,9 @@ constexpr DhRow dh(std::size_t joint) {
 template <typename Derived>
 std::string format_values(const Eigen::DenseBase<Derived>& values) {
   std::ostringstream out;
-  out.precision(17);
   out << '[';
   for (Eigen::Index i = 0; i < values.size(); ++i) {
-    out << (i > 0 ? ", " : "") << values(i);
+    out << (i > 0 ? ", " : "") << controller::number_text(values(i));
   }
   out << ']';
   return out.str();

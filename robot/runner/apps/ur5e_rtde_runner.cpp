@@ -43,7 +43,12 @@ int main(int argc, char** argv) {
   app.add_option("--realtime-priority", options.realtime_priority,
                  "SCHED_FIFO priority 1-99 for the control loop (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; a bad option or a missing config file exits 2, like a bad config.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
 
   wabench::controller::ControllerParams controller;
   wabench::runner::RunnerParams runner;

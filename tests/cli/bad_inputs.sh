@@ -1,0 +1,76 @@
+#!/bin/sh
+# Every bad input exits 2 with a message naming the file, key path or option, what was given and
+# what is allowed. One row per bad input: name | expected text | command (run in WORK).
+# Usage: bad_inputs.sh WABENCH RUNNER SWEEPS_DIR WORK
+set -u
+wabench=$1
+runner=$2
+sweeps=$3
+work=$4
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+
+# Inputs the rows use.
+printf '{"trial": {"seed": 1e999}}' > big_number.json
+printf '{"description": 5}' > description.json
+printf '{"controller": {"gripper": {"grip_force_N": 50, "grip_force_N": 60}}}' > duplicate.json
+printf '{"scene": {"payload": {"com_offset_block_m": [0, 0.04, 0]}}}' > com_outside.json
+printf '{"base_file": 3, "axes": []}' > base_file.json
+printf '{"base_file": "%s/paper_representative.json", "trials_per_cell": 2, "trace_trials": [99]}' \
+  "$sweeps" > trace_trials.json
+printf '{"base_file": "%s/paper_representative.json", "axes": [{"path": "controller.com.window_s", "uniform": [2, 1]}]}' \
+  "$sweeps" > uniform.json
+printf '{"runner": {"frequency_hz": 250}}' > frequency.json
+printf 'not a folder\n' > a_file
+"$wabench" sweep "$sweeps/quick.json" --trials 1 --out done --quiet > /dev/null 2>&1 || exit 1
+cp -r done garbage_index
+sed -i '2s/^[0-9]*/x7/' garbage_index/trials.csv
+sed -i 's/"completed": true/"completed": false/' garbage_index/manifest.json
+cp -r done incomplete
+sed -i 's/"completed": true/"completed": false/' incomplete/manifest.json
+
+fail=0
+rows=0
+check() {
+  name=$1
+  expected=$2
+  shift 2
+  rows=$((rows + 1))
+  out=$("$@" 2>&1)
+  rc=$?
+  if [ "$rc" -ne 2 ]; then
+    echo "FAIL $name: exit $rc, expected 2"
+    echo "$out" | head -3
+    fail=$((fail + 1))
+  elif ! printf '%s' "$out" | grep -qF -- "$expected"; then
+    echo "FAIL $name: the message lacks '$expected':"
+    echo "$out" | head -3
+    fail=$((fail + 1))
+  else
+    echo "ok   $name: $(printf '%s' "$out" | grep -F -- "$expected" | head -1)"
+  fi
+}
+
+check missing_config_run "config: File does not exist: nope.json" "$wabench" run nope.json
+check missing_config_sweep "config: File does not exist: nope.json" "$wabench" sweep nope.json
+check missing_config_runner "config: File does not exist: nope.json" "$runner" nope.json
+check shard_letters "--shard 'a/b': expected K/N" "$wabench" sweep "$sweeps/quick.json" --shard a/b --out s1
+check shard_trailing "--shard '1/2x': expected K/N" "$wabench" sweep "$sweeps/quick.json" --shard 1/2x --out s2
+check shard_above "--shard '3/2': expected K/N" "$wabench" sweep "$sweeps/quick.json" --shard 3/2 --out s3
+check threads_negative "--threads: Value -1 not in range 0 to 4096" "$wabench" sweep "$sweeps/quick.json" --threads -1
+check trials_zero "--trials: Value 0 not in range 1 to 100000000" "$wabench" sweep "$sweeps/quick.json" --trials 0
+check number_overflow "big_number.json is not valid JSON" "$wabench" run big_number.json --out s4
+check description_type "invalid value at description: got 5, expected a string" "$wabench" run description.json --out s5
+check base_file_type "invalid value at sweep.base_file: got 3" "$wabench" sweep base_file.json --out s6
+check duplicate_key "key controller.gripper.grip_force_N is given twice" "$wabench" run duplicate.json --out s7
+check trace_trials_range "sweep.trace_trials: got 99, expected trial indices 0-1" "$wabench" sweep trace_trials.json --out s8
+check uniform_reversed "sweep.axes[0].uniform: got [2, 1], expected [low, high] with low <= high" "$wabench" sweep uniform.json --out s9
+check com_outside_block "payload.com_offset_block_m[1]: got 0.04, expected within 90 % of the half extent: |value| <= 0.018 m" "$wabench" run com_outside.json --out s10
+check garbage_index "trials.csv row 1: trial index 'x7' is not a trial of this sweep" "$wabench" sweep "$sweeps/quick.json" --trials 1 --out garbage_index --resume --quiet
+check out_is_a_file "--out a_file is a file, not a run folder" "$wabench" sweep "$sweeps/quick.json" --trials 1 --out a_file
+check compare_incomplete "incomplete is not complete" "$wabench" compare done incomplete
+check runner_frequency "runner.frequency_hz = 250 contradicts controller.safety.nominal_period_s = 0.002" "$runner" frequency.json
+check serve_controller_version "--controller-version 'five': expected MAJOR.MINOR.BUGFIX" "$wabench" serve "$sweeps/virtual_ur5e.json" --port-rtde 0 --port-script 0 --controller-version five
+
+[ "$(cat a_file)" = "not a folder" ] || { echo "FAIL: --out a_file changed the file"; fail=$((fail + 1)); }
+echo "$((rows - fail)) passed, $fail failed"
+[ "$fail" -eq 0 ]
