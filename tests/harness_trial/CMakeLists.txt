@@ -19,7 +19,7 @@ add_test(NAME wabench_bad_config
          COMMAND sh -c "echo '{\"scene\": {\"bar_widht_m\": 0.02}}' > '${CMAKE_BINARY_DIR}/bad_config.json'; '$<TARGET_FILE:wabench>' run '${CMAKE_BINARY_DIR}/bad_config.json' --out '${CMAKE_BINARY_DIR}/scenarios/bad'; test $? -eq 2")
 set_tests_properties(wabench_bad_config PROPERTIES LABELS e2e)
 
-# Issue 4's acceptance: the four scenarios at seeds 1-10 (sweeps/acceptance), then every row
+# The paper's acceptance: the four scenarios at seeds 1-10 (sweeps/acceptance), then every row
 # checked against its criterion.
 foreach(scenario paper_representative paper_nominal paper_stacking compensation_off)
   add_test(NAME acceptance_run_${scenario}

@@ -1,4 +1,4 @@
-// Issue 4's acceptance on the run folders of sweeps/acceptance/*.json (the four scenarios with
+// The paper's acceptance on the run folders of sweeps/acceptance/*.json (the four scenarios with
 // the ur5e sensor preset at seeds 1-10), written by the acceptance_run_* tests before these run.
 #include <gtest/gtest.h>
 
@@ -89,8 +89,7 @@ TEST(Acceptance, StackingBalancesEveryLayerWithTheImplementedComNearTheActual) {
     for (int n = 0; n < layers; ++n) {
       const std::string p = "layer" + std::to_string(n) + "_";
       EXPECT_EQ(run.value(i, p + "balanced"), 1.0) << "seed " << seed << " layer " << n;
-      EXPECT_NEAR(run.value(i, p + "implemented_com_x_m"), run.value(i, p + "actual_com_x_m"),
-                  3e-3)
+      EXPECT_NEAR(run.value(i, p + "implemented_com_x_m"), run.value(i, p + "actual_com_x_m"), 3e-3)
           << "seed " << seed << " layer " << n;
     }
   }

@@ -5,8 +5,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <thread>
 #include <string>
+#include <thread>
 
 #include "harness/virtual_robot/fault_schedule.hpp"
 #include "harness/virtual_robot/rigid_plant_backend.hpp"

@@ -299,7 +299,7 @@ void with_retries(Scenario scenario) {
   }
 }
 
-// Cycles to decelerate from v at a, plus the 3 the issue allows.
+// Cycles to decelerate from v at a, plus 3: detection, the command's trip, one cycle of slack.
 long stop_bound_cycles(double v, double a) {
   return static_cast<long>(std::ceil(v / a / kDt)) + 3;
 }

@@ -42,13 +42,13 @@ SensorParams ideal_preset() {
   return p;
 }
 
-// The UR5e's built-in wrist sensor (shared/reference/ur5e.md, estimation.md).
+// The UR5e's built-in wrist sensor, from published measurements of it where they exist.
 SensorParams ur5e_preset() {
   SensorParams p;
   // Static white noise on ft_raw_wrench measured on a UR5e: about 0.1 N sigma. It is also the
   // "moderate" force level of a published inertial-identification benchmark.
   p.force_noise_std_N = 0.1;
-  // No UR5e torque-noise measurement in the references: the same benchmark's moderate level,
+  // No published UR5e torque-noise measurement: the same benchmark's moderate level,
   // which keeps the measured force noise's ratio (0.1 N over a 5 cm lever).
   p.torque_noise_std_Nm = 0.005;
   // Datasheet accuracy +-4.0 N read as 2 sigma. The controller tares before each grasp, so
@@ -69,7 +69,7 @@ SensorParams ur5e_preset() {
   // Datasheet measuring range of the UR5e wrist sensor.
   p.force_range_N = 50.0;
   p.torque_range_Nm = 10.0;
-  // No UR accelerometer figure in the references: the benchmark's moderate acceleration level.
+  // No published UR accelerometer figure: the benchmark's moderate acceleration level.
   p.accel_noise_std_m_per_s2 = 0.05;
   // No published figure either; a bias here goes straight into the mass estimate (eq. 8), so
   // it is a sweep parameter rather than a default.

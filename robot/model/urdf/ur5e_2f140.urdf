@@ -2,10 +2,10 @@
 <!--
   UR5e with its built-in wrist F/T sensor and a Robotiq 2F-140-class parallel gripper.
 
-  Arm: written for this project from the numbers in shared/reference/ur5e.md (UR's published DH
-  parameters and link dynamics, as carried in UniversalRobots/Universal_Robots_ROS2_Description,
-  config/ur5e/*.yaml), laid out like that description's ur_macro.xacro: the same link and joint
-  names, joint origins (nominal DH values, no calibration residue) and inertial frames.
+  Arm: written for this project from UR's published DH parameters and link dynamics (as carried
+  in UniversalRobots/Universal_Robots_ROS2_Description, config/ur5e/*.yaml), laid out like that
+  description's ur_macro.xacro: the same link and joint names, joint origins (nominal DH values,
+  no calibration residue) and inertial frames.
   Frames:
     base_link  REP-103 root (x forward).
     base       the UR controller's Base frame, the one RTDE poses are in = standard DH frame 0;

@@ -353,7 +353,7 @@ struct LinkInertial {
 };
 
 TEST_F(Ur5eUrdf, ArmLinkInertialsMatchTheReference) {
-  // shared/reference/ur5e.md, "Link dynamics".
+  // Universal Robots' published UR5e link dynamics (mass, CoM, inertia per link).
   const std::vector<LinkInertial> expected{
       {"shoulder_link",
        3.761,

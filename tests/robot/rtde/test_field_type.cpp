@@ -12,7 +12,7 @@ struct Expected {
   std::size_t size;
 };
 
-// Independent copy of the table in the reference notes, so a typo in the library shows up here.
+// Independent copy of the RTDE guide's type table, so a typo in the library shows up here.
 constexpr Expected kExpected[] = {
     {FieldType::kBool, "BOOL", 1},
     {FieldType::kUint8, "UINT8", 1},

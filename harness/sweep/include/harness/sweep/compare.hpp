@@ -24,8 +24,8 @@ struct CellComparison {
 
 struct Comparison {
   std::string dir_a, dir_b;
-  std::vector<std::string> grid_axes;  ///< config paths, shared by both runs
-  std::vector<CellComparison> cells;   ///< in A's cell order
+  std::vector<std::string> grid_axes;                ///< config paths, shared by both runs
+  std::vector<CellComparison> cells;                 ///< in A's cell order
   std::vector<nlohmann::json> only_in_a, only_in_b;  ///< axes of unmatched cells
 };
 

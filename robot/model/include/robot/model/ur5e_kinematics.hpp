@@ -3,8 +3,8 @@
 /// frame 0; the ROS `base_link` is `base` turned by pi about z). The flange frame is DH frame 6 =
 /// URDF `tool0` = RTDE's tool flange; the UR5e's wrist F/T sensor frame coincides with it.
 ///
-/// Standard DH: T_{i-1,i} = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i), values from
-/// shared/reference/ur5e.md (UR's published nominal parameters, no per-robot calibration).
+/// Standard DH: T_{i-1,i} = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i), with Universal Robots' published
+/// nominal UR5e parameters (no per-robot calibration).
 ///
 /// Real-time safety: everything here uses fixed-size Eigen types and std::array and never
 /// allocates. Errors: a function throws std::invalid_argument (whose message allocates) only for a
