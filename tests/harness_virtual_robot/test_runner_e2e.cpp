@@ -1,7 +1,7 @@
 // ur5e_rtde_runner against `wabench serve` as separate processes over loopback, as a user runs
 // them: the representative pick-and-place (sweeps/virtual_ur5e.json, which is
 // sweeps/paper_representative.json plus a runner section) completes, and with the ideal sensor
-// and the same seed its horizontal CoM estimate agrees with `wabench run`'s within 1 mm, the
+// and the same seed its horizontal CoM estimate agrees with `wabench run`'s within 0.03 mm, the
 // register round trip measured from the runner's trace and modelled as
 // trial.command_latency_cycles. Also: a fault from `wabench serve --fault` and the setup faults
 // end the runner with a non-zero exit and a message, before anything is commanded.
@@ -157,7 +157,8 @@ TEST(RunnerEndToEnd, RepresentativeTaskAgreesWithWabenchRun) {
       round_trip, 1e3 * last_value(rt, "com_used_x_m"), 1e3 * last_value(rt, "com_used_y_m"),
       1e3 * last_value(st, "com_used_x_m"), 1e3 * last_value(st, "com_used_y_m"),
       1e3 * std::hypot(dx, dy));
-  EXPECT_LE(std::hypot(dx, dy), 1e-3);
+  // Measured 0.0047 and 0.0056 mm; 0.03 mm leaves room for a round trip that varies a cycle.
+  EXPECT_LE(std::hypot(dx, dy), 3e-5);
 
   // The physics' verdict on the placement agrees too.
   const trace::CsvTable trials = trace::read_csv(dir + "/run/trials.csv");

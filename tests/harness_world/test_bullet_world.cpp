@@ -149,8 +149,10 @@ HoldResult static_hold(const HoldCase& c, const WorldParams& base) {
 void expect_wrench_near(const Vector6d& simulated, const Vector6d& analytic, const char* name) {
   const double f_err = (simulated.head<3>() - analytic.head<3>()).norm();
   const double t_err = (simulated.tail<3>() - analytic.tail<3>()).norm();
-  const double f_tol = 0.005 * analytic.head<3>().norm() + 0.01;
-  const double t_tol = 0.01 * analytic.tail<3>().norm() + 0.001;
+  // The largest errors measured over the settings and poses are 7.0e-6 N and 1.4e-6 N m
+  // (multibody arm, 2 ms); the bounds keep a margin of about 3x. The physics is deterministic.
+  const double f_tol = 2e-5;
+  const double t_tol = 5e-6;
   std::printf(
       "%-18s %-28s |f| %8.4f N err %.2e N (tol %.2e) |tau| %7.4f N m err %.2e N m (tol %.2e)\n",
       setting_label().c_str(), name, analytic.head<3>().norm(), f_err, f_tol,
@@ -290,7 +292,8 @@ TEST_P(BulletWorldPhysics, SpeedlTracksConstantTwist) {
 
 // Newton-Euler part of the reading: while speedl ramps a pure translation at 2 m/s^2 the
 // wrench is -m s per body (s = a - g, from the true specific force), and the accelerometer reads
-// s. Averaged over the ramp, within 1 % + 0.02 N and 1 % + 0.002 N m.
+// s. Averaged over the ramp, within 5e-3 N and 1e-3 N m (measured at most 3.3e-3 N and
+// 6.7e-4 N m, multibody arm at 2 ms).
 TEST_P(BulletWorldPhysics, AcceleratingTranslationMatchesNewtonEuler) {
   WorldParams params = params_for(GetParam());
   params.start_tcp_position_base_m = Eigen::Vector3d(0.1, 0.50, 0.25);
@@ -330,8 +333,8 @@ TEST_P(BulletWorldPhysics, AcceleratingTranslationMatchesNewtonEuler) {
   const double t_err = (sim.tail<3>() - an.tail<3>()).norm();
   std::printf("%-18s ramp: wrench err |f| %.2e N of %.3f, |tau| %.2e N m of %.4f\n",
               setting_label().c_str(), f_err, an.head<3>().norm(), t_err, an.tail<3>().norm());
-  EXPECT_LE(f_err, 0.01 * an.head<3>().norm() + 0.02);
-  EXPECT_LE(t_err, 0.01 * an.tail<3>().norm() + 0.002);
+  EXPECT_LE(f_err, 5e-3);
+  EXPECT_LE(t_err, 1e-3);
 }
 
 // Under a back-and-forth acceleration profile, the dynamic part of the wrench (minus its static
