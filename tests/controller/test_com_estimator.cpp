@@ -105,8 +105,10 @@ TEST(ComEstimator, EmptyAccumulatorIsUnobservable) {
 }
 
 TEST(ComEstimator, TorqueNoiseReachesTheCramerRaoBound) {
-  // Forces known exactly, white torque noise sigma: least squares is efficient, so the
-  // empirical covariance over many draws equals sigma^2 (A^T A)^-1.
+  // Forces known exactly, white torque noise sigma, no bias or drift term in the estimator (the
+  // plain system): least squares is efficient, so the empirical covariance over many draws
+  // equals the Cramer-Rao bound sigma^2 (A^T A)^-1, and so must the covariance the library
+  // reports for each draw.
   const int kDraws = 1000;
   const int kSamples = 200;
   const double sigma = 0.01;
@@ -121,21 +123,25 @@ TEST(ComEstimator, TorqueNoiseReachesTheCramerRaoBound) {
   std::normal_distribution<double> noise(0.0, sigma);
   Vec3 sum = Vec3::Zero();
   Vec3 sum2 = Vec3::Zero();
+  Eigen::Matrix3d reported = Eigen::Matrix3d::Zero();
   for (int d = 0; d < kDraws; ++d) {
     ctl::ComAccumulator acc;
     for (const auto& fk : f) acc.add(fk, r.cross(fk) + Vec3(noise(rng), noise(rng), noise(rng)));
     const auto s = ctl::solve_com(acc, sigma, 1.0);
     ASSERT_EQ(s.rank, 3) << "seed " << seed << " draw " << d;
+    reported = s.covariance_m2;
     const Vec3 e = s.r_m - r;
     sum += e;
     sum2 += e.cwiseProduct(e);
   }
   const Vec3 mean = sum / kDraws;
   const Vec3 var = sum2 / kDraws - mean.cwiseProduct(mean);
+  EXPECT_LT((reported - crb).norm(), 1e-9 * crb.norm()) << "reported covariance vs the bound";
   for (int i = 0; i < 3; ++i) {
-    const double bound = crb(i, i);
-    EXPECT_NEAR(var[i] / bound, 1.0, 0.2) << "component " << i << " seed " << seed;
-    EXPECT_LT(std::abs(mean[i]), 3.0 * std::sqrt(bound / kDraws)) << "component " << i;
+    // 1000 draws: the sample variance is within 20 % of the truth with margin (its relative
+    // std is sqrt(2 / 1000) = 4.5 %).
+    EXPECT_NEAR(var[i] / reported(i, i), 1.0, 0.2) << "component " << i << " seed " << seed;
+    EXPECT_LT(std::abs(mean[i]), 3.0 * std::sqrt(reported(i, i) / kDraws)) << "component " << i;
   }
 }
 

@@ -1,6 +1,8 @@
 // The control step allocates no heap memory: global operator new is counted around it.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include "allocation_counter.hpp"
 #include "controller/controller.hpp"
 #include "harness/rigid_plant.hpp"
@@ -37,9 +39,34 @@ TEST(ControllerStep, AllocatesNothingThroughTheWholeTask) {
   EXPECT_EQ(allocations, 0) << "over " << steps << " steps";
 }
 
-TEST(ControllerStep, TheCounterSeesAnAllocation) {
+TEST(ControllerStep, TheCounterSeesEveryKindOfAllocation) {
+  {
+    const CountAllocations counter;
+    int* volatile probe = new int(3);  // volatile: the pair cannot be elided
+    delete probe;
+    EXPECT_EQ(counter.count(), 1);
+  }
+  {
+    // Over-aligned new (Eigen's aligned types, alignas) goes through its own operator.
+    struct alignas(64) Wide {
+      double v[8];
+    };
+    const CountAllocations counter;
+    Wide* volatile probe = new Wide();
+    delete probe;
+    EXPECT_EQ(counter.count(), 1);
+  }
+  if (!CountAllocations::counts_c_allocator()) GTEST_SKIP() << "C allocator not interposed here";
   const CountAllocations counter;
-  int* volatile probe = new int(3);  // volatile: the pair cannot be elided
-  delete probe;
-  EXPECT_EQ(counter.count(), 1);
+  void* volatile a = std::malloc(16);
+  void* volatile b = std::calloc(4, 8);
+  void* volatile c = std::realloc(a, 64);
+  void* d = nullptr;
+  EXPECT_EQ(posix_memalign(&d, 64, 128), 0);
+  void* volatile e = std::aligned_alloc(64, 128);
+  std::free(c);
+  std::free(b);
+  std::free(d);
+  std::free(e);
+  EXPECT_EQ(counter.count(), 5);
 }
