@@ -143,7 +143,6 @@ inline constexpr double kPeriodTolerance = 0.01;
 /// Control periods a step of dt [s] spans: k when |dt - k P| <= 1 % of P for an integer k with
 /// 1 <= k <= safety.max_period_s / P (P = safety.nominal_period_s); 0 for any other dt (a bad
 /// period: non-finite, <= 0, jittered by more than 1 %, or too long). k - 1 cycles were missed.
-/// The runner counts missed packages with the same rule.
 int period_count(double dt, const SafetyParams& safety);
 
 /// The wrench-aware admittance controller of the paper (eqs. 1-18).

@@ -9,9 +9,9 @@ namespace {
 
 // The virtual UR5e is the robot: its world steps the 2 ms servo cycle, one per server cycle,
 // whatever period the client's controller runs at (RTDE decimates the output stream for it).
+// The world validates its parameters when it is built.
 TrialConfig at_servo_cycle(TrialConfig config) {
   config.scene.control_period_s = kCyclePeriod_s;
-  config.scene.validate();
   return config;
 }
 

@@ -203,6 +203,10 @@ RunResult Ur5eRunner::run() {
                    (early ? kBootRestartHint : ""),
                last_timestamp);
   };
+  const auto loop_error = [&](const std::exception& e) {
+    begin_stop(StopReason::kInternalError,
+               std::string("unexpected error in the control loop: ") + e.what(), last_timestamp);
+  };
   const auto missing_text = [&](const char* how) {
     return std::to_string(safety.missed_in_a_row()) + " packages missing in a row (" + how +
            "); runner.safety.max_missed_packages = " + std::to_string(limits.max_missed_packages);
@@ -374,8 +378,7 @@ RunResult Ur5eRunner::run() {
       if (stop_requested_.load()) begin_stop(StopReason::kSignal, "SIGINT/SIGTERM", last_timestamp);
       if (arrived) process_package();
     } catch (const std::exception& e) {
-      begin_stop(StopReason::kInternalError,
-                 std::string("unexpected error in the control loop: ") + e.what(), last_timestamp);
+      loop_error(e);
     }
 
     // While stopping, stopl goes out every iteration, packages or not.
@@ -410,9 +413,7 @@ RunResult Ur5eRunner::run() {
         try {
           options_.on_cycle(timing);
         } catch (const std::exception& e) {
-          begin_stop(StopReason::kInternalError,
-                     std::string("unexpected error in the control loop: ") + e.what(),
-                     last_timestamp);
+          loop_error(e);
         }
       }
     }

@@ -76,7 +76,6 @@ class TraceRecorder {
   bool flush_requested_ = false;
   std::string error_;
   std::string block_;  // writer thread only
-  std::string row_;    // writer thread only
   std::thread writer_;
 };
 
