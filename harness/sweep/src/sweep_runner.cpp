@@ -182,7 +182,6 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
   } else {
     if (fs::exists(dir) && !fs::is_empty(dir))
       throw ConfigError("run folder " + dir + " exists and is not a run; choose another --out");
-
     // Built aside and renamed into place, so a kill at any moment leaves either no run folder
     // or one that --resume accepts.
     fs::path target = fs::path(dir).lexically_normal();
