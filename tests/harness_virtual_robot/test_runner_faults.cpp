@@ -111,10 +111,12 @@ class Rig {
   // Runs the runner to its end (30 s at most) writing `trace`; the result, or the exception's
   // text in `error`.
   runner::RunResult run(const std::string& trace, std::string* error = nullptr,
-                        std::function<void(const runner::CycleTiming&)> on_cycle = {}) {
+                        std::function<void(const runner::CycleTiming&)> on_cycle = {},
+                        std::size_t trace_buffer_rows = runner::RunnerOptions{}.trace_buffer_rows) {
     runner::RunnerOptions options;
     options.trace_path = trace;
     options.on_cycle = std::move(on_cycle);
+    options.trace_buffer_rows = trace_buffer_rows;
     runner::Ur5eRunner r(config_.controller, runner_params(), options);
     r.set_log([this](const std::string& line) { runner_log.add(line); });
     runner_.store(&r);
@@ -437,6 +439,22 @@ TEST(RunnerFaults, AnExceptionInTheLoopWhileMovingStops) {
         "stopping (internal_error): unexpected error in the control loop: injected failure"))
         << rig.runner_log.all();
     expect_stopped_in_time(rig, r, trace, false);
+  });
+}
+
+TEST(RunnerFaults, ATraceRingThatFillsStopsTheRunInsteadOfDroppingRows) {
+  with_retries([](ServerStats& end) {
+    // A ring of 2 rows against a writer that drains every 10 ms fills within a few cycles.
+    Rig rig({}, &end);
+    const std::string trace = test::fresh_dir("trace_full") + "/trace.csv";
+    const runner::RunResult r = rig.run(trace, nullptr, {}, 2);
+    EXPECT_EQ(r.reason, StopReason::kTrace) << r.message << "\n" << rig.runner_log.all();
+    EXPECT_NE(r.message.find("its ring of 2 rows is full"), std::string::npos) << r.message;
+    EXPECT_TRUE(r.arm_still);
+    // Every row the ring took is on disk, whole.
+    const trace::CsvTable t = trace::read_csv(trace);
+    EXPECT_EQ(t.dropped_rows, 0);
+    EXPECT_GE(t.rows.size(), 2u);
   });
 }
 
