@@ -20,7 +20,8 @@ TEST(GraspFriction, MeanRadiusMatchesNumericalIntegration) {
 }
 
 TEST(GraspFriction, SquarePadCornerContactsOverstateTorsionBy185Percent) {
-  // sqrt(2) / ((sqrt(2) + asinh(1)) / 3) = 1.848 (bullet-notes.md: "about 1.85")
+  // Corner radius over a uniform square pad's mean radius: sqrt(2) / ((sqrt(2) + asinh(1)) / 3)
+  // = 1.848.
   EXPECT_NEAR(hs::corner_contact_torsion_ratio(0.02, 0.02), 1.848, 0.001);
 }
 

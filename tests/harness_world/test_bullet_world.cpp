@@ -24,7 +24,7 @@ namespace {
 constexpr double kControlPeriodS = 0.002;
 
 // The physics settings under test: the default (2 ms, 40 iterations, articulated warm starting)
-// and the 1 ms / 50-iteration baseline of bullet-notes.md, in both arm modes.
+// and a 1 ms / 50-iteration baseline known to hold a friction grasp, in both arm modes.
 struct Setting {
   const char* name;
   ArmMode mode;
@@ -583,7 +583,7 @@ double stick_threshold(const WorldParams& params, double lever_m = 0.080, double
 
 // The faster settings must not change the grasp: the stick threshold of the off-centre hold at
 // the default 2 ms / 40 iterations with warm starting equals the 1 ms / 50-iteration baseline's
-// (bullet-notes.md's criterion), in both arm modes.
+// (a faster setting is accepted only if the threshold stays), in both arm modes.
 TEST(BulletWorld, StickThresholdMatchesTheBaseline) {
   for (const ArmMode mode : {ArmMode::kKinematic, ArmMode::kMultibody}) {
     const Setting baseline{"baseline", mode, 0.001, 50, false};
