@@ -3,5 +3,6 @@
 add_library(bullet_world STATIC src/world.cpp src/urdf_tree.cpp src/payload_generator.cpp)
 target_include_directories(bullet_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Bullet and urdfdom come in through imported targets, so their headers are SYSTEM (no warnings).
-target_link_libraries(bullet_world PUBLIC Eigen3::Eigen robot_model PkgConfig::BULLET
-                      PRIVATE PkgConfig::URDFDOM analysis controller wabench_warnings)
+# controller: its header field_rules.hpp carries the rules of WorldParams' field list.
+target_link_libraries(bullet_world PUBLIC Eigen3::Eigen robot_model controller PkgConfig::BULLET
+                      PRIVATE PkgConfig::URDFDOM analysis wabench_warnings)

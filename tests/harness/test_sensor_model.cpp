@@ -434,7 +434,7 @@ TEST(SensorParams, ValidateNamesTheField) {
             std::string::npos);
   EXPECT_NE(message([](hs::SensorParams& p) {
               p.latency_samples = hs::kMaxLatencySamples + 1;
-            }).find("latency_samples = 33"),
+            }).find("sensor.latency_samples: got 33"),
             std::string::npos);
   EXPECT_NE(message([](hs::SensorParams& p) { p.latency_samples = -1; }).find("latency_samples"),
             std::string::npos);
@@ -484,17 +484,13 @@ TEST(SensorParamsJson, ErrorsNameThePath) {
   EXPECT_NE(error_of(json::parse(R"({"seed": 1.5})")).find("sensor.seed"), std::string::npos);
   // Out of range after reading: validation, still naming the field and the path.
   msg = error_of(json::parse(R"({"latency_samples": 40})"));
-  EXPECT_NE(msg.find("latency_samples"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("(in sensor)"), std::string::npos) << msg;
+  EXPECT_NE(
+      msg.find("invalid value at sensor.latency_samples: got 40, expected an integer in 0..32"),
+      std::string::npos)
+      << msg;
   EXPECT_NE(error_of(json::parse("[1, 2]")).find("sensor"), std::string::npos);
-
-  // A caller's path is used as given.
-  try {
-    hs::sensor_params_from_json(json::parse(R"({"torque_noise": 1})"), "trials[2].sensor");
-    FAIL();
-  } catch (const wabench::config::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("trials[2].sensor.torque_noise"), std::string::npos);
-  }
+  msg = error_of(json::parse(R"({"torque_noise": 1})"));
+  EXPECT_NE(msg.find("unknown key sensor.torque_noise"), std::string::npos) << msg;
 }
 
 TEST(SensorParamsJson, RoundTripKeepsEveryField) {

@@ -1,7 +1,7 @@
 wabench_add_test(test_trial_metrics test_metrics.cpp)
 target_link_libraries(test_trial_metrics PRIVATE trial_metrics rigid_plant)
 wabench_add_test(test_trial_config test_trial_config.cpp)
-target_link_libraries(test_trial_config PRIVATE trial)
+target_link_libraries(test_trial_config PRIVATE trial config_test_support)
 
 # The shipped scenarios run end to end (so they cannot rot): each writes a run folder.
 foreach(scenario paper_representative paper_nominal paper_stacking compensation_off)

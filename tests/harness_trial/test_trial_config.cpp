@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "config_leaves.hpp"
 #include "harness/trial/trial_config.hpp"
 #include "robot/config/json_fields.hpp"
 
@@ -64,4 +65,34 @@ TEST(TrialConfig, TheControlPeriodIsTheControllers) {
       R"({"scene": {"physics_dt_s": 0.002}, "controller": {"safety": {"nominal_period_s": 0.003}}})"));
   EXPECT_NE(steps.find("physics_dt_s"), std::string::npos) << steps;
   EXPECT_NE(steps.find("controller.safety.nominal_period_s"), std::string::npos) << steps;
+}
+
+// One field list reads and validates: whatever number of the config is set to an extreme, the
+// error (if any) names that very field, so no field is read without its rule or checked under
+// another name. Runs over every section wabench reads (scene, controller, sensor, trial).
+TEST(TrialConfig, EveryFieldIsCheckedUnderItsOwnPath) {
+  const json base = hs::resolve_trial_config(json::parse(R"({"trial": {"objects": [{}]}})"));
+  int refused = 0;
+  std::size_t leaves = 0;
+  for (const auto& wrong :
+       wabench::test::errors_naming_another_field(base, "", error_of, refused, leaves))
+    ADD_FAILURE() << wrong;
+  ASSERT_GT(leaves, 150u);
+  // Most numbers have a range (122 of the 2 x 154 extremes are refused); waypoints, offsets and
+  // the like take any finite value.
+  EXPECT_GT(refused, static_cast<int>(leaves / 2));
+  // The same rule holds for a struct built in code: one message for both.
+  hs::TrialConfig c = hs::trial_config_from_json(base);
+  c.controller.admittance.mass_kg[1] = -1.0;
+  try {
+    c.controller.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    json j = base;
+    j["controller"]["admittance"]["mass_kg"][1] = -1.0;
+    EXPECT_EQ(error_of(j), e.what());
+    EXPECT_EQ(std::string(e.what()),
+              "invalid value at controller.admittance.mass_kg[1]: got -1, expected a finite number "
+              "> 0");
+  }
 }

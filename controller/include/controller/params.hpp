@@ -1,14 +1,18 @@
 #pragma once
 /// Every gain, window, threshold and waypoint of the controller, as named fields with units.
 ///
+/// Each struct's fields are listed once, with the rule each value must meet, in its visit()
+/// below (controller/field_rules.hpp): the JSON reader and writer and validate() use that list.
 /// `ControllerParams::validate()` throws std::invalid_argument naming the offending field, its
 /// value and what was expected; it is kept apart from the computation and is called once, at
 /// construction of the controller. Defaults are the paper's later setting (M = 4 kg, K = 300 N/m,
 /// damping ratio 4 on x, y, z) and its seven waypoints.
 
+#include <array>
 #include <optional>
 #include <string>
 
+#include "controller/field_rules.hpp"
 #include "controller/math.hpp"
 
 namespace wabench::controller {
@@ -164,8 +168,150 @@ struct ControllerParams {
   TaskParams task;
   SafetyParams safety;
 
-  /// Throws std::invalid_argument naming the first bad field (e.g. "admittance.mass_kg[2]").
+  /// Throws std::invalid_argument naming the first bad field (e.g.
+  /// "controller.admittance.mass_kg[2]"): each field's rule, then the checks relating fields.
   void validate() const;
 };
+
+// ---- field lists (found by ADL from the struct types) -----------------------------------------
+
+template <typename V>
+void visit(V& v, AdmittanceParams& p) {
+  v("mass_kg", p.mass_kg, fields::kPositive);
+  v("stiffness_N_per_m", p.stiffness_N_per_m, fields::kPositive);
+  v("damping_ratio", p.damping_ratio, fields::kPositive);
+  v("damping_N_s_per_m", p.damping_N_s_per_m, fields::kPositive);
+  v("max_speed_m_per_s", p.max_speed_m_per_s, fields::kPositive);
+  v("max_accel_m_per_s2", p.max_accel_m_per_s2, fields::kPositive);
+}
+template <typename V>
+void visit(V& v, OrientationParams& p) {
+  v("gain_per_s", p.gain_per_s, fields::kPositive);
+  v("max_angular_speed_rad_per_s", p.max_angular_speed_rad_per_s, fields::kPositive);
+}
+template <typename V>
+void visit(V& v, ToolParams& p) {
+  v("tcp_offset_m", p.tcp_offset_m);
+  v("tcp_rotvec_rad", p.tcp_rotvec_rad);
+  v("sensor_offset_m", p.sensor_offset_m);
+  v("sensor_rotvec_rad", p.sensor_rotvec_rad);
+  v("mass_kg", p.mass_kg, fields::kNonNegative);
+  v("com_sensor_m", p.com_sensor_m);
+  v("raw_wrench_frame", p.raw_wrench_frame);
+}
+template <typename V>
+void visit(V& v, ConditioningParams& p) {
+  // Upper bound: 0.45 x Nyquist of safety.nominal_period_s, checked in validate().
+  v("filter_cutoff_Hz", p.filter_cutoff_Hz, fields::kPositive);
+  v("tare_window_s", p.tare_window_s, fields::kPositive);
+  v("still_speed_m_per_s", p.still_speed_m_per_s, fields::kPositive);
+  v("acceleration_source", p.acceleration_source);
+  v("gravity_base_m_per_s2", p.gravity_base_m_per_s2);
+  v("drift_tracking_time_constant_s", p.drift_tracking_time_constant_s, fields::kNonNegative);
+}
+template <typename V>
+void visit(V& v, MassParams& p) {
+  v("method", p.method);
+  v("delay_s", p.delay_s, fields::kNonNegative);
+  v("window_s", p.window_s, fields::kPositive);
+  v("min_specific_force_m_per_s2", p.min_specific_force_m_per_s2, fields::kPositive);
+  v("compensation", p.compensation);
+  v("compensation_ramp_s", p.compensation_ramp_s, fields::kNonNegative);
+}
+template <typename V>
+void visit(V& v, ComParams& p) {
+  v("delay_s", p.delay_s, fields::kNonNegative);
+  v("window_s", p.window_s, fields::kPositive);
+  v("min_force_N", p.min_force_N, fields::kNonNegative);
+  v("torque_noise_std_Nm", p.torque_noise_std_Nm, fields::kPositive);
+  v("max_std_m", p.max_std_m, fields::kPositive);
+  v("filter_time_constant_s", p.filter_time_constant_s, fields::kPositive);
+  v("placement_source", p.placement_source);
+  v("remove_force_drift", p.remove_force_drift);
+}
+template <typename V>
+void visit(V& v, PlacementParams& p) {
+  v("correction", p.correction);
+  v("layers", p.layers, fields::range(1, 100, "an integer in [1, 100]"));
+  v("layer_height_m", p.layer_height_m, fields::kNonNegative);
+  v("max_correction_m", p.max_correction_m, fields::kNonNegative);
+}
+template <typename V>
+void visit(V& v, Waypoints& p) {
+  v("start_m", p.start_m);
+  v("approach_m", p.approach_m);
+  v("grasp_m", p.grasp_m);
+  v("measurement_m", p.measurement_m);
+  v("pre_place_m", p.pre_place_m);
+  v("place_m", p.place_m);
+  v("retreat_m", p.retreat_m);
+}
+template <typename V>
+void visit(V& v, GripperParams& p) {
+  v("grip_force_N", p.grip_force_N, fields::range(10.0, 125.0, "10-125 N (2F-140 range)"));
+  v("finger_speed_m_per_s", p.finger_speed_m_per_s, fields::range(1e-3, 0.25, "0.001-0.25 m/s"));
+  v("grasp_timeout_s", p.grasp_timeout_s, fields::kPositive);
+  v("grasp_settle_s", p.grasp_settle_s, fields::kNonNegative);
+  v("release_timeout_s", p.release_timeout_s, fields::kPositive);
+  v("release_settle_s", p.release_settle_s, fields::kNonNegative);
+}
+template <typename V>
+void visit(V& v, TaskParams& p) {
+  v("waypoints", p.waypoints);
+  v("via_tolerance_m", p.via_tolerance_m, fields::kPositive);
+  v("fine_tolerance_m", p.fine_tolerance_m, fields::kPositive);
+  v("settle_speed_m_per_s", p.settle_speed_m_per_s, fields::kPositive);
+  v("settle_time_s", p.settle_time_s, fields::kPositive);
+  v("segment_timeout_s", p.segment_timeout_s, fields::kPositive);
+  v("retreat_lift_m", p.retreat_lift_m, fields::kNonNegative);
+  v("payload_lost_fraction", p.payload_lost_fraction, fields::range(0.0, 1.0, "a share in [0, 1]"));
+  v("release_on_contact", p.release_on_contact);
+  v("contact_force_N", p.contact_force_N, fields::kPositive);
+  v("contact_time_s", p.contact_time_s, fields::kNonNegative);
+}
+template <typename V>
+void visit(V& v, SafetyParams& p) {
+  v("nominal_period_s", p.nominal_period_s, fields::kPositive);
+  // Lower bound: above nominal_period_s, checked in validate().
+  v("max_period_s", p.max_period_s, fields::kPositive);
+  v("max_external_force_N", p.max_external_force_N, fields::kPositive);
+  v("tracking_gain_per_s", p.tracking_gain_per_s, fields::kNonNegative);
+  v("speedl_accel_m_per_s2", p.speedl_accel_m_per_s2, fields::kPositive);
+}
+template <typename V>
+void visit(V& v, ControllerParams& p) {
+  v("admittance", p.admittance);
+  v("orientation", p.orientation);
+  v("tool", p.tool);
+  v("conditioning", p.conditioning);
+  v("mass", p.mass);
+  v("com", p.com);
+  v("placement", p.placement);
+  v("gripper", p.gripper);
+  v("task", p.task);
+  v("safety", p.safety);
+}
+
+inline const std::array<fields::EnumName<AccelerationSource>, 2>& enum_table(AccelerationSource) {
+  static const std::array<fields::EnumName<AccelerationSource>, 2> t{
+      {{AccelerationSource::kAccelerometer, "accelerometer"},
+       {AccelerationSource::kTcpSpeedDerivative, "tcp_speed_derivative"}}};
+  return t;
+}
+inline const std::array<fields::EnumName<WrenchFrame>, 2>& enum_table(WrenchFrame) {
+  static const std::array<fields::EnumName<WrenchFrame>, 2> t{
+      {{WrenchFrame::kSensor, "sensor"}, {WrenchFrame::kBase, "base"}}};
+  return t;
+}
+inline const std::array<fields::EnumName<MassMethod>, 2>& enum_table(MassMethod) {
+  static const std::array<fields::EnumName<MassMethod>, 2> t{
+      {{MassMethod::kZAxis, "z_axis"}, {MassMethod::kLeastSquares, "least_squares"}}};
+  return t;
+}
+inline const std::array<fields::EnumName<ComEstimateSource>, 2>& enum_table(ComEstimateSource) {
+  static const std::array<fields::EnumName<ComEstimateSource>, 2> t{
+      {{ComEstimateSource::kBatch, "batch"}, {ComEstimateSource::kFiltered, "filtered"}}};
+  return t;
+}
 
 }  // namespace wabench::controller

@@ -11,17 +11,6 @@
 namespace wabench::harness {
 namespace {
 
-// ---- validation ------------------------------------------------------------------------------
-
-[[noreturn]] void reject(const char* field, double value, const char* expected) {
-  throw std::invalid_argument(std::string("invalid sensor parameter ") + field + " = " +
-                              controller::number_text(value) + ": expected " + expected);
-}
-
-void non_negative(const char* field, double v) {
-  if (!std::isfinite(v) || v < 0.0) reject(field, v, "a finite number >= 0");
-}
-
 // ---- presets ---------------------------------------------------------------------------------
 
 SensorParams ideal_preset() {
@@ -128,22 +117,7 @@ constexpr double kTwoPi = 6.283185307179586476925286766559;
 // ---- SensorParams ----------------------------------------------------------------------------
 
 void SensorParams::validate() const {
-  non_negative("force_noise_std_N", force_noise_std_N);
-  non_negative("torque_noise_std_Nm", torque_noise_std_Nm);
-  non_negative("force_bias_std_N", force_bias_std_N);
-  non_negative("torque_bias_std_Nm", torque_bias_std_Nm);
-  non_negative("force_drift_N_per_sqrt_s", force_drift_N_per_sqrt_s);
-  non_negative("torque_drift_Nm_per_sqrt_s", torque_drift_Nm_per_sqrt_s);
-  non_negative("force_quantum_N", force_quantum_N);
-  non_negative("torque_quantum_Nm", torque_quantum_Nm);
-  non_negative("force_range_N", force_range_N);
-  non_negative("torque_range_Nm", torque_range_Nm);
-  non_negative("accel_noise_std_m_per_s2", accel_noise_std_m_per_s2);
-  non_negative("accel_bias_std_m_per_s2", accel_bias_std_m_per_s2);
-  if (latency_samples < 0 || latency_samples > kMaxLatencySamples)
-    reject("latency_samples", latency_samples, "an integer in 0..32 (kMaxLatencySamples)");
-  if (!std::isfinite(sample_period_s) || sample_period_s <= 0.0)
-    reject("sample_period_s", sample_period_s, "a finite number > 0");
+  fields::validate_fields(*this, "sensor");
 }
 
 const std::vector<std::string>& sensor_preset_names() {
@@ -163,17 +137,11 @@ SensorParams sensor_preset(std::string_view name) {
 
 // ---- JSON ------------------------------------------------------------------------------------
 
-SensorParams sensor_params_from_json(const nlohmann::json& j, const std::string& path) {
-  using config::ConfigError;
-  const auto bad = [](const std::string& key, const nlohmann::json& value,
-                      const std::string& expected) {
-    return ConfigError("invalid value at " + key + ": got " + value.dump() + ", expected " +
-                       expected);
-  };
-  if (!j.is_object()) throw bad(path, j, "an object");
-
-  SensorParams params;
-  nlohmann::json rest = j;  // what the strict field reader sees: preset and seed taken out
+SensorParams sensor_params_from_json(const nlohmann::json& j) {
+  if (!j.is_object())
+    throw config::ConfigError("invalid value at sensor: got " + j.dump() + ", expected an object");
+  SensorParams start;
+  nlohmann::json fields = j;  // the preset is where the fields start, not a field
   if (const auto it = j.find("preset"); it != j.end()) {
     const auto& names = sensor_preset_names();
     const bool known = it->is_string() &&
@@ -181,35 +149,17 @@ SensorParams sensor_params_from_json(const nlohmann::json& j, const std::string&
     if (!known) {
       std::string valid;
       for (const auto& n : names) valid += (valid.empty() ? "\"" : ", \"") + n + '"';
-      throw bad(path + ".preset", *it, "a sensor preset, one of " + valid);
+      throw config::ConfigError("invalid value at sensor.preset: got " + it->dump() +
+                                ", expected a sensor preset, one of " + valid);
     }
-    params = sensor_preset(it->get<std::string>());
-    rest.erase("preset");
+    start = sensor_preset(it->get<std::string>());
+    fields.erase("preset");
   }
-  if (const auto it = j.find("seed"); it != j.end()) {
-    // is_number_unsigned: nlohmann parses every non-negative integer literal as unsigned.
-    if (!it->is_number_unsigned()) throw bad(path + ".seed", *it, "an integer >= 0");
-    params.seed = it->get<std::uint64_t>();
-    rest.erase("seed");
-  }
-  config::JsonReader reader(rest, path);
-  visit(reader, params);
-  reader.finish();
-  try {
-    params.validate();
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(std::string(e.what()) + " (in " + path + ")");
-  }
-  return params;
+  return config::read_section(fields, "sensor", start);
 }
 
 nlohmann::json to_json(const SensorParams& params) {
-  nlohmann::json j = nlohmann::json::object();
-  config::JsonWriter writer(j);
-  // The writer only reads the struct; visit() takes it non-const to serve the reader too.
-  visit(writer, const_cast<SensorParams&>(params));
-  j["seed"] = params.seed;
-  return j;
+  return config::write_section(params);
 }
 
 // ---- NormalStream ----------------------------------------------------------------------------

@@ -127,10 +127,7 @@ std::string rounded_text(double v) {
 }
 
 void require(bool ok, const std::string& field, double value, const std::string& expected) {
-  if (!ok) {
-    throw std::invalid_argument("WorldParams." + field + ": got " + value_text(value) +
-                                ", expected " + expected);
-  }
+  if (!ok) fields::reject("scene." + field, value, expected);
 }
 
 // One rigid body of the world as seen by the wrench computation.
@@ -150,77 +147,32 @@ WorldParams WorldParams::defaults() {
 }
 
 void WorldParams::validate() const {
-  if (urdf_path.empty()) throw std::invalid_argument("WorldParams.urdf_path: empty");
-  require(std::isfinite(physics_dt_s) && physics_dt_s > 0.0 && physics_dt_s <= 0.01, "physics_dt_s",
-          physics_dt_s, "a step in (0, 0.01] s");
+  fields::validate_fields(*this, "scene");
+  // Fields that are not config keys, and checks relating fields.
+  if (urdf_path.empty()) fields::reject("scene.urdf_path", "\"\"", "the arm's URDF file");
   require(std::isfinite(control_period_s) && control_period_s >= physics_dt_s, "control_period_s",
-          control_period_s, "a period >= physics_dt_s");
+          control_period_s,
+          "a period >= physics_dt_s (control_period_s is controller.safety.nominal_period_s)");
   const double ratio = control_period_s / physics_dt_s;
   require(std::abs(ratio - std::round(ratio)) < 1e-9, "physics_dt_s", physics_dt_s,
-          "a step dividing control_period_s into whole steps");
-  require(solver_iterations >= 1 && solver_iterations <= 10000, "solver_iterations",
-          solver_iterations, "1..10000");
-  require(std::isfinite(gravity_m_per_s2) && gravity_m_per_s2 >= 0.0, "gravity_m_per_s2",
-          gravity_m_per_s2, ">= 0");
-  require(std::isfinite(pad_contact_stiffness_N_per_m) && pad_contact_stiffness_N_per_m > 0.0,
-          "pad_contact_stiffness_N_per_m", pad_contact_stiffness_N_per_m, "> 0");
-  require(std::isfinite(pad_contact_damping_N_s_per_m) && pad_contact_damping_N_s_per_m >= 0.0,
-          "pad_contact_damping_N_s_per_m", pad_contact_damping_N_s_per_m, ">= 0");
-  require(
-      std::isfinite(pad_footprint_scale) && pad_footprint_scale > 0.0 && pad_footprint_scale <= 1.0,
-      "pad_footprint_scale", pad_footprint_scale, "(0, 1]");
-  require(std::isfinite(creep_rate_gain_rad_per_s) && creep_rate_gain_rad_per_s >= 0.0,
-          "creep_rate_gain_rad_per_s", creep_rate_gain_rad_per_s, ">= 0");
-  require(std::isfinite(creep_onset_load_ratio) && creep_onset_load_ratio >= 0.0 &&
-              creep_onset_load_ratio < 1.0,
-          "creep_onset_load_ratio", creep_onset_load_ratio, "[0, 1)");
-  require(std::isfinite(creep_max_rate_rad_per_s) && creep_max_rate_rad_per_s > 0.0,
-          "creep_max_rate_rad_per_s", creep_max_rate_rad_per_s, "> 0");
-  require(std::isfinite(pad_friction) && pad_friction >= 0.0 && pad_friction <= 10.0,
-          "pad_friction", pad_friction, "0..10");
-  require(std::isfinite(table_friction) && table_friction >= 0.0 && table_friction <= 10.0,
-          "table_friction", table_friction, "0..10");
-  require(std::isfinite(joint_speed_max_rad_s) && joint_speed_max_rad_s > 0.0,
-          "joint_speed_max_rad_s", joint_speed_max_rad_s, "> 0");
-  require(std::isfinite(joint_accel_max_rad_s2) && joint_accel_max_rad_s2 > 0.0,
-          "joint_accel_max_rad_s2", joint_accel_max_rad_s2, "> 0");
-  require(std::isfinite(dls_damping) && dls_damping >= 0.0, "dls_damping", dls_damping, ">= 0");
+          "a step dividing control_period_s (controller.safety.nominal_period_s = " +
+              value_text(control_period_s) + ") into whole steps");
   require(
       std::isfinite(servo_position_gain) && servo_position_gain > 0.0 && servo_position_gain <= 1.0,
       "servo_position_gain", servo_position_gain, "(0, 1]");
-  require(std::isfinite(grip_force_N) && grip_force_N >= 10.0 && grip_force_N <= 125.0,
-          "grip_force_N", grip_force_N, "10..125 N");
-  require(std::isfinite(finger_speed_m_per_s) && finger_speed_m_per_s > 0.0 &&
-              finger_speed_m_per_s <= 0.25,
-          "finger_speed_m_per_s", finger_speed_m_per_s, "(0, 0.25] m/s");
-  require(std::isfinite(table_top_z_m), "table_top_z_m", table_top_z_m, "finite");
-  require(table_size_xy_m.allFinite() && (table_size_xy_m.array() > 0.0).all(), "table_size_xy_m",
-          table_size_xy_m.minCoeff(), "> 0");
-  require(std::isfinite(table_thickness_m) && table_thickness_m > 0.0, "table_thickness_m",
-          table_thickness_m, "> 0");
-  require(std::isfinite(bar_width_m) && bar_width_m > 0.0, "bar_width_m", bar_width_m, "> 0");
-  require(std::isfinite(bar_length_m) && bar_length_m > 0.0, "bar_length_m", bar_length_m, "> 0");
-  require(!bar_enabled || (std::isfinite(bar_top_z_m) && bar_top_z_m > table_top_z_m),
-          "bar_top_z_m", bar_top_z_m, "above table_top_z_m");
-  require(payload.size_m.allFinite() && (payload.size_m.array() > 0.0).all(), "payload.size_m",
-          payload.size_m.minCoeff(), "> 0");
-  require(std::isfinite(payload.mass_kg) && payload.mass_kg > 0.0, "payload.mass_kg",
-          payload.mass_kg, "> 0");
+  require(!bar_enabled || bar_top_z_m > table_top_z_m, "bar_top_z_m", bar_top_z_m,
+          "above scene.table_top_z_m = " + value_text(table_top_z_m));
   for (int i = 0; i < 3; ++i) {
     const double limit = 0.45 * payload.size_m[i];
-    require(std::isfinite(payload.com_offset_block_m[i]) &&
-                std::abs(payload.com_offset_block_m[i]) <= limit,
+    require(std::abs(payload.com_offset_block_m[i]) <= limit,
             "payload.com_offset_block_m[" + std::to_string(i) + "]", payload.com_offset_block_m[i],
             "within 90 % of the half extent: |value| <= " + rounded_text(limit) + " m");
   }
-  require(std::isfinite(payload.grasp_point_m) &&
-              std::abs(payload.grasp_point_m) <= 0.5 * payload.size_m.x(),
-          "payload.grasp_point_m", payload.grasp_point_m, "on the block");
-  require(start_tcp_position_base_m.allFinite() && start_tcp_rotvec_base_rad.allFinite(),
-          "start_tcp_position_base_m", start_tcp_position_base_m.norm(), "finite");
-  if (!gripper_enabled && payload.start == PayloadStart::kInGripper) {
-    throw std::invalid_argument("WorldParams.payload.start: kInGripper needs gripper_enabled");
-  }
+  require(std::abs(payload.grasp_point_m) <= 0.5 * payload.size_m.x(), "payload.grasp_point_m",
+          payload.grasp_point_m,
+          "on the block: |value| <= " + rounded_text(0.5 * payload.size_m.x()) + " m");
+  if (!gripper_enabled && payload.start == PayloadStart::kInGripper)
+    fields::reject("scene.payload.start", "\"in_gripper\"", "a payload start without the gripper");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -582,7 +534,11 @@ World::World(const WorldParams& params) : params_(params), impl_(std::make_uniqu
   const auto q0 = robot::closest_solution(
       robot::inverse_kinematics(T_base_tcp, robot::gripper_flange_to_tcp(), seed[5]), seed);
   if (!q0) {
-    throw std::invalid_argument("WorldParams.start_tcp_position_base_m: start pose out of reach");
+    const Eigen::Vector3d& p = params_.start_tcp_position_base_m;
+    fields::reject(
+        "scene.start_tcp_position_base_m",
+        "[" + value_text(p.x()) + ", " + value_text(p.y()) + ", " + value_text(p.z()) + "]",
+        "a start pose the arm reaches (controller.task.waypoints.start_m)");
   }
   q_setpoint_rad_ = *q0;
   for (std::size_t j = 0; j < robot::kNumJoints; ++j) {

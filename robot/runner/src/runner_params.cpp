@@ -6,56 +6,20 @@
 #include "controller/number_text.hpp"
 
 namespace wabench::runner {
-namespace {
-
-[[noreturn]] void reject(const std::string& field, const std::string& value, const char* expected) {
-  throw std::invalid_argument("invalid runner parameter " + field + " = " + value + ": expected " +
-                              expected);
-}
-void positive(const std::string& field, double v) {
-  if (!std::isfinite(v) || v <= 0.0) reject(field, std::to_string(v), "a finite number > 0");
-}
-void port(const std::string& field, int v) {
-  if (v < 1 || v > 65535) reject(field, std::to_string(v), "a TCP port 1-65535");
-}
-
-}  // namespace
-
 void RunnerParams::validate() const {
-  if (robot_host.empty()) reject("runner.robot_host", "\"\"", "an IP address or host name");
-  port("runner.rtde_port", rtde_port);
-  port("runner.script_port", script_port);
-  if (frequency_hz && !(*frequency_hz > 0.0 && *frequency_hz <= 500.0))
-    reject("runner.frequency_hz", std::to_string(*frequency_hz), "a rate in (0, 500] Hz");
-  if (watchdog_hz < 1 || watchdog_hz > 500)
-    reject("runner.watchdog_hz", std::to_string(watchdog_hz), "1-500 Hz");
-  if (stale_cycles < 1) reject("runner.stale_cycles", std::to_string(stale_cycles), "at least 1");
-  positive("runner.program_start_timeout_s", program_start_timeout_s);
+  fields::validate_fields(*this, "runner");
+  // Checks beyond one number's range.
+  if (robot_host.empty()) fields::reject("runner.robot_host", "\"\"", "an IP address or host name");
   if (gripper.interface == GripperInterface::kRobotiqUrcap && gripper.urcap_preamble_file.empty())
-    reject("runner.gripper.urcap_preamble_file", "\"\"",
-           "the Robotiq URCap script preamble file when interface is robotiq_urcap");
-  if (gripper.tool_output < 0 || gripper.tool_output > 1)
-    reject("runner.gripper.tool_output", std::to_string(gripper.tool_output), "0 or 1");
-  positive("runner.gripper.assumed_travel_s", gripper.assumed_travel_s);
-  port("runner.gripper.socket_port", gripper.socket_port);
-  const auto& s = safety;
-  positive("runner.safety.max_speed_m_per_s", s.max_speed_m_per_s);
-  positive("runner.safety.max_angular_speed_rad_per_s", s.max_angular_speed_rad_per_s);
-  positive("runner.safety.max_accel_m_per_s2", s.max_accel_m_per_s2);
-  positive("runner.safety.stop_decel_m_per_s2", s.stop_decel_m_per_s2);
+    fields::reject("runner.gripper.urcap_preamble_file", "\"\"",
+                   "the Robotiq URCap script preamble file when interface is robotiq_urcap");
   for (int i = 0; i < 3; ++i) {
-    if (!(s.workspace_min_m[i] < s.workspace_max_m[i]))
-      reject("runner.safety.workspace_min_m[" + std::to_string(i) + "]",
-             std::to_string(s.workspace_min_m[i]), "below workspace_max_m on every axis");
+    if (!(safety.workspace_min_m[i] < safety.workspace_max_m[i]))
+      fields::reject("runner.safety.workspace_min_m[" + std::to_string(i) + "]",
+                     safety.workspace_min_m[i],
+                     "below runner.safety.workspace_max_m[" + std::to_string(i) +
+                         "] = " + controller::number_text(safety.workspace_max_m[i]));
   }
-  positive("runner.safety.max_force_N", s.max_force_N);
-  if (s.force_limit_samples < 1 || s.force_limit_samples > 500)
-    reject("runner.safety.force_limit_samples", std::to_string(s.force_limit_samples), "1-500");
-  if (s.max_missed_packages < 0)
-    reject("runner.safety.max_missed_packages", std::to_string(s.max_missed_packages), ">= 0");
-  positive("runner.safety.package_timeout_s", s.package_timeout_s);
-  positive("runner.safety.still_speed_m_per_s", s.still_speed_m_per_s);
-  positive("runner.safety.stop_timeout_s", s.stop_timeout_s);
 }
 
 double check_control_period(const RunnerParams& runner, const controller::ControllerParams& c) {
@@ -84,24 +48,12 @@ double check_control_period(const RunnerParams& runner, const controller::Contro
   return rate_hz;
 }
 
-RunnerParams runner_params_from_json(const nlohmann::json& j, const std::string& path) {
-  RunnerParams params;
-  config::JsonReader reader(j, path);
-  visit(reader, params);
-  reader.finish();
-  try {
-    params.validate();
-  } catch (const std::invalid_argument& e) {
-    throw config::ConfigError(e.what());
-  }
-  return params;
+RunnerParams runner_params_from_json(const nlohmann::json& j) {
+  return config::read_section<RunnerParams>(j, "runner");
 }
 
 nlohmann::json to_json(const RunnerParams& params) {
-  nlohmann::json j = nlohmann::json::object();
-  config::JsonWriter writer(j);
-  visit(writer, const_cast<RunnerParams&>(params));  // the writer only reads
-  return j;
+  return config::write_section(params);
 }
 
 }  // namespace wabench::runner

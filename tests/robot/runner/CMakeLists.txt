@@ -1,2 +1,2 @@
 wabench_add_test(test_runner_parts test_runner_parts.cpp)
-target_link_libraries(test_runner_parts PRIVATE runner)
+target_link_libraries(test_runner_parts PRIVATE runner config_test_support)

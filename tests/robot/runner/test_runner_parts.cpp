@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "config_leaves.hpp"
 #include "robot/rtde/fields.hpp"
 #include "robot/runner/register_map.hpp"
 #include "robot/runner/robot_program.hpp"
@@ -130,6 +131,28 @@ TEST(RunnerParams, JsonRoundTripAndErrors) {
   } catch (const wabench::config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("runner.safety.force_limit_samples"), std::string::npos);
   }
+}
+
+// One field list reads and validates the runner section: a number set to an extreme is refused
+// naming that very field, or accepted.
+TEST(RunnerParams, EveryFieldIsCheckedUnderItsOwnPath) {
+  rn::RunnerParams p;
+  p.frequency_hz = 500.0;  // so that the optional field is listed too
+  const auto read = [](const nlohmann::json& j) {
+    try {
+      rn::runner_params_from_json(j);
+    } catch (const wabench::config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  int refused = 0;
+  std::size_t leaves = 0;
+  for (const auto& wrong :
+       wabench::test::errors_naming_another_field(rn::to_json(p), "runner", read, refused, leaves))
+    ADD_FAILURE() << wrong;
+  EXPECT_EQ(leaves, 25u);
+  EXPECT_GT(refused, static_cast<int>(leaves));
 }
 
 TEST(RobotProgram, RendersEveryPlaceholderAndKeepsTheProtocol) {

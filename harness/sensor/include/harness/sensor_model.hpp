@@ -84,29 +84,30 @@ struct SensorParams {
   /// Master seed of every noise stream.
   std::uint64_t seed = 1;
 
-  /// Throws std::invalid_argument naming the field, its value and what was expected.
+  /// Throws std::invalid_argument naming the field (sensor.<key>), its value and what was expected.
   void validate() const;
 };
 
-/// Field list for the strict JSON form (robot/config's JsonReader / JsonWriter find it by ADL).
-/// `seed` is not listed: the JSON field reader has no 64-bit unsigned type, so
-/// sensor_params_from_json() and to_json() handle it themselves.
+/// Field list with rules (controller/field_rules.hpp): the JSON reader and writer and
+/// validate() all use it.
 template <typename V>
 void visit(V& v, SensorParams& p) {
-  v("force_noise_std_N", p.force_noise_std_N);
-  v("torque_noise_std_Nm", p.torque_noise_std_Nm);
-  v("force_bias_std_N", p.force_bias_std_N);
-  v("torque_bias_std_Nm", p.torque_bias_std_Nm);
-  v("force_drift_N_per_sqrt_s", p.force_drift_N_per_sqrt_s);
-  v("torque_drift_Nm_per_sqrt_s", p.torque_drift_Nm_per_sqrt_s);
-  v("force_quantum_N", p.force_quantum_N);
-  v("torque_quantum_Nm", p.torque_quantum_Nm);
-  v("force_range_N", p.force_range_N);
-  v("torque_range_Nm", p.torque_range_Nm);
-  v("accel_noise_std_m_per_s2", p.accel_noise_std_m_per_s2);
-  v("accel_bias_std_m_per_s2", p.accel_bias_std_m_per_s2);
-  v("latency_samples", p.latency_samples);
-  v("sample_period_s", p.sample_period_s);
+  v("force_noise_std_N", p.force_noise_std_N, fields::kNonNegative);
+  v("torque_noise_std_Nm", p.torque_noise_std_Nm, fields::kNonNegative);
+  v("force_bias_std_N", p.force_bias_std_N, fields::kNonNegative);
+  v("torque_bias_std_Nm", p.torque_bias_std_Nm, fields::kNonNegative);
+  v("force_drift_N_per_sqrt_s", p.force_drift_N_per_sqrt_s, fields::kNonNegative);
+  v("torque_drift_Nm_per_sqrt_s", p.torque_drift_Nm_per_sqrt_s, fields::kNonNegative);
+  v("force_quantum_N", p.force_quantum_N, fields::kNonNegative);
+  v("torque_quantum_Nm", p.torque_quantum_Nm, fields::kNonNegative);
+  v("force_range_N", p.force_range_N, fields::kNonNegative);
+  v("torque_range_Nm", p.torque_range_Nm, fields::kNonNegative);
+  v("accel_noise_std_m_per_s2", p.accel_noise_std_m_per_s2, fields::kNonNegative);
+  v("accel_bias_std_m_per_s2", p.accel_bias_std_m_per_s2, fields::kNonNegative);
+  v("latency_samples", p.latency_samples,
+    fields::range(0, kMaxLatencySamples, "an integer in 0..32 (kMaxLatencySamples)"));
+  v("sample_period_s", p.sample_period_s, fields::kPositive);
+  v("seed", p.seed);
 }
 
 /// Names accepted by sensor_preset(): "ideal", "ur5e", "high".
@@ -122,8 +123,8 @@ SensorParams sensor_preset(std::string_view name);
 /// Sensor parameters from JSON, e.g. {"preset": "ur5e", "force_noise_std_N": 0.2}: starts from
 /// the named preset if "preset" is given (else from SensorParams{}), then applies the other keys
 /// strictly ("seed" as a non-negative integer). Unknown keys, bad values, an unknown preset and
-/// validation failures are config::ConfigError naming "<path>.<key>".
-SensorParams sensor_params_from_json(const nlohmann::json& j, const std::string& path = "sensor");
+/// validation failures are config::ConfigError naming "sensor.<key>".
+SensorParams sensor_params_from_json(const nlohmann::json& j);
 
 /// Every field (seed included, no "preset" key): reads back to the same struct.
 nlohmann::json to_json(const SensorParams& params);

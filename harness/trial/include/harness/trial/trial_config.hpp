@@ -32,6 +32,9 @@ struct TrialParams {
   int command_latency_cycles = 0;  ///< controller output reaches the robot this many cycles late
   /// Objects for the layers; empty: every layer uses scene.payload.
   std::vector<LayerObject> objects;
+
+  /// Each field's rule (std::invalid_argument naming trial.<key>).
+  void validate() const;
 };
 
 struct TrialConfig {
@@ -51,58 +54,20 @@ nlohmann::json to_json(const TrialConfig& config);
 /// to_json(trial_config_from_json(j)): the resolved form of a config, for sweeps.
 nlohmann::json resolve_trial_config(const nlohmann::json& j);
 
-// Field lists for the JSON form (found by ADL).
-template <typename V>
-void visit(V& v, PayloadSpec& p) {
-  v("size_m", p.size_m);
-  v("mass_kg", p.mass_kg);
-  v("com_offset_block_m", p.com_offset_block_m);
-  v("grasp_point_m", p.grasp_point_m);
-  v("table_position_base_m", p.table_position_base_m);
-}
-template <typename V>
-void visit(V& v, WorldParams& p) {
-  v("arm_mode", p.arm_mode);
-  v("physics_dt_s", p.physics_dt_s);
-  v("solver_iterations", p.solver_iterations);
-  v("articulated_warm_starting", p.articulated_warm_starting);
-  v("gravity_m_per_s2", p.gravity_m_per_s2);
-  v("pad_contact_stiffness_N_per_m", p.pad_contact_stiffness_N_per_m);
-  v("pad_contact_damping_N_s_per_m", p.pad_contact_damping_N_s_per_m);
-  v("pad_footprint_scale", p.pad_footprint_scale);
-  v("pad_friction", p.pad_friction);
-  v("creep_rate_gain_rad_per_s", p.creep_rate_gain_rad_per_s);
-  v("creep_onset_load_ratio", p.creep_onset_load_ratio);
-  v("creep_max_rate_rad_per_s", p.creep_max_rate_rad_per_s);
-  v("table_friction", p.table_friction);
-  v("joint_speed_max_rad_s", p.joint_speed_max_rad_s);
-  v("joint_accel_max_rad_s2", p.joint_accel_max_rad_s2);
-  v("dls_damping", p.dls_damping);
-  v("start_tcp_position_base_m", p.start_tcp_position_base_m);
-  v("start_tcp_rotvec_base_rad", p.start_tcp_rotvec_base_rad);
-  v("grip_force_N", p.grip_force_N);
-  v("finger_speed_m_per_s", p.finger_speed_m_per_s);
-  v("table_top_z_m", p.table_top_z_m);
-  v("table_center_xy_base_m", p.table_center_xy_base_m);
-  v("table_size_xy_m", p.table_size_xy_m);
-  v("table_thickness_m", p.table_thickness_m);
-  v("bar_enabled", p.bar_enabled);
-  v("bar_center_xy_base_m", p.bar_center_xy_base_m);
-  v("bar_width_m", p.bar_width_m);
-  v("bar_length_m", p.bar_length_m);
-  v("bar_top_z_m", p.bar_top_z_m);
-  v("payload", p.payload);
-}
+// Field lists with their rules (found by ADL).
 template <typename V>
 void visit(V& v, LayerObject& p) {
-  v("mass_kg", p.mass_kg);
+  v("mass_kg", p.mass_kg, fields::kPositive);
   v("com_offset_block_m", p.com_offset_block_m);
   v("grasp_point_m", p.grasp_point_m);
 }
-inline const std::array<config::EnumName<ArmMode>, 2>& enum_table(ArmMode) {
-  static const std::array<config::EnumName<ArmMode>, 2> t{
-      {{ArmMode::kMultibody, "multibody"}, {ArmMode::kKinematic, "kinematic"}}};
-  return t;
+template <typename V>
+void visit(V& v, TrialParams& p) {
+  v("seed", p.seed);
+  v("max_time_s", p.max_time_s, fields::kPositive);
+  v("settle_time_s", p.settle_time_s, fields::kNonNegative);
+  v("command_latency_cycles", p.command_latency_cycles, fields::range(0, 50, "0-50 cycles"));
+  v("objects", p.objects);
 }
 
 }  // namespace wabench::harness

@@ -4,7 +4,10 @@
 /// one RTDE poses are in); the world frame of the simulation coincides with it, z up, gravity -z.
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
+
+#include "controller/field_rules.hpp"
 
 namespace wabench::harness {
 
@@ -74,7 +77,8 @@ struct WorldParams {
   /// gravitational acceleration [m/s^2], along -z of base
   double gravity_m_per_s2 = 9.81;
 
-  /// pad contact stiffness [N/m] (soft pads hold a friction grasp, bullet-notes.md)
+  /// pad contact stiffness [N/m]; soft pads (about 1e5) hold a friction grasp, rigid contacts at a
+  /// 2 ms step lose the payload even at mu 0.5
   double pad_contact_stiffness_N_per_m = 1.0e5;
   /// pad contact damping [N s/m]
   double pad_contact_damping_N_s_per_m = 200.0;
@@ -164,8 +168,64 @@ struct WorldParams {
 
   /// Defaults with urdf_path set to the project's ur5e_2f140.urdf.
   static WorldParams defaults();
-  /// Throws std::invalid_argument naming the field, its value and what was expected.
+  /// Throws std::invalid_argument naming the field (scene.<key>), its value and what was
+  /// expected: each listed field's rule, then the checks relating fields.
   void validate() const;
 };
+
+// ---- field lists with their rules (the config's "scene" section; found by ADL) ---------------
+// Not listed, so not config keys: urdf_path, gripper_enabled, control_period_s (the
+// controller's), servo_position_gain, payload.start; validate() checks them.
+
+template <typename V>
+void visit(V& v, PayloadSpec& p) {
+  v("size_m", p.size_m, fields::kPositive);
+  v("mass_kg", p.mass_kg, fields::kPositive);
+  v("com_offset_block_m", p.com_offset_block_m);  // within the block: validate()
+  v("grasp_point_m", p.grasp_point_m);            // on the block: validate()
+  v("table_position_base_m", p.table_position_base_m);
+}
+template <typename V>
+void visit(V& v, WorldParams& p) {
+  using fields::kNonNegative;
+  using fields::kPositive;
+  v("arm_mode", p.arm_mode);
+  v("physics_dt_s", p.physics_dt_s, fields::above_up_to(0.0, 0.01, "a step in (0, 0.01] s"));
+  v("solver_iterations", p.solver_iterations, fields::range(1, 10000, "1..10000"));
+  v("articulated_warm_starting", p.articulated_warm_starting);
+  v("gravity_m_per_s2", p.gravity_m_per_s2, kNonNegative);
+  v("pad_contact_stiffness_N_per_m", p.pad_contact_stiffness_N_per_m, kPositive);
+  v("pad_contact_damping_N_s_per_m", p.pad_contact_damping_N_s_per_m, kNonNegative);
+  v("pad_footprint_scale", p.pad_footprint_scale, fields::above_up_to(0.0, 1.0, "(0, 1]"));
+  v("pad_friction", p.pad_friction, fields::range(0.0, 10.0, "0..10"));
+  v("creep_rate_gain_rad_per_s", p.creep_rate_gain_rad_per_s, kNonNegative);
+  v("creep_onset_load_ratio", p.creep_onset_load_ratio, fields::from_below(0.0, 1.0, "[0, 1)"));
+  v("creep_max_rate_rad_per_s", p.creep_max_rate_rad_per_s, kPositive);
+  v("table_friction", p.table_friction, fields::range(0.0, 10.0, "0..10"));
+  v("joint_speed_max_rad_s", p.joint_speed_max_rad_s, kPositive);
+  v("joint_accel_max_rad_s2", p.joint_accel_max_rad_s2, kPositive);
+  v("dls_damping", p.dls_damping, kNonNegative);
+  v("start_tcp_position_base_m", p.start_tcp_position_base_m);
+  v("start_tcp_rotvec_base_rad", p.start_tcp_rotvec_base_rad);
+  v("grip_force_N", p.grip_force_N, fields::range(10.0, 125.0, "10..125 N"));
+  v("finger_speed_m_per_s", p.finger_speed_m_per_s,
+    fields::above_up_to(0.0, 0.25, "(0, 0.25] m/s"));
+  v("table_top_z_m", p.table_top_z_m);
+  v("table_center_xy_base_m", p.table_center_xy_base_m);
+  v("table_size_xy_m", p.table_size_xy_m, kPositive);
+  v("table_thickness_m", p.table_thickness_m, kPositive);
+  v("bar_enabled", p.bar_enabled);
+  v("bar_center_xy_base_m", p.bar_center_xy_base_m);
+  v("bar_width_m", p.bar_width_m, kPositive);
+  v("bar_length_m", p.bar_length_m, kPositive);
+  v("bar_top_z_m", p.bar_top_z_m);  // above the table when the bar is enabled: validate()
+  v("payload", p.payload);
+}
+
+inline const std::array<fields::EnumName<ArmMode>, 2>& enum_table(ArmMode) {
+  static const std::array<fields::EnumName<ArmMode>, 2> t{
+      {{ArmMode::kMultibody, "multibody"}, {ArmMode::kKinematic, "kinematic"}}};
+  return t;
+}
 
 }  // namespace wabench::harness

@@ -1,11 +1,12 @@
 #pragma once
 /// Strict JSON <-> struct mapping shared by every config of the project.
 ///
-/// A struct lists its fields once, in a visit(visitor, struct) function; the same list reads and
-/// writes it, so reading what was written gives the struct back. Reading is strict: a key the
-/// struct does not have, a value of the wrong type or size, or a non-finite number is a
-/// ConfigError naming the full path (e.g. "controller.admittance.mass_kg[1]") and what was
-/// expected. Keys left out keep the struct's defaults.
+/// A struct lists its fields once, with their rules, in a visit(visitor, struct) function
+/// (controller/field_rules.hpp); the same list reads, writes and validates it, so reading what
+/// was written gives the struct back. Reading is strict: a key the struct does not have, a value
+/// of the wrong type or size, or a non-finite number is a ConfigError naming the full path (e.g.
+/// "controller.admittance.mass_kg[1]") and what was expected. Keys left out keep the struct's
+/// defaults. read_section() is the one way a config section is read: fields, then validate().
 
 #include <Eigen/Core>
 #include <array>
@@ -17,6 +18,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "controller/field_rules.hpp"
 
 namespace wabench::config {
 
@@ -30,12 +33,9 @@ class ConfigError : public std::invalid_argument {
 /// the UR5e runner (controller, runner); any other key is a ConfigError naming it and `where`.
 void check_trial_config_sections(const nlohmann::json& config, const std::string& where);
 
-/// Names of an enum's values in JSON; specialise enum_table() for each enum used in configs.
+/// Names of an enum's values in JSON (enum_table() beside each enum's field list).
 template <typename E>
-struct EnumName {
-  E value;
-  const char* name;
-};
+using EnumName = fields::EnumName<E>;
 
 /// Reads one JSON object into a struct through its visit() function.
 class JsonReader {
@@ -43,7 +43,7 @@ class JsonReader {
   JsonReader(const nlohmann::json& object, std::string path);
 
   template <typename T>
-  void operator()(const char* key, T& field) {
+  void operator()(const char* key, T& field, const fields::Rule& = fields::kFinite) {
     const auto it = find(key);
     if (it != nullptr) read(*it, field, child(key));
   }
@@ -129,7 +129,7 @@ class JsonWriter {
   explicit JsonWriter(nlohmann::json& object) : object_(object) {}
 
   template <typename T>
-  void operator()(const char* key, const T& field) {
+  void operator()(const char* key, const T& field, const fields::Rule& = fields::kFinite) {
     object_[key] = write(field);
   }
 
@@ -172,6 +172,44 @@ class JsonWriter {
 
   nlohmann::json& object_;
 };
+
+/// Reads a config section into `value` (its current contents are the defaults) without
+/// validating it; for a section whose fields the caller completes before validate_section().
+template <typename T>
+void read_fields(const nlohmann::json& j, const std::string& path, T& value) {
+  JsonReader reader(j, path);
+  visit(reader, value);
+  reader.finish();
+}
+
+/// value.validate(), its std::invalid_argument rethrown as a ConfigError.
+template <typename T>
+void validate_section(const T& value) {
+  try {
+    value.validate();
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
+  }
+}
+
+/// A config section: read_fields() then validate_section().
+template <typename T>
+T read_section(const nlohmann::json& j, const std::string& path, T value = T{}) {
+  read_fields(j, path, value);
+  validate_section(value);
+  return value;
+}
+
+/// Every field of a section as JSON (defaults included): read_section() of it gives it back.
+template <typename T>
+nlohmann::json write_section(const T& value) {
+  nlohmann::json j = nlohmann::json::object();
+  JsonWriter writer(j);
+  visit(writer, const_cast<T&>(value));  // the writer only reads
+  return j;
+}
 
 /// Reads the whole JSON file at path; errors name the file (and line for syntax errors).
 nlohmann::json read_json_file(const std::string& path);

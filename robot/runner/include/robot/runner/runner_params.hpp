@@ -67,6 +67,7 @@ struct RunnerParams {
   SafetyLimits safety;
   std::string script_file;  ///< robot program template; empty = the shipped one
 
+  /// Each field's rule, then the checks relating fields; std::invalid_argument naming the field.
   void validate() const;
 };
 
@@ -79,49 +80,50 @@ inline constexpr double kRobotCycle_s = 0.002;
 double check_control_period(const RunnerParams& runner, const controller::ControllerParams& c);
 
 /// The runner section from JSON (strict; ConfigError names the path).
-RunnerParams runner_params_from_json(const nlohmann::json& j, const std::string& path = "runner");
+RunnerParams runner_params_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const RunnerParams& params);
 
-/// Template visits (ADL) and enum names for the JSON form.
+/// Field lists with their rules (controller/field_rules.hpp) and enum names, found by ADL.
+inline constexpr fields::Rule kPort = fields::range(1, 65535, "a TCP port 1-65535");
 template <typename V>
 void visit(V& v, GripperScriptParams& p) {
   v("interface", p.interface);
   v("urcap_preamble_file", p.urcap_preamble_file);
-  v("tool_output", p.tool_output);
-  v("assumed_travel_s", p.assumed_travel_s);
+  v("tool_output", p.tool_output, fields::range(0, 1, "0 or 1"));
+  v("assumed_travel_s", p.assumed_travel_s, fields::kPositive);
   v("socket_host", p.socket_host);
-  v("socket_port", p.socket_port);
+  v("socket_port", p.socket_port, kPort);
 }
 template <typename V>
 void visit(V& v, SafetyLimits& p) {
-  v("max_speed_m_per_s", p.max_speed_m_per_s);
-  v("max_angular_speed_rad_per_s", p.max_angular_speed_rad_per_s);
-  v("max_accel_m_per_s2", p.max_accel_m_per_s2);
-  v("stop_decel_m_per_s2", p.stop_decel_m_per_s2);
+  v("max_speed_m_per_s", p.max_speed_m_per_s, fields::kPositive);
+  v("max_angular_speed_rad_per_s", p.max_angular_speed_rad_per_s, fields::kPositive);
+  v("max_accel_m_per_s2", p.max_accel_m_per_s2, fields::kPositive);
+  v("stop_decel_m_per_s2", p.stop_decel_m_per_s2, fields::kPositive);
   v("workspace_min_m", p.workspace_min_m);
-  v("workspace_max_m", p.workspace_max_m);
-  v("max_force_N", p.max_force_N);
-  v("force_limit_samples", p.force_limit_samples);
-  v("max_missed_packages", p.max_missed_packages);
-  v("package_timeout_s", p.package_timeout_s);
-  v("still_speed_m_per_s", p.still_speed_m_per_s);
-  v("stop_timeout_s", p.stop_timeout_s);
+  v("workspace_max_m", p.workspace_max_m);  // above workspace_min_m: validate()
+  v("max_force_N", p.max_force_N, fields::kPositive);
+  v("force_limit_samples", p.force_limit_samples, fields::range(1, 500, "1-500"));
+  v("max_missed_packages", p.max_missed_packages, fields::kNonNegative);
+  v("package_timeout_s", p.package_timeout_s, fields::kPositive);
+  v("still_speed_m_per_s", p.still_speed_m_per_s, fields::kPositive);
+  v("stop_timeout_s", p.stop_timeout_s, fields::kPositive);
 }
 template <typename V>
 void visit(V& v, RunnerParams& p) {
   v("robot_host", p.robot_host);
-  v("rtde_port", p.rtde_port);
-  v("script_port", p.script_port);
-  v("frequency_hz", p.frequency_hz);
-  v("watchdog_hz", p.watchdog_hz);
-  v("stale_cycles", p.stale_cycles);
-  v("program_start_timeout_s", p.program_start_timeout_s);
+  v("rtde_port", p.rtde_port, kPort);
+  v("script_port", p.script_port, kPort);
+  v("frequency_hz", p.frequency_hz, fields::above_up_to(0.0, 500.0, "a rate in (0, 500] Hz"));
+  v("watchdog_hz", p.watchdog_hz, fields::range(1, 500, "1-500 Hz"));
+  v("stale_cycles", p.stale_cycles, fields::at_least(1, "at least 1"));
+  v("program_start_timeout_s", p.program_start_timeout_s, fields::kPositive);
   v("gripper", p.gripper);
   v("safety", p.safety);
   v("script_file", p.script_file);
 }
-inline const std::array<config::EnumName<GripperInterface>, 3>& enum_table(GripperInterface) {
-  static const std::array<config::EnumName<GripperInterface>, 3> t{
+inline const std::array<fields::EnumName<GripperInterface>, 3>& enum_table(GripperInterface) {
+  static const std::array<fields::EnumName<GripperInterface>, 3> t{
       {{GripperInterface::kRobotiqUrcap, "robotiq_urcap"},
        {GripperInterface::kToolDigitalOutput, "tool_digital_output"},
        {GripperInterface::kRobotiqSocket, "robotiq_socket"}}};
