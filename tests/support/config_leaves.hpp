@@ -49,7 +49,8 @@ std::vector<std::string> errors_naming_another_field(const nlohmann::json& confi
       if (msg.empty()) continue;
       ++refused;
       if (msg.find(leaf.path) == std::string::npos)
-        wrong.push_back("set " + leaf.path + " = " + (extreme < 0 ? "-1e300" : "1e300") + ": " + msg);
+        wrong.push_back("set " + leaf.path + " = " + (extreme < 0 ? "-1e300" : "1e300") + ": " +
+                        msg);
     }
   }
   return wrong;
