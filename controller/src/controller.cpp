@@ -6,11 +6,6 @@
 namespace wabench::controller {
 namespace {
 
-constexpr std::array<const char*, kPhaseCount> kPhaseNames = {
-    "startup_tare", "to_start",   "approach",       "descend",   "tare",  "grasp",
-    "mass_window",  "com_window", "to_measurement", "pre_place", "place", "release",
-    "retreat_lift", "retreat",    "done",           "fault"};
-
 constexpr double kPayloadLostDebounce_s = 0.1;
 constexpr double kMinPayloadForLossCheck_kg = 0.05;
 constexpr double kHorizontalUnobservable = 0.1;  // |u_xy| above this: a horizontal blind spot
@@ -48,11 +43,6 @@ int period_count(double dt, const SafetyParams& safety) {
   if (k < 1.0 || k > safety.max_period_s / period + 1e-9) return 0;
   if (std::abs(dt - k * period) > kPeriodTolerance * period) return 0;
   return static_cast<int>(k);
-}
-
-const char* phase_name(Phase phase) {
-  const int i = static_cast<int>(phase);
-  return (i >= 0 && i < kPhaseCount) ? kPhaseNames[static_cast<std::size_t>(i)] : "unknown";
 }
 
 std::string describe_faults(std::uint32_t faults) {
@@ -95,48 +85,50 @@ void WrenchAwareController::enter(Phase phase) {
   settle_timer_s_ = 0.0;
   settle_window_s_ = 0.0;
   settled_by_window_ = false;
-  hold_timer_s_ = 0.0;
+  tare_still_s_ = 0.0;
+  fingers_settled_s_ = 0.0;
+  payload_lost_s_ = 0.0;
   contact_timer_s_ = 0.0;
-  const auto& w = params_.task.waypoints;
-  if ((phase == Phase::kDescend || phase == Phase::kPlace) && free_drift_primed_ &&
+  const PhaseTraits& traits = phase_traits(phase);
+  if (traits.removes_tracked_drift && free_drift_primed_ &&
       params_.conditioning.drift_tracking_time_constant_s > 0.0) {
     conditioner_.add_force_bias(free_drift_);
   }
   free_drift_primed_ = false;
-  switch (phase) {
-    case Phase::kToStart:
-      p_ref_ = w.start_m;
+  const auto& w = params_.task.waypoints;
+  switch (traits.reference) {
+    case Reference::kKeep:
       break;
-    case Phase::kApproach:
-      p_ref_ = w.approach_m;
-      break;
-    case Phase::kDescend:
-      p_ref_ = w.grasp_m;
-      break;
-    case Phase::kMassWindow:
-      p_ref_ = w.measurement_m;
-      break;
-    case Phase::kPrePlace:
-      p_ref_ = pre_place_cmd_;
-      break;
-    case Phase::kPlace:
-      p_ref_ = place_cmd_;
-      break;
-    case Phase::kRetreatLift:
-      p_ref_ = place_cmd_ + Vec3(0.0, 0.0, params_.task.retreat_lift_m);
-      break;
-    case Phase::kRetreat:
-      p_ref_ = w.retreat_m;
-      break;
-    case Phase::kTare:
-    case Phase::kRelease:
+    case Reference::kHere:
       // Hold where the segment ended: converging the last millimetre with the fingers on the
       // object would push it along (into the table at the grasp, off the bar at the release).
       p_ref_ = p_tcp_;
       admittance_.reset(p_tcp_);
       break;
-    default:
-      break;  // the other phases keep the current reference
+    case Reference::kStart:
+      p_ref_ = w.start_m;
+      break;
+    case Reference::kApproach:
+      p_ref_ = w.approach_m;
+      break;
+    case Reference::kGrasp:
+      p_ref_ = w.grasp_m;
+      break;
+    case Reference::kMeasurement:
+      p_ref_ = w.measurement_m;
+      break;
+    case Reference::kCorrectedPrePlace:
+      p_ref_ = pre_place_cmd_;
+      break;
+    case Reference::kCorrectedPlace:
+      p_ref_ = place_cmd_;
+      break;
+    case Reference::kAboveRelease:
+      p_ref_ = place_cmd_ + Vec3(0.0, 0.0, params_.task.retreat_lift_m);
+      break;
+    case Reference::kRetreat:
+      p_ref_ = w.retreat_m;
+      break;
   }
   settle_anchor_ = admittance_.position();
 }
@@ -150,8 +142,12 @@ void WrenchAwareController::track_free_drift(const Vec3& residual_base, double d
   free_drift_ += (dt / (tc + dt)) * (residual_base - free_drift_);
 }
 
-bool WrenchAwareController::reached(const Vec3& p_tcp, double tolerance_m) {
-  if ((p_tcp - p_ref_).norm() < tolerance_m) return true;
+bool WrenchAwareController::reached_reference() {
+  const Reach reach = phase_traits(phase_).reach;
+  if (reach == Reach::kNone) return false;
+  const double tolerance_m =
+      reach == Reach::kFine ? params_.task.fine_tolerance_m : params_.task.via_tolerance_m;
+  if ((p_tcp_ - p_ref_).norm() < tolerance_m) return true;
   if (settle_timer_s_ >= params_.task.settle_time_s || settled_by_window_) {
     warnings_ |= warning::kSettledOutsideTolerance;
     return true;
@@ -201,6 +197,11 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
   const auto& grip = params_.gripper;
   const double tcp_speed = in.tcp_speed_base.head<3>().norm();
   const ConditionedWrench& cw = conditioner_.last();
+  const PhaseTraits& traits = phase_traits(phase_);
+  // What the force would be without contact: zero for a rigid payload in free space (m_hat = 0
+  // before the grasp).
+  const Vec3 force_residual = cw.f_base + mass_.mass_kg * cw.specific_force_base;
+  if (traits.tracks_drift) track_free_drift(force_residual, dt);
 
   switch (phase_) {
     case Phase::kStartupTare:
@@ -211,12 +212,12 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       }
       if (tcp_speed > params_.conditioning.still_speed_m_per_s) {
         conditioner_.begin_tare();  // moved: start the still window again
-        hold_timer_s_ = 0.0;
+        tare_still_s_ = 0.0;
         break;
       }
       conditioner_.add_tare_sample();
-      hold_timer_s_ += dt;
-      if (hold_timer_s_ >= params_.conditioning.tare_window_s) {
+      tare_still_s_ += dt;
+      if (tare_still_s_ >= params_.conditioning.tare_window_s) {
         conditioner_.finish_tare();
         tare_running_ = false;
         if (phase_ == Phase::kStartupTare) {
@@ -229,19 +230,18 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       break;
     }
     case Phase::kToStart:
-      if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kApproach);
+      if (reached_reference()) enter(Phase::kApproach);
       break;
     case Phase::kApproach:
-      track_free_drift(cw.f_base, dt);
-      if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kDescend);
+      if (reached_reference()) enter(Phase::kDescend);
       break;
     case Phase::kDescend:
-      if (reached(p_tcp_, task.fine_tolerance_m)) enter(Phase::kTare);
+      if (reached_reference()) enter(Phase::kTare);
       break;
     case Phase::kGrasp:
       if (in.gripper.object_detected && !in.gripper.moving) {
-        hold_timer_s_ += dt;
-        if (hold_timer_s_ >= grip.grasp_settle_s) {
+        fingers_settled_s_ += dt;
+        if (fingers_settled_s_ >= grip.grasp_settle_s) {
           mass_estimator_.reset();
           enter(Phase::kMassWindow);
         }
@@ -291,26 +291,25 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       break;
     }
     case Phase::kToMeasurement:
-      if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kPrePlace);
+      if (reached_reference()) enter(Phase::kPrePlace);
       break;
     case Phase::kPrePlace:
-    case Phase::kPlace: {
-      const Vec3 excess = cw.f_base + mass_.mass_kg * cw.specific_force_base;
-      if (support_contact(excess, dt)) {
+    case Phase::kPlace:
+      if (support_contact(force_residual, dt)) {
         warnings_ |= warning::kReleasedOnContact;
         begin_release();
-      } else if (phase_ == Phase::kPrePlace) {
-        track_free_drift(excess, dt);
-        if (reached(p_tcp_, task.via_tolerance_m)) enter(Phase::kPlace);
-      } else if (reached(p_tcp_, task.fine_tolerance_m)) {
-        begin_release();
+      } else if (reached_reference()) {
+        if (phase_ == Phase::kPrePlace) {
+          enter(Phase::kPlace);
+        } else {
+          begin_release();
+        }
       }
       break;
-    }
     case Phase::kRelease:
       if (!in.gripper.moving && !in.gripper.object_detected) {
-        hold_timer_s_ += dt;
-        if (hold_timer_s_ >= grip.release_settle_s) enter(Phase::kRetreatLift);
+        fingers_settled_s_ += dt;
+        if (fingers_settled_s_ >= grip.release_settle_s) enter(Phase::kRetreatLift);
       } else if (phase_time_s_ > grip.release_timeout_s) {
         raise(fault::kReleaseFailed);
       }
@@ -318,12 +317,12 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
     case Phase::kRetreatLift:
       // Clear of the placed object the task is done; the retreat waypoint is the way back to
       // the pick location for the next layer.
-      if (reached(p_tcp_, task.via_tolerance_m)) {
+      if (reached_reference()) {
         enter(layer_ + 1 < params_.placement.layers ? Phase::kRetreat : Phase::kDone);
       }
       break;
     case Phase::kRetreat:
-      if (reached(p_tcp_, task.via_tolerance_m)) {
+      if (reached_reference()) {
         if (layer_ + 1 < params_.placement.layers) {
           ++layer_;
           com_locked_ = false;
@@ -341,15 +340,13 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
   }
 
   // While carrying, a vanished payload force means the object is gone.
-  const bool carrying =
-      phase_ == Phase::kComWindow || phase_ == Phase::kToMeasurement || phase_ == Phase::kPrePlace;
-  if (carrying && mass_.mass_kg > kMinPayloadForLossCheck_kg) {
+  if (phase_traits(phase_).loss_check && mass_.mass_kg > kMinPayloadForLossCheck_kg) {
     const double expected_N = mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
     if (cw.f_base.norm() < task.payload_lost_fraction * expected_N) {
-      hold_timer_s_ += dt;
-      if (hold_timer_s_ >= kPayloadLostDebounce_s) raise(fault::kPayloadLost);
+      payload_lost_s_ += dt;
+      if (payload_lost_s_ >= kPayloadLostDebounce_s) raise(fault::kPayloadLost);
     } else {
-      hold_timer_s_ = 0.0;
+      payload_lost_s_ = 0.0;
     }
   }
   if (phase_ != Phase::kDone && phase_ != Phase::kFault && phase_time_s_ > task.segment_timeout_s) {
@@ -415,10 +412,7 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
   f_adm_ = cw.f_base + f_exc_;
   if (f_adm_.norm() > params_.safety.max_external_force_N) raise(fault::kForceLimit);
 
-  // Finger transients are not interaction forces: the admittance holds while the fingers move.
-  const bool hold = phase_ == Phase::kGrasp || phase_ == Phase::kRelease ||
-                    phase_ == Phase::kTare || phase_ == Phase::kStartupTare;
-  const Vec3 f_in = hold ? Vec3::Zero() : f_adm_;
+  const Vec3 f_in = phase_traits(phase_).admittance_held ? Vec3::Zero() : f_adm_;
   if (admittance_.step(f_in, p_ref_, periods)) warnings_ |= warning::kSpeedLimited;
   ideal_.step(Vec3::Zero(), p_ref_, periods);
 

@@ -14,34 +14,11 @@
 #include "controller/mass_estimator.hpp"
 #include "controller/math.hpp"
 #include "controller/params.hpp"
+#include "controller/phases.hpp"
 #include "controller/placement.hpp"
 #include "controller/wrench_conditioning.hpp"
 
 namespace wabench::controller {
-
-/// Task phases, in the order a trial passes them.
-enum class Phase : int {
-  kStartupTare = 0,  ///< still at start-up: first tare
-  kToStart,          ///< to waypoint start
-  kApproach,         ///< to waypoint approach
-  kDescend,          ///< to waypoint grasp
-  kTare,             ///< still, fingers open: tare right before the grasp
-  kGrasp,            ///< fingers closing, then settling
-  kMassWindow,       ///< lifting towards measurement; mass window (eq. 8)
-  kComWindow,        ///< compensation ramps in (eq. 9); CoM window (eqs. 14-16)
-  kToMeasurement,    ///< rest of the way to waypoint measurement
-  kPrePlace,         ///< to the corrected pre-place point (eqs. 17-18)
-  kPlace,            ///< to the corrected place point
-  kRelease,          ///< fingers opening, then settling
-  kRetreatLift,      ///< straight up from the release point; the last layer ends here
-  kRetreat,          ///< to waypoint retreat, when another layer follows
-  kDone,
-  kFault,
-};
-constexpr int kPhaseCount = static_cast<int>(Phase::kFault) + 1;
-
-/// Name of a phase ("mass_window", ...), as written in traces.
-const char* phase_name(Phase phase);
 
 /// Fault bits: any of them stops the arm (zero twist) until reset().
 namespace fault {
@@ -164,7 +141,7 @@ class WrenchAwareController {
 
  private:
   void enter(Phase phase);
-  bool reached(const Vec3& p_tcp, double tolerance_m);
+  bool reached_reference();
   bool support_contact(const Vec3& excess_force_base, double dt);
   void begin_release();
   void raise(std::uint32_t fault_bits);
@@ -190,8 +167,10 @@ class WrenchAwareController {
   double settle_window_s_ = 0.0;       // net-motion window of the settle test
   Vec3 settle_anchor_ = Vec3::Zero();  // virtual position at the window's start
   bool settled_by_window_ = false;
-  double hold_timer_s_ = 0.0;     // tare still-time, gripper settle, payload-lost debounce
-  double contact_timer_s_ = 0.0;  // support force above task.contact_force_N
+  double tare_still_s_ = 0.0;       // still for the tare window
+  double fingers_settled_s_ = 0.0;  // fingers stopped after closing or opening
+  double payload_lost_s_ = 0.0;     // payload force below task.payload_lost_fraction
+  double contact_timer_s_ = 0.0;    // support force above task.contact_force_N
   int layer_ = 0;
   std::uint32_t faults_ = 0;
   std::uint32_t warnings_ = 0;

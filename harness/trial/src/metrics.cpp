@@ -9,13 +9,13 @@ namespace {
 using controller::Phase;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Transport: carrying the payload after the estimation windows, towards the place point.
+// The controller's phase table says what a phase means.
 bool transporting(Phase p) {
-  return p == Phase::kToMeasurement || p == Phase::kPrePlace || p == Phase::kPlace;
+  return controller::phase_traits(p).transport;
 }
 
 bool holding(Phase p) {
-  return p == Phase::kMassWindow || p == Phase::kComWindow || transporting(p);
+  return controller::phase_traits(p).carrying;
 }
 
 }  // namespace
