@@ -43,6 +43,8 @@ ComNormalEquations ComAccumulator::normal_equations(bool remove_force_bias) cons
           b.cross(sum_lever_.cross(b));
   s.btb = sum_tau2_ + 2.0 * b.dot(sum_tau_cross_lever_) +
           b.squaredNorm() * sum_lever_lever_.trace() - b.dot(sum_lever_lever_ * b);
+  s.sum_f = sum_f_ - n * b;
+  s.mean_lever = count_ > 0 ? Vec3(sum_lever_ / n) : Vec3::Zero();
   return s;
 }
 
@@ -63,11 +65,11 @@ Vec3 partial_solve(const Mat3& u, const Vec3& lambda, const Vec3& atb, int n) {
 
 }  // namespace
 
-ComSolution solve_com(const ComNormalEquations& system, double torque_noise_std_Nm,
+ComSolution solve_com(const ComNormalEquations& system, const ComNoiseModel& noise,
                       double max_std_m) {
   ComSolution s;
   s.samples = system.count;
-  s.noise_std_Nm = torque_noise_std_Nm;
+  s.noise_std_Nm = noise.white_std_Nm;
   if (system.count == 0) {
     s.condition_number = std::numeric_limits<double>::infinity();
     s.unobservable_direction = Vec3::UnitZ();
@@ -95,19 +97,43 @@ ComSolution solve_com(const ComNormalEquations& system, double torque_noise_std_
   const int dof = std::max(1, 3 * system.count - numerical_rank - system.extra_parameters);
   s.residual_rms_Nm = std::sqrt(rss / dof);
 
-  const double sigma = std::max(torque_noise_std_Nm, s.residual_rms_Nm);
+  const double sigma =
+      std::max(noise.white_std_Nm, s.residual_rms_Nm * std::sqrt(noise.filter_correlation));
   s.noise_std_Nm = sigma;
+  // A constant torque bias d moves r by P A^T d = P [sum f]x d (A_k^T = [f_k]x).
+  const Mat3 bias_map = skew(system.sum_f);
+  const double bias_var = noise.torque_bias_std_Nm * noise.torque_bias_std_Nm;
+  // Variance along u_i: sigma^2 / lambda_i + bias_var |[sum f]x^T u_i|^2 / lambda_i^2.
+  const auto direction_var = [&](int i) {
+    return sigma * sigma / lambda[i] +
+           bias_var * (bias_map.transpose() * u.col(i)).squaredNorm() / (lambda[i] * lambda[i]);
+  };
   int rank = 0;
-  while (rank < numerical_rank && sigma / s.singular_values[rank] <= max_std_m) ++rank;
+  while (rank < numerical_rank && std::sqrt(direction_var(rank)) <= max_std_m) ++rank;
   s.rank = rank;
   s.r_m = partial_solve(u, lambda, system.atb, rank);
-  for (int i = 0; i < rank; ++i)
-    s.covariance_m2 += (sigma * sigma / lambda[i]) * u.col(i) * u.col(i).transpose();
+  Mat3 p = Mat3::Zero();
+  for (int i = 0; i < rank; ++i) p += u.col(i) * u.col(i).transpose() / lambda[i];
+  const Mat3 pb = p * bias_map;
+  s.covariance_m2 = sigma * sigma * p + bias_var * pb * pb.transpose();
   // Singular to working precision is singular: rounding leaves a tiny last singular value.
   s.condition_number = numerical_rank == 3 ? s.singular_values[0] / s.singular_values[2]
                                            : std::numeric_limits<double>::infinity();
   if (rank < 3) s.unobservable_direction = u.col(2);
+  s.unobservable_basis.setZero();
+  for (int i = rank; i < 3; ++i) s.unobservable_basis.col(i) = u.col(i);
   return s;
+}
+
+Vec3 axis_std(const Mat3& covariance_m2, const ComSolution& solution) {
+  constexpr double kUnobservableShare = 0.1;
+  Vec3 std_m;
+  for (int a = 0; a < 3; ++a) {
+    const double share = solution.unobservable_basis.row(a).norm();
+    std_m[a] = share > kUnobservableShare ? std::numeric_limits<double>::quiet_NaN()
+                                          : std::sqrt(std::max(0.0, covariance_m2(a, a)));
+  }
+  return std_m;
 }
 
 Vec3 single_sample_com(const Vec3& f, const Vec3& tau) {

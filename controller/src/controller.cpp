@@ -53,10 +53,10 @@ std::string describe_faults(std::uint32_t faults) {
 }
 
 std::string describe_warnings(std::uint32_t warnings) {
-  static const char* const kNames[] = {"com_unobservable", "correction_clamped",
+  static const char* const kNames[] = {"com_unobservable",          "correction_clamped",
                                        "settled_outside_tolerance", "speed_limited",
-                                       "released_on_contact"};
-  return join_bits(warnings, kNames, 5);
+                                       "released_on_contact",       "com_poorly_observed"};
+  return join_bits(warnings, kNames, 6);
 }
 
 WrenchAwareController::WrenchAwareController(const ControllerParams& params)
@@ -64,7 +64,9 @@ WrenchAwareController::WrenchAwareController(const ControllerParams& params)
       admittance_(params.admittance, params.safety.nominal_period_s),
       ideal_(params.admittance, params.safety.nominal_period_s),
       conditioner_(params.conditioning, params.tool, params.safety.nominal_period_s),
-      mass_estimator_(params.mass) {}
+      mass_estimator_(params.mass),
+      filter_correlation_(1.0 / butterworth_noise_gain(params.conditioning.filter_cutoff_Hz,
+                                                       params.safety.nominal_period_s)) {}
 
 void WrenchAwareController::reset() {
   initialized_ = false;
@@ -172,9 +174,46 @@ void WrenchAwareController::begin_release() {
   enter(Phase::kRelease);
 }
 
+// Variance of a drifting bias averaged over a window of length w starting `gap` after a tare
+// window of length t ended, less the tare's own average: the random walk's variance rate times
+// gap + w / 3 + t / 3.
+double drift_since_tare_var(double rate, double gap_s, double window_s, double tare_s) {
+  return rate * rate * (std::max(0.0, gap_s) + window_s / 3.0 + tare_s / 3.0);
+}
+
+ComNoiseModel WrenchAwareController::com_noise_model() const {
+  ComNoiseModel m;
+  if (params_.com.uncertainty == ComUncertainty::kWhiteNoise) {
+    m.white_std_Nm = params_.com.torque_noise_floor_Nm;
+    return m;
+  }
+  const SensorNoiseParams& sn = params_.sensor;
+  // The torque about the TCP carries the sensor's torque noise and its force noise times the
+  // lever it was moved by.
+  const double lever_m = com_accumulator_.normal_equations(false).mean_lever.norm();
+  m.white_std_Nm = std::sqrt(sn.torque_noise_std_Nm * sn.torque_noise_std_Nm +
+                             lever_m * lever_m * sn.force_noise_std_N * sn.force_noise_std_N);
+  m.filter_correlation = filter_correlation_;
+  const double window_s = com_window_start_s_ >= 0.0 ? time_s_ - com_window_start_s_ : 0.0;
+  m.torque_bias_std_Nm = std::sqrt(drift_since_tare_var(
+      sn.torque_drift_Nm_per_sqrt_s, com_window_start_s_ - tare_end_s_, window_s, tare_length_s_));
+  return m;
+}
+
+// The mass error rescales r: r_hat = r m / m_hat (the window's forces are m_hat s), so it adds
+// (std_m / m_hat)^2 r r^T.
+Mat3 WrenchAwareController::com_covariance() const {
+  Mat3 c = com_.covariance_m2;
+  if (params_.com.uncertainty == ComUncertainty::kCalibrated && mass_.mass_kg > 0.0) {
+    const double k = mass_std_kg_ / mass_.mass_kg;
+    c += k * k * com_.r_m * com_.r_m.transpose();
+  }
+  return c;
+}
+
 void WrenchAwareController::lock_com() {
   const ComParams& cp = params_.com;
-  com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift), cp.torque_noise_std_Nm,
+  com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift), com_noise_model(),
                    cp.max_std_m);
   com_locked_ = true;
   if (cp.remove_force_drift) conditioner_.add_force_bias(com_accumulator_.force_bias());
@@ -182,6 +221,9 @@ void WrenchAwareController::lock_com() {
       com_.rank <= 1 ||
       (com_.rank == 2 && com_.unobservable_direction.head<2>().norm() > kHorizontalUnobservable);
   if (horizontal_blind) warnings_ |= warning::kComUnobservable;
+  const Vec3 std_m = axis_std(com_covariance(), com_);
+  if (!horizontal_blind && (std_m.x() > cp.max_std_m || std_m.y() > cp.max_std_m))
+    warnings_ |= warning::kComPoorlyObserved;
   com_used_ = cp.placement_source == ComEstimateSource::kBatch ? com_.r_m : com_filtered_;
   const auto pre =
       corrected_placement(params_.task.waypoints.pre_place_m, com_used_, layer_, params_.placement);
@@ -220,6 +262,8 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       if (tare_still_s_ >= params_.conditioning.tare_window_s) {
         conditioner_.finish_tare();
         tare_running_ = false;
+        tare_end_s_ = time_s_;
+        tare_length_s_ = tare_still_s_;
         if (phase_ == Phase::kStartupTare) {
           enter(Phase::kToStart);
         } else {
@@ -251,7 +295,10 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       break;
     case Phase::kMassWindow: {
       const auto& mp = params_.mass;
-      if (phase_time_s_ >= mp.delay_s) mass_estimator_.add(cw.f_base, cw.specific_force_base);
+      if (phase_time_s_ >= mp.delay_s) {
+        if (mass_estimator_.add(cw.f_base, cw.specific_force_base) && mass_.samples == 0)
+          mass_window_start_s_ = time_s_;
+      }
       mass_ = mass_estimator_.estimate();
       if (phase_time_s_ >= mp.delay_s + mp.window_s) {
         if (!mass_.valid || !(mass_.mass_kg > 0.0)) {
@@ -259,8 +306,18 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
           break;
         }
         mass_locked_ = true;
+        // Its error: the force drift since the tare along gravity, and the window's white noise.
+        const SensorNoiseParams& sn = params_.sensor;
+        const double window_s = time_s_ - mass_window_start_s_;
+        const double force_var =
+            drift_since_tare_var(sn.force_drift_N_per_sqrt_s, mass_window_start_s_ - tare_end_s_,
+                                 window_s, tare_length_s_) +
+            sn.force_noise_std_N * sn.force_noise_std_N * params_.safety.nominal_period_s /
+                std::max(window_s, params_.safety.nominal_period_s);
+        mass_std_kg_ = std::sqrt(force_var) / params_.conditioning.gravity_base_m_per_s2.norm();
         com_accumulator_.reset();
         com_filtered_primed_ = false;
+        com_window_start_s_ = -1.0;
         enter(Phase::kComWindow);
       }
       break;
@@ -270,6 +327,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       const double ramp = params_.mass.compensation_ramp_s;
       const double open = ramp + cp.delay_s;
       if (phase_time_s_ >= open && cw.f_base.norm() >= cp.min_force_N) {
+        if (com_window_start_s_ < 0.0) com_window_start_s_ = time_s_;
         com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base,
                              cw.f_base + mass_.mass_kg * cw.specific_force_base);
         Vec3 f = cw.f_base;
@@ -282,7 +340,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
         }
         com_filtered_ += (dt / (cp.filter_time_constant_s + dt)) * (com_sample_ - com_filtered_);
         com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift),
-                         cp.torque_noise_std_Nm, cp.max_std_m);
+                         com_noise_model(), cp.max_std_m);
       }
       if (phase_time_s_ >= open + cp.window_s) {
         lock_com();
@@ -327,6 +385,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
           ++layer_;
           com_locked_ = false;
           mass_ = MassEstimate{};
+          mass_std_kg_ = 0.0;
           com_ = ComSolution{};
           enter(Phase::kApproach);
         } else {
@@ -377,6 +436,7 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
     mass_estimator_.reset();
     com_accumulator_.reset();
     mass_ = MassEstimate{};
+    mass_std_kg_ = 0.0;
     com_ = ComSolution{};
     mass_locked_ = com_locked_ = gripper_close_ = tare_running_ = false;
     compensation_gain_ = 0.0;
@@ -475,12 +535,13 @@ void WrenchAwareController::fill_output(ControllerOutput& out) const {
   d.f_adm_base = f_adm_;
   d.mass_kg = mass_.mass_kg;
   d.mass_spread_kg = mass_.spread_kg;
+  d.mass_std_kg = mass_std_kg_;
   d.mass_samples = mass_.samples;
   d.mass_locked = mass_locked_;
   d.com_batch_m = com_.r_m;
   d.com_filtered_m = com_filtered_;
   d.com_sample_m = com_sample_;
-  d.com_std_m = com_.covariance_m2.diagonal().cwiseMax(0.0).cwiseSqrt();
+  d.com_std_m = com_.samples > 0 ? axis_std(com_covariance(), com_) : Vec3::Zero();
   d.com_singular_values = com_.singular_values;
   d.com_condition_number = com_.condition_number;
   d.com_rank = com_.rank;

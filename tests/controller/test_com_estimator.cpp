@@ -222,3 +222,82 @@ TEST(ComEstimator, RemovesAConstantForceBiasAndItsLeverTorque) {
   EXPECT_LT((f - f_true.front()).norm(), 1e-12);
   EXPECT_LT((tau - r.cross(f_true.front())).norm(), 1e-12);
 }
+
+TEST(ComEstimator, ReportedCovarianceCoversAConstantTorqueBias) {
+  // White torque noise plus a torque bias constant over the window (the sensor's drift since
+  // the tare), drawn afresh per window: the covariance the library reports under that noise
+  // model must match the empirical covariance of r over many windows. Forces near gravity with
+  // small accelerations, as in a transport: the bias moves the horizontal r by d / (m g).
+  const int kDraws = 1000;
+  const int kSamples = 300;
+  const double sigma = 0.005;
+  const double bias_std = 0.004;
+  const Vec3 r(-0.085, 0.01, -0.02);
+  const std::uint64_t seed = 77;
+  std::mt19937_64 rng(seed);
+  const auto f = translational_forces(kSamples, 3.0, rng);
+  ctl::ComNoiseModel model;
+  model.white_std_Nm = sigma;
+  model.torque_bias_std_Nm = bias_std;
+  std::normal_distribution<double> white(0.0, sigma);
+  std::normal_distribution<double> bias(0.0, bias_std);
+  Eigen::Matrix3d sum2 = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d reported = Eigen::Matrix3d::Zero();
+  for (int d = 0; d < kDraws; ++d) {
+    const Vec3 b(bias(rng), bias(rng), bias(rng));
+    ctl::ComAccumulator acc;
+    for (const auto& fk : f)
+      acc.add(fk, r.cross(fk) + b + Vec3(white(rng), white(rng), white(rng)));
+    const auto s = ctl::solve_com(acc.normal_equations(false), model, 1.0);
+    ASSERT_EQ(s.rank, 3) << "seed " << seed << " draw " << d;
+    reported = s.covariance_m2;
+    const Vec3 e = s.r_m - r;
+    sum2 += e * e.transpose();
+  }
+  const Eigen::Matrix3d empirical = sum2 / kDraws;
+  // The bias term dominates the horizontal axes (about 20x the white share here).
+  const Eigen::Matrix3d white_only =
+      ctl::solve_com(accumulate(f, std::vector<Vec3>(f.size(), Vec3::Zero())), sigma, 1.0)
+          .covariance_m2;
+  EXPECT_GT(reported(0, 0), 10.0 * white_only(0, 0));
+  for (int i = 0; i < 3; ++i) {
+    // 1000 draws: the variance ratio within 15 % (its relative std is 4.5 %).
+    EXPECT_NEAR(empirical(i, i) / reported(i, i), 1.0, 0.15) << "component " << i;
+  }
+}
+
+TEST(ComEstimator, TheResidualOfFilteredSamplesIsScaledToRawNoise) {
+  // Filtered samples carry 1 / correlation of the raw variance: with the correlation given,
+  // a residual-driven sigma reads as the raw-sample noise again.
+  std::mt19937_64 rng(5);
+  const auto f = translational_forces(400, 3.0, rng);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  ctl::ComAccumulator acc;
+  for (const auto& fk : f) acc.add(fk, Vec3(-0.05, 0.0, 0.0).cross(fk) + Vec3(noise(rng), 0, 0));
+  ctl::ComNoiseModel model;
+  model.white_std_Nm = 1e-6;
+  const double plain = ctl::solve_com(acc.normal_equations(false), model, 1.0).noise_std_Nm;
+  model.filter_correlation = 25.0;
+  EXPECT_NEAR(ctl::solve_com(acc.normal_equations(false), model, 1.0).noise_std_Nm, 5.0 * plain,
+              1e-12);
+}
+
+TEST(ComEstimator, AnUnobservableAxisReportsNoStd) {
+  // Forces along z only: r_z is unobservable (Lemma 1). Its axis has no std, the horizontal
+  // ones a finite one.
+  ctl::ComAccumulator acc;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  const Vec3 r(-0.085, 0.01, -0.02);
+  for (int k = 0; k < 300; ++k) {
+    const Vec3 fk(0.0, 0.0, -9.81 - 0.5 * std::sin(0.01 * k));
+    acc.add(fk, r.cross(fk) + Vec3(noise(rng), noise(rng), noise(rng)));
+  }
+  const auto s = ctl::solve_com(acc, 0.005, 0.002);
+  ASSERT_EQ(s.rank, 2);
+  const Vec3 std_m = ctl::axis_std(s.covariance_m2, s);
+  EXPECT_TRUE(std::isnan(std_m.z()));
+  EXPECT_GT(std_m.x(), 1e-5);
+  EXPECT_LT(std_m.x(), 1e-3);
+  EXPECT_GT(std_m.y(), 1e-5);
+}

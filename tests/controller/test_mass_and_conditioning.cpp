@@ -192,3 +192,22 @@ TEST(Butterworth, UnitDcGainAndAttenuationAtCutoff) {
   }
   EXPECT_NEAR(peak, 1.0 / std::sqrt(2.0), 0.01);
 }
+
+TEST(Butterworth, NoiseGainIsTheVarianceShareOfFilteredWhiteNoise) {
+  // 10 Hz at 500 Hz: 2 x noise bandwidth x period = 2 x 11.1 Hz x 2 ms = 0.0444 for a 2nd-order
+  // Butterworth; the filtered variance of a long white sequence measures the same share.
+  const double gain = ctl::butterworth_noise_gain(10.0, 0.002);
+  EXPECT_NEAR(gain, 0.0444, 0.0015);
+  ctl::Butterworth2<1> filter(10.0, 0.002);
+  filter.reset(Eigen::Matrix<double, 1, 1>::Zero());
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  double sum2 = 0.0;
+  const int n = 400000;
+  for (int k = 0; k < n; ++k) {
+    const double y = filter.update(Eigen::Matrix<double, 1, 1>(noise(rng)))[0];
+    sum2 += y * y;
+  }
+  // 400000 samples, about 18000 independent: the variance within 3 % (relative std 1 %).
+  EXPECT_NEAR(sum2 / n / gain, 1.0, 0.03);
+}

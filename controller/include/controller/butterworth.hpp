@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 
 namespace wabench::controller {
@@ -53,5 +54,23 @@ class Butterworth2 {
   Vector y_ = Vector::Zero();
   bool primed_ = false;
 };
+
+/// Sum of the squared impulse response of Butterworth2(cutoff_Hz, period_s): the share of a white
+/// noise's variance that passes the filter; 1 / it is the number of filtered samples per
+/// independent one (about 22 for 10 Hz at 500 Hz). Not real-time: call at construction.
+inline double butterworth_noise_gain(double cutoff_Hz, double period_s) {
+  Butterworth2<1> filter(cutoff_Hz, period_s);
+  filter.reset(Eigen::Matrix<double, 1, 1>::Zero());
+  double sum = 0.0;
+  Eigen::Matrix<double, 1, 1> x = Eigen::Matrix<double, 1, 1>::Ones();
+  // Until the response has decayed: 50 time constants of the cut-off, at least 1000 samples.
+  const int samples = std::max(1000, static_cast<int>(50.0 / (cutoff_Hz * period_s)));
+  for (int k = 0; k < samples; ++k) {
+    const double h = filter.update(x)[0];
+    sum += h * h;
+    x.setZero();
+  }
+  return sum;
+}
 
 }  // namespace wabench::controller

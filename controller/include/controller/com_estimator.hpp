@@ -12,7 +12,22 @@ struct ComNormalEquations {
   Vec3 atb = Vec3::Zero();
   double btb = 0.0;
   int count = 0;
-  int extra_parameters = 0;  ///< parameters estimated besides r (3 with the force bias)
+  int extra_parameters = 0;        ///< parameters estimated besides r (3 with the force bias)
+  Vec3 sum_f = Vec3::Zero();       ///< sum of the forces [N], for the effect of a torque bias
+  Vec3 mean_lever = Vec3::Zero();  ///< mean p_tcp - p_sensor [m], for the force noise's torque
+};
+
+/// The noise the CoM window's torques carry, for the covariance and the rank decision.
+struct ComNoiseModel {
+  /// White noise per raw sample of the torque about the TCP [N m]: the sensor's torque noise and
+  /// its force noise times the lever; a larger residual (model error) replaces it.
+  double white_std_Nm = 0.0;
+  /// Filtered samples per independent one: the filter's 1 / sum(h_k^2) (1 for raw samples). It
+  /// scales the residual of the filtered samples back to raw-sample noise.
+  double filter_correlation = 1.0;
+  /// Standard deviation of a torque bias constant over the window: the sensor's torque drift
+  /// since the last tare [N m].
+  double torque_bias_std_Nm = 0.0;
 };
 
 /// Sums of one CoM window, one sample at a time, in O(1) memory whatever its length; real-time
@@ -59,28 +74,43 @@ class ComAccumulator {
 struct ComSolution {
   Vec3 r_m = Vec3::Zero();              ///< CoM offset from the TCP, base axes [m]; zero along
                                         ///< unobservable directions
-  Mat3 covariance_m2 = Mat3::Zero();    ///< sigma^2 sum_i u_i u_i^T / lambda_i over observable i
+  Mat3 covariance_m2 = Mat3::Zero();    ///< of r over the observable directions: white noise
+                                        ///< sigma^2 P + torque bias s_b^2 P [sum f]x [sum f]x^T P,
+                                        ///< P = sum_i u_i u_i^T / lambda_i over observable i
   Vec3 singular_values = Vec3::Zero();  ///< of A, descending [N]
   double condition_number = 0.0;        ///< sigma_max / sigma_min of A (inf when singular)
   int rank = 0;                         ///< number of observable directions
   Vec3 unobservable_direction = Vec3::Zero();  ///< unit vector of the least observable
                                                ///< direction when rank < 3 (Lemma 1), else 0
+  Mat3 unobservable_basis = Mat3::Zero();      ///< columns rank..2: the unobservable directions
   double noise_std_Nm = 0.0;                   ///< torque noise used for the decision [N m]
   double residual_rms_Nm = 0.0;                ///< rms of tau - r x f per component [N m]
   int samples = 0;
 };
 
 /// Solves the system through the eigen-decomposition of A^T A. A direction u_i is observable
-/// when the standard deviation it would carry, sigma / sigma_i(A), is below max_std_m, with
-/// sigma the larger of the stated torque noise floor and the residual rms (so model error widens
-/// the tolerance). Real-time safe.
-ComSolution solve_com(const ComNormalEquations& system, double torque_noise_std_Nm,
+/// when the standard deviation it would carry under `noise` is below max_std_m: white noise
+/// sigma^2 / lambda_i, sigma the larger of noise.white_std_Nm and the residual rms times
+/// sqrt(filter_correlation) (so model error widens it), plus the torque bias's share. Real-time
+/// safe.
+ComSolution solve_com(const ComNormalEquations& system, const ComNoiseModel& noise,
                       double max_std_m);
+/// White noise only, samples independent: the paper's decision with a noise floor.
+inline ComSolution solve_com(const ComNormalEquations& system, double torque_noise_std_Nm,
+                             double max_std_m) {
+  ComNoiseModel white;
+  white.white_std_Nm = torque_noise_std_Nm;
+  return solve_com(system, white, max_std_m);
+}
 /// The plain system of the accumulated samples (no bias removed).
 inline ComSolution solve_com(const ComAccumulator& acc, double torque_noise_std_Nm,
                              double max_std_m) {
   return solve_com(acc.normal_equations(false), torque_noise_std_Nm, max_std_m);
 }
+
+/// Standard deviation per base axis from a covariance of r; NaN (no std) on an axis the
+/// unobservable directions reach (their share of the axis above 0.1), never a tiny one.
+Vec3 axis_std(const Mat3& covariance_m2, const ComSolution& solution);
 
 /// The minimum-norm single-sample solution of tau = r x f: r = (f x tau) / |f|^2, which is
 /// perpendicular to f (Lemma 1: the part along f is unknowable from one sample). For f along z

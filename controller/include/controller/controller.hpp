@@ -39,6 +39,9 @@ constexpr std::uint32_t kCorrectionClamped = 1u << 1;        ///< eq. 17 correct
 constexpr std::uint32_t kSettledOutsideTolerance = 1u << 2;  ///< a segment ended by settling
 constexpr std::uint32_t kSpeedLimited = 1u << 3;             ///< the admittance hit a limit
 constexpr std::uint32_t kReleasedOnContact = 1u << 4;  ///< released where a support stopped it
+/// The CoM estimate eq. 17 uses has a horizontal std above com.max_std_m (e.g. a mass error's
+/// share), though its directions count as observable.
+constexpr std::uint32_t kComPoorlyObserved = 1u << 5;
 }  // namespace warning
 
 /// "non_finite_input|force_limit" etc.; allocates, for logs and reports only.
@@ -89,12 +92,15 @@ struct ControllerDiagnostics {
   Vec3 f_adm_base = Vec3::Zero();           ///< admittance input F + F_exc [N]
   double mass_kg = 0.0;                     ///< current mass estimate (running, then locked)
   double mass_spread_kg = 0.0;
+  double mass_std_kg = 0.0;  ///< uncertainty of the mass estimate (drift since the tare, noise)
   int mass_samples = 0;
   bool mass_locked = false;
   Vec3 com_batch_m = Vec3::Zero();     ///< running least-squares CoM offset (eq. 15) [m]
   Vec3 com_filtered_m = Vec3::Zero();  ///< filtered single-sample estimate [m]
   Vec3 com_sample_m = Vec3::Zero();    ///< single-sample estimate [m]
-  Vec3 com_std_m = Vec3::Zero();       ///< sqrt of the covariance diagonal [m]
+  /// Uncertainty of com_batch_m per base axis (controller.com.uncertainty) [m]; NaN on an axis
+  /// an unobservable direction reaches.
+  Vec3 com_std_m = Vec3::Zero();
   Vec3 com_singular_values = Vec3::Zero();
   double com_condition_number = 0.0;
   int com_rank = 0;
@@ -182,7 +188,18 @@ class WrenchAwareController {
   bool gripper_close_ = false;
   bool tare_running_ = false;
 
+  // The noise the CoM window's torques carry (com_noise_model) and the mass's share of r's error.
+  ComNoiseModel com_noise_model() const;
+  Mat3 com_covariance() const;
+
+  double filter_correlation_ = 1.0;  // filtered samples per independent one
+  double tare_end_s_ = 0.0;          // when the last tare's window ended
+  double tare_length_s_ = 0.0;       // and its length
+  double mass_window_start_s_ = 0.0;
+  double com_window_start_s_ = -1.0;  // first CoM sample; < 0: none yet
+
   MassEstimate mass_;
+  double mass_std_kg_ = 0.0;
   bool mass_locked_ = false;
   double compensation_gain_ = 0.0;
 

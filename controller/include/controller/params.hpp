@@ -85,16 +85,37 @@ struct MassParams {
   double compensation_ramp_s = 0.2;          ///< F_exc ramps in over this time after the lock [s]
 };
 
+/// What the controller assumes of its force/torque sensor, for the uncertainty it reports: take
+/// the numbers from the datasheet or measure them (`wabench sensor-noise` on a still stretch of a
+/// trace). Defaults: a UR5e's built-in wrist sensor as measured.
+struct SensorNoiseParams {
+  double force_noise_std_N = 0.1;             ///< white force noise per sample and axis [N]
+  double torque_noise_std_Nm = 0.005;         ///< white torque noise per sample and axis [N m]
+  double force_drift_N_per_sqrt_s = 0.1;      ///< force bias random walk [N/sqrt(s)]
+  double torque_drift_Nm_per_sqrt_s = 0.002;  ///< torque bias random walk [N m/sqrt(s)]
+};
+
 enum class ComEstimateSource { kBatch, kFiltered };
+
+/// How the CoM estimate's uncertainty (and so its rank decision) is computed.
+enum class ComUncertainty {
+  /// White noise with the filter's correlation, the sensor drift since the last tare and the
+  /// mass estimate's error (from controller.sensor).
+  kCalibrated,
+  /// The paper's: white torque noise only (com.torque_noise_floor_Nm or the residual, whichever is
+  /// larger), the window's samples taken as independent.
+  kWhiteNoise,
+};
 
 /// CoM-offset estimation (eqs. 14-16).
 struct ComParams {
-  double delay_s = 0.3;                 ///< wait after the compensation ramp [s]
-  double window_s = 1.5;                ///< length of the CoM window [s]
-  double min_force_N = 2.0;             ///< samples with a smaller payload force are skipped
-  double torque_noise_std_Nm = 0.005;   ///< per-sample torque noise floor for the rank decision
-  double max_std_m = 0.002;             ///< a direction is observable if its std is below this [m]
-  double filter_time_constant_s = 0.3;  ///< first-order filter of the per-sample estimate [s]
+  double delay_s = 0.3;      ///< wait after the compensation ramp [s]
+  double window_s = 1.5;     ///< length of the CoM window [s]
+  double min_force_N = 2.0;  ///< samples with a smaller payload force are skipped
+  double max_std_m = 0.002;  ///< a direction is observable if its std is below this [m]
+  ComUncertainty uncertainty = ComUncertainty::kCalibrated;
+  double torque_noise_floor_Nm = 0.005;  ///< per-sample torque noise of the white_noise model
+  double filter_time_constant_s = 0.3;   ///< first-order filter of the per-sample estimate [s]
   ComEstimateSource placement_source = ComEstimateSource::kBatch;  ///< estimate used by eq. 17
   /// Take the window's mean of f + m_hat s (zero for a rigid payload in translation) as force
   /// drift since the tare: removed from the window's forces, from the torque's lever term and,
@@ -161,6 +182,7 @@ struct ControllerParams {
   OrientationParams orientation;
   ToolParams tool;
   ConditioningParams conditioning;
+  SensorNoiseParams sensor;
   MassParams mass;
   ComParams com;
   PlacementParams placement;
@@ -210,6 +232,13 @@ void visit(V& v, ConditioningParams& p) {
   v("drift_tracking_time_constant_s", p.drift_tracking_time_constant_s, fields::kNonNegative);
 }
 template <typename V>
+void visit(V& v, SensorNoiseParams& p) {
+  v("force_noise_std_N", p.force_noise_std_N, fields::kNonNegative);
+  v("torque_noise_std_Nm", p.torque_noise_std_Nm, fields::kNonNegative);
+  v("force_drift_N_per_sqrt_s", p.force_drift_N_per_sqrt_s, fields::kNonNegative);
+  v("torque_drift_Nm_per_sqrt_s", p.torque_drift_Nm_per_sqrt_s, fields::kNonNegative);
+}
+template <typename V>
 void visit(V& v, MassParams& p) {
   v("method", p.method);
   v("delay_s", p.delay_s, fields::kNonNegative);
@@ -223,8 +252,9 @@ void visit(V& v, ComParams& p) {
   v("delay_s", p.delay_s, fields::kNonNegative);
   v("window_s", p.window_s, fields::kPositive);
   v("min_force_N", p.min_force_N, fields::kNonNegative);
-  v("torque_noise_std_Nm", p.torque_noise_std_Nm, fields::kPositive);
   v("max_std_m", p.max_std_m, fields::kPositive);
+  v("uncertainty", p.uncertainty);
+  v("torque_noise_floor_Nm", p.torque_noise_floor_Nm, fields::kPositive);
   v("filter_time_constant_s", p.filter_time_constant_s, fields::kPositive);
   v("placement_source", p.placement_source);
   v("remove_force_drift", p.remove_force_drift);
@@ -284,6 +314,7 @@ void visit(V& v, ControllerParams& p) {
   v("orientation", p.orientation);
   v("tool", p.tool);
   v("conditioning", p.conditioning);
+  v("sensor", p.sensor);
   v("mass", p.mass);
   v("com", p.com);
   v("placement", p.placement);
@@ -306,6 +337,11 @@ inline const std::array<fields::EnumName<WrenchFrame>, 2>& enum_table(WrenchFram
 inline const std::array<fields::EnumName<MassMethod>, 2>& enum_table(MassMethod) {
   static const std::array<fields::EnumName<MassMethod>, 2> t{
       {{MassMethod::kZAxis, "z_axis"}, {MassMethod::kLeastSquares, "least_squares"}}};
+  return t;
+}
+inline const std::array<fields::EnumName<ComUncertainty>, 2>& enum_table(ComUncertainty) {
+  static const std::array<fields::EnumName<ComUncertainty>, 2> t{
+      {{ComUncertainty::kCalibrated, "calibrated"}, {ComUncertainty::kWhiteNoise, "white_noise"}}};
   return t;
 }
 inline const std::array<fields::EnumName<ComEstimateSource>, 2>& enum_table(ComEstimateSource) {

@@ -340,6 +340,39 @@ nlohmann::json summarize_folder(const std::string& dir) {
     }
     c["metrics"] = metrics;
     if (metrics.contains("balanced")) c["balanced_rate"] = metrics["balanced"]["mean"];
+    // Calibration of the reported CoM std, over the trials that report one: the share whose
+    // error lies within two reported sigma (95 % for a calibrated Gaussian), and the rms error
+    // (bias included) over the rms reported std (1 when calibrated).
+    const auto column_of = [&table](const std::string& name) {
+      const auto it = std::find(table.header.begin(), table.header.end(), name);
+      return it == table.header.end() ? table.header.size()
+                                      : static_cast<std::size_t>(it - table.header.begin());
+    };
+    for (const char* axis : {"x", "y"}) {
+      const std::size_t z_col = column_of(std::string("com_z_score_") + axis);
+      const std::size_t e_col = column_of(std::string("com_error_") + axis + "_m");
+      const std::size_t s_col = column_of(std::string("com_std_") + axis + "_m");
+      if (z_col == table.header.size() || e_col == table.header.size() ||
+          s_col == table.header.size())
+        continue;
+      long with_std = 0;
+      long within = 0;
+      double error_ss = 0.0;
+      double std_ss = 0.0;
+      for (const auto* r : rows) {
+        if ((*r)[z_col].empty()) continue;
+        ++with_std;
+        within += std::abs(std::stod((*r)[z_col])) <= 2.0 ? 1 : 0;
+        error_ss += std::pow(std::stod((*r)[e_col]), 2);
+        std_ss += std::pow(std::stod((*r)[s_col]), 2);
+      }
+      const bool any = with_std > 0 && std_ss > 0.0;
+      c[std::string("within_2sigma_") + axis] =
+          any ? nlohmann::json(static_cast<double>(within) / static_cast<double>(with_std))
+              : nlohmann::json(nullptr);
+      c[std::string("com_rms_error_over_std_") + axis] =
+          any ? nlohmann::json(std::sqrt(error_ss / std_ss)) : nlohmann::json(nullptr);
+    }
     out["cells"].push_back(c);
   }
   return out;

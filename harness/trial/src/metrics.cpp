@@ -38,6 +38,11 @@ const std::vector<std::string>& metric_names() {
                                                  "slip_rotation_deg",
                                                  "slip_translation_m",
                                                  "com_condition_number",
+                                                 "com_std_x_m",
+                                                 "com_std_y_m",
+                                                 "com_rank",
+                                                 "com_z_score_x",
+                                                 "com_z_score_y",
                                                  "duration_s"};
   return names;
 }
@@ -60,6 +65,11 @@ std::vector<double> metric_values(const TrialMetricsRow& r) {
           r.slip_rotation_deg,
           r.slip_translation_m,
           r.com_condition_number,
+          r.com_std_x_m,
+          r.com_std_y_m,
+          r.com_rank,
+          r.com_z_score_x,
+          r.com_z_score_y,
           r.duration_s};
 }
 
@@ -135,6 +145,8 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
       mass_hat_kg_ = d.mass_kg;
       r_hat_ = d.com_used_m;
       condition_ = d.com_condition_number;
+      com_std_ = d.com_std_m;
+      com_rank_ = d.com_rank;
       place_cmd_ = d.place_cmd_base;
       release_tcp_ = p_tcp;
     }
@@ -164,6 +176,7 @@ TrialMetricsRow TrialMetrics::finish() const {
     r.com_x_rmse_m = r.tcp_x_rmse_m = r.correction_command_error_m = nan;
     r.release_error_m = r.execution_error_m = r.release_com_to_line_m = nan;
     r.placed_com_to_line_m = r.com_condition_number = nan;
+    r.com_std_x_m = r.com_std_y_m = r.com_rank = r.com_z_score_x = r.com_z_score_y = nan;
     return r;
   }
   r.mass_error_kg = mass_hat_kg_ - true_mass_kg_;
@@ -185,6 +198,11 @@ TrialMetricsRow TrialMetrics::finish() const {
   r.release_com_to_line_m = layers_.front().release_com_to_line_m;
   r.placed_com_to_line_m = layers_.front().placed_com_to_line_m;
   r.com_condition_number = std::isfinite(condition_) ? condition_ : nan;
+  r.com_std_x_m = com_std_.x();
+  r.com_std_y_m = com_std_.y();
+  r.com_rank = com_rank_;
+  r.com_z_score_x = com_std_.x() > 0.0 ? r.com_error_x_m / com_std_.x() : nan;
+  r.com_z_score_y = com_std_.y() > 0.0 ? r.com_error_y_m / com_std_.y() : nan;
   return r;
 }
 

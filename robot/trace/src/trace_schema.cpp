@@ -137,6 +137,8 @@ Columns build() {
          [](const Sample& s) { return diag(s).mass_kg; });
   number(c, "mass_spread_kg", "spread of the per-sample mass estimates [kg]",
          [](const Sample& s) { return diag(s).mass_spread_kg; });
+  number(c, "mass_std_kg", "uncertainty of the locked mass (drift since the tare, noise) [kg]",
+         [](const Sample& s) { return diag(s).mass_std_kg; });
   integer(c, "mass_samples", "samples in the mass estimate",
           [](const Sample& s) { return diag(s).mass_samples; });
   integer(c, "mass_locked", "mass locked and compensation active (0/1)",
@@ -147,7 +149,9 @@ Columns build() {
        [](const Sample& s) { return diag(s).com_filtered_m; });
   vec3(c, "com_sample", "_m", "single-sample CoM estimate (f x tau)/|f|^2, base",
        [](const Sample& s) { return diag(s).com_sample_m; });
-  vec3(c, "com_std", "_m", "standard deviation of the CoM estimate, base",
+  vec3(c, "com_std", "_m",
+       "reported std of the CoM estimate per axis (controller.com.uncertainty), base; empty where "
+       "an unobservable direction reaches the axis",
        [](const Sample& s) { return diag(s).com_std_m; });
   for (int i = 0; i < 3; ++i) {
     number(c, "com_sv" + std::to_string(i) + "_N", "singular value " + std::to_string(i) + " of A",

@@ -24,7 +24,12 @@
 /// - slip_rotation_deg, slip_translation_m: largest payload motion in the grasp while held
 ///   (mass window to release).
 /// - com_condition_number: of the CoM system at its lock (layer 0; NaN if infinite).
+/// - com_std_x_m, com_std_y_m: the std the controller reports for r_hat_x, r_hat_y at its lock
+///   (layer 0; NaN where it reports none: an unobservable direction reaches the axis).
+/// - com_rank: observable directions of r at the lock (layer 0).
+/// - com_z_score_x, com_z_score_y: com_error / com_std per axis (NaN without a std).
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -62,6 +67,11 @@ struct TrialMetricsRow {
   double slip_rotation_deg;
   double slip_translation_m;
   double com_condition_number;
+  double com_std_x_m;
+  double com_std_y_m;
+  double com_rank;
+  double com_z_score_x;
+  double com_z_score_y;
   double duration_s;
 };
 
@@ -103,6 +113,8 @@ class TrialMetrics {
   double mass_hat_kg_ = 0.0;
   controller::Vec3 r_hat_ = controller::Vec3::Zero();
   double condition_ = 0.0;
+  controller::Vec3 com_std_ = controller::Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  int com_rank_ = 0;
   controller::Vec3 place_cmd_ = controller::Vec3::Zero();
   controller::Vec3 release_tcp_ = controller::Vec3::Zero();
   bool released0_ = false;
