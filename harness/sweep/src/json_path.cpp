@@ -35,9 +35,14 @@ nlohmann::json* walk(nlohmann::json& j, const std::string& path) {
       at = &(*at)[*key];
     } else {
       const std::size_t i = std::get<std::size_t>(token);
+      const std::string array = where;
       where += "[" + std::to_string(i) + "]";
-      if (!at->is_array() || i >= at->size())
-        throw ConfigError("unknown path " + path + ": " + where + " is out of range");
+      if (!at->is_array())
+        throw ConfigError("unknown path " + path + ": " + array + " is not an array");
+      if (i >= at->size())
+        throw ConfigError("unknown path " + path + ": " + where + " is out of range (" + array +
+                          " has " + std::to_string(at->size()) +
+                          (at->size() == 1 ? " element)" : " elements)"));
       at = &(*at)[i];
     }
   }
