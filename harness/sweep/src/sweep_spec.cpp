@@ -59,7 +59,95 @@ double uniform01(std::uint64_t seed) {
   return static_cast<double>(splitmix64(seed) >> 11) * 0x1.0p-53;
 }
 
+// path is prefix or lies under it ("a.b" is under "a", as are "a[0]" and "a"; "ab" is not).
+bool under(const std::string& path, const std::string& prefix) {
+  if (path.compare(0, prefix.size(), prefix) != 0) return false;
+  return path.size() == prefix.size() || path[prefix.size()] == '.' || path[prefix.size()] == '[';
+}
+
+// The preset section that path is the preset key of, or nullptr.
+const PresetSection* preset_of(const SweepSpec& spec, const std::string& path) {
+  for (const auto& p : spec.preset_sections)
+    if (path == p.section + "." + p.key) return &p;
+  return nullptr;
+}
+
+// The field of `section` that path sets ("force_noise_std_N" for sensor.force_noise_std_N[0]),
+// or "" when path is not inside the section.
+std::string field_in(const std::string& path, const std::string& section) {
+  if (path == section || !under(path, section)) return "";
+  const auto tokens = parse_json_path(path);
+  const auto at = parse_json_path(section).size();
+  const auto* key = std::get_if<std::string>(&tokens[at]);
+  return key == nullptr ? "" : *key;
+}
+
+// The config of a trial with these axes at these values (the other axes at the base's). A
+// section with a preset axis among them is rebuilt - the swept preset, the keys the base wrote
+// in the section, then the section's fields the other axes set - and the result resolved again.
+nlohmann::json configure(const SweepSpec& spec,
+                         const std::vector<std::pair<std::size_t, nlohmann::json>>& values) {
+  nlohmann::json config = spec.base;
+  std::vector<const nlohmann::json*> presets(spec.preset_sections.size(), nullptr);
+  for (const auto& [i, value] : values) {
+    for (const auto& path : spec.axes[i].paths) {
+      if (const PresetSection* p = preset_of(spec, path))
+        presets[static_cast<std::size_t>(p - spec.preset_sections.data())] = &value;
+      else
+        json_set(config, path, value);
+    }
+  }
+  bool rebuilt = false;
+  for (std::size_t s = 0; s < presets.size(); ++s) {
+    if (presets[s] == nullptr) continue;
+    const PresetSection& p = spec.preset_sections[s];
+    nlohmann::json section = p.written;
+    for (const auto& [i, value] : values) {
+      for (const auto& path : spec.axes[i].paths) {
+        const std::string field = preset_of(spec, path) ? "" : field_in(path, p.section);
+        if (!field.empty()) section[field] = json_at(config, p.section + "." + field);
+      }
+    }
+    section[p.key] = *presets[s];
+    json_set(config, p.section, section);
+    rebuilt = true;
+  }
+  return rebuilt ? spec.resolve(config) : config;
+}
+
+// The axis's paths against the target: refused ones, preset keys on sampled axes and paths the
+// base lacks are errors naming the axis.
+void check_axis_paths(const SweepAxis& axis, const std::string& where, const SweepSpec& spec,
+                      const SweepTarget& target) {
+  for (const auto& path : axis.paths) {
+    for (const auto& [prefix, reason] : target.refused_paths)
+      if (under(path, prefix)) throw ConfigError(where + ": " + path + " " + reason);
+    if (std::find(target.preset_paths.begin(), target.preset_paths.end(), path) !=
+        target.preset_paths.end()) {
+      if (axis.kind != AxisKind::kGrid)
+        throw ConfigError(where + ": " + path +
+                          " names a preset: sweep it with \"values\" (a list of names), not a "
+                          "sampled range");
+      continue;
+    }
+    try {
+      json_at(spec.base, path);
+    } catch (const ConfigError& e) {
+      std::string hint;
+      for (const auto& [prefix, text] : target.missing_path_hints)
+        if (under(path, prefix)) hint = "; " + text;
+      throw ConfigError(where + ": " + e.what() + hint);
+    }
+  }
+}
+
 }  // namespace
+
+nlohmann::json SweepSpec::stored_base() const {
+  nlohmann::json out = base;
+  for (const auto& p : preset_sections) json_set(out, p.section, p.written);
+  return out;
+}
 
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
@@ -76,7 +164,12 @@ long SweepSpec::cell_count() const {
 }
 
 SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
-                      const std::function<nlohmann::json(const nlohmann::json&)>& resolve) {
+                      const ResolveFunction& resolve) {
+  return parse_sweep(j, base_dir, SweepTarget{resolve, {}, {}, {}});
+}
+
+SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
+                      const SweepTarget& target) {
   if (!j.is_object()) throw ConfigError("a sweep config must be a JSON object");
   check_keys(j, "sweep",
              {"base", "base_file", "axes", "trials_per_cell", "master_seed", "trace_trials",
@@ -95,7 +188,8 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
     const std::string file = j.at("base_file").get<std::string>();
     base = config::read_json_file(file.rfind('/', 0) == 0 ? file : base_dir + "/" + file);
   }
-  spec.base = resolve(base);
+  spec.base = target.resolve(base);
+  spec.resolve = target.resolve;
   if (j.contains("trials_per_cell")) {
     const auto& t = j.at("trials_per_cell");
     if (!t.is_number_integer() || t.get<long>() < 1)
@@ -129,6 +223,7 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
         std::tie(axis.a, axis.b) = pair_of(dims[d].at("range"), dw + ".range");
         axis.lhs_group = lhs_groups;
         axis.lhs_dimension = static_cast<int>(d);
+        check_axis_paths(axis, dw, spec, target);
         spec.axes.push_back(axis);
       }
       ++lhs_groups;
@@ -173,6 +268,7 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
     }
     if (kinds != 1)
       throw ConfigError(where + ": give exactly one of values, uniform, log_uniform, normal");
+    check_axis_paths(axis, where, spec, target);
     spec.axes.push_back(axis);
   }
   if (j.contains("trace_trials")) {
@@ -186,6 +282,37 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
       spec.trace_trials.push_back(t.get<long>());
     }
   }
+  // Sections with a preset axis: what the base wrote there stays over every swept preset.
+  for (const auto& axis : spec.axes) {
+    for (const auto& path : axis.paths) {
+      const bool preset = std::find(target.preset_paths.begin(), target.preset_paths.end(), path) !=
+                          target.preset_paths.end();
+      if (!preset || preset_of(spec, path) != nullptr) continue;
+      PresetSection p;
+      const std::size_t dot = path.rfind('.');
+      p.section = path.substr(0, dot);
+      p.key = path.substr(dot + 1);
+      const nlohmann::json* written = nullptr;
+      try {
+        written = &json_at(base, p.section);
+      } catch (const ConfigError&) {  // the base leaves the section out: nothing written
+      }
+      if (written != nullptr && written->is_object()) {
+        for (const auto& item : written->items()) {
+          // Keys at their resolved values (the resolver has checked them), the preset by name.
+          const std::string field = p.section + "." + item.key();
+          p.written[item.key()] = item.key() == p.key ? item.value() : json_at(spec.base, field);
+        }
+      }
+      spec.preset_sections.push_back(p);
+    }
+  }
+  for (const auto& p : spec.preset_sections)
+    for (const auto& axis : spec.axes)
+      for (const auto& path : axis.paths)
+        if (path == p.section)
+          throw ConfigError("sweep axis " + axis.name() + " sets " + p.section + " whole and " +
+                            p.section + "." + p.key + " has an axis too: sweep one or the other");
   // Up-front validation: every path exists with the right type, and every grid value and every
   // sampled axis's bounds give a valid config.
   for (std::size_t i = 0; i < spec.axes.size(); ++i) {
@@ -196,10 +323,8 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
       probes = {bounded ? axis.a : axis.a - 3.0 * axis.b, bounded ? axis.b : axis.a + 3.0 * axis.b};
     }
     for (const auto& value : probes) {
-      nlohmann::json probe = spec.base;
-      for (const auto& path : axis.paths) json_set(probe, path, value);
       try {
-        resolve(probe);
+        target.resolve(configure(spec, {{i, value}}));
       } catch (const ConfigError& e) {
         throw ConfigError("sweep axis " + axis.name() + " = " + value.dump() + ": " + e.what());
       }
@@ -216,7 +341,6 @@ TrialPlan plan_trial(const SweepSpec& spec, long index) {
   plan.seed = spec.fixed_seed
                   ? *spec.fixed_seed
                   : splitmix64(spec.master_seed ^ splitmix64(static_cast<std::uint64_t>(index)));
-  plan.config = spec.base;
   long rest = plan.cell;
   // Grid axes: the last grid axis varies fastest.
   std::vector<std::size_t> grid_choice(spec.axes.size(), 0);
@@ -271,9 +395,11 @@ TrialPlan plan_trial(const SweepSpec& spec, long index) {
         break;
       }
     }
-    for (const auto& path : axis.paths) json_set(plan.config, path, value);
     plan.axis_values.push_back(value);
   }
+  std::vector<std::pair<std::size_t, nlohmann::json>> values;
+  for (std::size_t i = 0; i < spec.axes.size(); ++i) values.emplace_back(i, plan.axis_values[i]);
+  plan.config = configure(spec, values);
   // A grid over trial.seed names the seeds outright (e.g. seeds 1-10 of a scenario).
   for (std::size_t i = 0; i < spec.axes.size(); ++i) {
     const auto& paths = spec.axes[i].paths;

@@ -14,6 +14,12 @@
 ///     "trials_per_cell": 10, "master_seed": 1, "trace_trials": [0, 5] }
 /// Grid axes ("values") span the cells; sampled axes are drawn per trial inside a cell; a Latin
 /// hypercube stratifies its dimensions over the trials of each cell.
+///
+/// Axes set fields of the resolved base (every field with its default), so a path must exist
+/// there with the value's type. A preset key (SweepTarget::preset_paths, e.g. "sensor.preset")
+/// is no field of the resolved form, yet is an axis: each trial's section is then the swept
+/// preset with the base's explicit keys of that section (those it names besides the preset) on
+/// top, and the values of the section's other axes on top of those.
 
 #include <cstdint>
 #include <functional>
@@ -36,8 +42,19 @@ struct SweepAxis {
   std::string name() const { return paths.front(); }
 };
 
+/// A section whose preset a grid axis sweeps (e.g. "sensor" for "sensor.preset").
+struct PresetSection {
+  std::string section;  ///< path of the section: "sensor"
+  std::string key;      ///< the preset's key in it: "preset"
+  /// The base's section as written: its preset if it names one, and its explicit keys at their
+  /// resolved values. These keys stay applied over every swept preset.
+  nlohmann::json written = nlohmann::json::object();
+};
+
+using ResolveFunction = std::function<nlohmann::json(const nlohmann::json&)>;
+
 struct SweepSpec {
-  nlohmann::json base;  ///< the base trial config
+  nlohmann::json base;  ///< the base trial config, resolved
   std::vector<SweepAxis> axes;
   int trials_per_cell = 1;
   std::uint64_t master_seed = 1;
@@ -46,9 +63,17 @@ struct SweepSpec {
   /// When set, every trial uses this seed instead of one derived from (master_seed, index):
   /// a single `wabench run` of a trial config with its own seed.
   std::optional<std::uint64_t> fixed_seed;
+  /// Sections with a preset axis; a trial's config is resolved again once its section is
+  /// rebuilt from the swept preset (with `resolve`, set by parse_sweep).
+  std::vector<PresetSection> preset_sections;
+  ResolveFunction resolve;
 
   long cell_count() const;
   long trial_count() const { return cell_count() * trials_per_cell; }
+  /// The base as a sweep's config.json stores it (and so as its config hash sees it): `base`,
+  /// with each section of preset_sections as the base wrote it, so that the stored sweep reads
+  /// back to the same trials and bases that name different keys of such a section differ.
+  nlohmann::json stored_base() const;
 };
 
 /// One planned trial.
@@ -57,17 +82,34 @@ struct TrialPlan {
   long cell = 0;
   int replicate = 0;
   std::uint64_t seed = 0;
-  std::vector<nlohmann::json> axis_values;  ///< per axis, in spec order
-  nlohmann::json config;                    ///< base with the axis values applied
+  std::vector<nlohmann::json> axis_values;  ///< per axis, in spec order (a preset: its name)
+  nlohmann::json config;                    ///< base with the axis values applied, resolved
+};
+
+/// What parse_sweep knows of the configs it sweeps.
+struct SweepTarget {
+  /// Turns a config into its resolved form (every field with its default); throws ConfigError
+  /// for bad values.
+  ResolveFunction resolve;
+  /// Keys that choose where a section's fields start, as "section.key" ("sensor.preset"): grid
+  /// axes only.
+  std::vector<std::string> preset_paths;
+  /// Paths a config accepts that no axis may set (nor anything under them), each with the text
+  /// that follows the path in the error: why, and what to sweep instead.
+  std::vector<std::pair<std::string, std::string>> refused_paths;
+  /// Text added to the error for a path under one of these that the base does not have.
+  std::vector<std::pair<std::string, std::string>> missing_path_hints;
 };
 
 /// Reads a sweep (ConfigError naming the key for bad input). base_dir resolves base_file.
-/// `resolve` turns a trial config into its resolved form (every field with its default) and
-/// throws ConfigError for bad values; it is applied to the base and, with each axis's extreme
-/// values, before any trial runs, so unknown paths, wrong types and out-of-range values are
-/// reported up front.
+/// target.resolve is applied to the base and, with each axis's extreme values, before any trial
+/// runs, so unknown or refused paths, wrong types and out-of-range values (an unknown preset
+/// name too) are reported up front.
 SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
-                      const std::function<nlohmann::json(const nlohmann::json&)>& resolve);
+                      const SweepTarget& target);
+/// The same with a target that knows only how to resolve.
+SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
+                      const ResolveFunction& resolve);
 
 /// The plan of trial `index` (0 <= index < trial_count()).
 TrialPlan plan_trial(const SweepSpec& spec, long index);
