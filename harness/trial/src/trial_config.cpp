@@ -17,15 +17,28 @@ nlohmann::json as_json(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
 }
 
-// A scene value the controller decides on the robot too (where the task starts, the grip force
-// it commands): the scene takes the controller's; a scene key that says otherwise is an error.
+// Scene values the controller decides on the robot too: the scene takes the controller's; a
+// scene key that says otherwise is an error. The resolved form writes them once, under the
+// controller, so an axis over the controller's field does not contradict a copy in the scene.
+struct ControllerOwned {
+  const char* scene_key;
+  const char* controller_path;
+  const char* what;  // for the sweep's error
+};
+constexpr ControllerOwned kGripForce{"grip_force_N", "controller.gripper.grip_force_N",
+                                     "grips with the controller's force"};
+constexpr ControllerOwned kStartPosition{"start_tcp_position_base_m",
+                                         "controller.task.waypoints.start_m",
+                                         "starts where the controller's task starts"};
+constexpr const ControllerOwned* kControllerOwned[] = {&kGripForce, &kStartPosition};
+
 template <typename T>
-void take_from_controller(const nlohmann::json& j, const char* scene_key, T& scene_value,
-                          const T& controller_value, const char* controller_path) {
-  const bool given = j.contains("scene") && j.at("scene").contains(scene_key);
+void take_from_controller(const nlohmann::json& j, const ControllerOwned& owned, T& scene_value,
+                          const T& controller_value) {
+  const bool given = j.contains("scene") && j.at("scene").contains(owned.scene_key);
   if (given && scene_value != controller_value) {
-    throw config::ConfigError("invalid value at scene." + std::string(scene_key) + ": got " +
-                              as_json(scene_value).dump() + ", expected " + controller_path +
+    throw config::ConfigError("invalid value at scene." + std::string(owned.scene_key) + ": got " +
+                              as_json(scene_value).dump() + ", expected " + owned.controller_path +
                               " = " + as_json(controller_value).dump() +
                               " (the simulated robot takes it from the controller; leave it out)");
   }
@@ -46,10 +59,9 @@ TrialConfig trial_config_from_json(const nlohmann::json& j) {
   if (j.contains("scene")) config::read_fields(j.at("scene"), "scene", c.scene);
   c.controller =
       config::controller_params_from_json(j.value("controller", nlohmann::json::object()));
-  take_from_controller(j, "grip_force_N", c.scene.grip_force_N, c.controller.gripper.grip_force_N,
-                       "controller.gripper.grip_force_N");
-  take_from_controller(j, "start_tcp_position_base_m", c.scene.start_tcp_position_base_m,
-                       c.controller.task.waypoints.start_m, "controller.task.waypoints.start_m");
+  take_from_controller(j, kGripForce, c.scene.grip_force_N, c.controller.gripper.grip_force_N);
+  take_from_controller(j, kStartPosition, c.scene.start_tcp_position_base_m,
+                       c.controller.task.waypoints.start_m);
   // One control period: the world steps what the controller steps (not a scene key).
   c.scene.control_period_s = c.controller.safety.nominal_period_s;
   config::validate_section(c.scene);
@@ -71,10 +83,7 @@ nlohmann::json to_json(const TrialConfig& c) {
   j["description"] = c.description;
   {
     nlohmann::json scene = config::write_section(c.scene);
-    // The controller's values (take_from_controller): written once, so an axis over the
-    // controller's field does not contradict a copy in the scene.
-    scene.erase("grip_force_N");
-    scene.erase("start_tcp_position_base_m");
+    for (const ControllerOwned* owned : kControllerOwned) scene.erase(owned->scene_key);
     j["scene"] = scene;
   }
   j["controller"] = config::to_json(c.controller);
@@ -86,6 +95,33 @@ nlohmann::json to_json(const TrialConfig& c) {
 
 nlohmann::json resolve_trial_config(const nlohmann::json& j) {
   return to_json(trial_config_from_json(j));
+}
+
+const TrialConfigPaths& trial_config_paths() {
+  static const TrialConfigPaths paths = [] {
+    TrialConfigPaths p;
+    p.presets = {"sensor.preset"};
+    for (const ControllerOwned* owned : kControllerOwned) {
+      p.refused.emplace_back("scene." + std::string(owned->scene_key),
+                             std::string("is the controller's: sweep ") + owned->controller_path +
+                                 " (the simulated robot " + owned->what + ")");
+    }
+    p.refused.emplace_back("description",
+                           "is a label and changes no trial: describe the sweep in its own "
+                           "\"description\"");
+    p.refused.emplace_back("schema_version", "is the config format's version, not a setting");
+    p.refused.emplace_back("runner",
+                           "is read by ur5e_rtde_runner on the robot, not by a simulated trial, "
+                           "so an axis over it would change nothing: sweep the controller's "
+                           "fields (controller.*) instead");
+    p.missing_hints.emplace_back(
+        "trial.objects",
+        "an axis sets the objects the base lists: list them in the base's trial.objects "
+        "(\"objects\": [{}, {}] gives two at the defaults), or sweep trial.objects whole with "
+        "arrays of objects");
+    return p;
+  }();
+  return paths;
 }
 
 }  // namespace wabench::harness

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "controller/params.hpp"
@@ -53,6 +54,20 @@ TrialConfig trial_config_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const TrialConfig& config);
 /// to_json(trial_config_from_json(j)): the resolved form of a config, for sweeps.
 nlohmann::json resolve_trial_config(const nlohmann::json& j);
+
+/// How a sweep treats the keys a trial config accepts beyond the fields of its resolved form
+/// (wabench's sweep target, harness::SweepTarget, is built from these).
+struct TrialConfigPaths {
+  /// Keys that are no field but can be grid axes: "sensor.preset" (the base's other sensor keys
+  /// stay applied over each swept preset).
+  std::vector<std::string> presets;
+  /// (path, why and what to sweep instead): keys no axis can set - the scene's grip force and
+  /// start position (the controller's), description, schema_version, runner.
+  std::vector<std::pair<std::string, std::string>> refused;
+  /// (path, hint) for paths the base does not have: trial.objects[i] beyond the base's list.
+  std::vector<std::pair<std::string, std::string>> missing_hints;
+};
+const TrialConfigPaths& trial_config_paths();
 
 // Field lists with their rules (found by ADL).
 template <typename V>
