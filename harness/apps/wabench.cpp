@@ -98,6 +98,12 @@ std::pair<int, int> parse_shard(const std::string& text) {
   return {k, n};
 }
 
+// Sweeps over trial configs: the resolver plus the keys the resolved form leaves out.
+hs::SweepTarget trial_sweep_target() {
+  const auto& paths = hs::trial_config_paths();
+  return {hs::resolve_trial_config, paths.presets, paths.refused, paths.missing_hints};
+}
+
 bool is_sweep(const json& j) {
   return j.contains("axes") || j.contains("base") || j.contains("base_file");
 }
@@ -345,7 +351,7 @@ int main(int argc, char** argv) {
           throw wabench::config::ConfigError(config_path +
                                              " is a sweep: give --trial K or use wabench sweep");
         const hs::SweepSpec full =
-            hs::parse_sweep(config, base_dir.empty() ? "." : base_dir, hs::resolve_trial_config);
+            hs::parse_sweep(config, base_dir.empty() ? "." : base_dir, trial_sweep_target());
         if (trial_index >= full.trial_count())
           throw wabench::config::ConfigError("--trial " + std::to_string(trial_index) +
                                              ": the sweep has " +
@@ -365,13 +371,13 @@ int main(int argc, char** argv) {
       effective = spec.base;
     } else {
       if (trials > 0) config["trials_per_cell"] = trials;
-      spec = hs::parse_sweep(config, base_dir.empty() ? "." : base_dir, hs::resolve_trial_config);
+      spec = hs::parse_sweep(config, base_dir.empty() ? "." : base_dir, trial_sweep_target());
       std::tie(options.shard_index, options.shard_count) = parse_shard(shard);
       options.threads = threads;
       options.resume = resume;
       effective = config;
       effective.erase("base_file");
-      effective["base"] = spec.base;
+      effective["base"] = spec.stored_base();
       effective["trials_per_cell"] = spec.trials_per_cell;
     }
     const TrialRunner runner = trial_runner(spec);
