@@ -19,6 +19,8 @@ printf '{"base_file": "%s/paper_representative.json", "trials_per_cell": 2, "tra
   "$sweeps" > trace_trials.json
 printf '{"base_file": "%s/paper_representative.json", "axes": [{"path": "controller.com.window_s", "uniform": [2, 1]}]}' \
   "$sweeps" > uniform.json
+printf '{"base_file": "%s/paper_representative.json", "axes": [{"path": "sensor.preset", "values": ["ideal", "ur5ee"]}]}' \
+  "$sweeps" > preset.json
 printf '{"runner": {"frequency_hz": 250}}' > frequency.json
 printf 'not a folder\n' > a_file
 "$wabench" sweep "$sweeps/quick.json" --trials 1 --out done --quiet > /dev/null 2>&1 || exit 1
@@ -64,6 +66,7 @@ check base_file_type "invalid value at sweep.base_file: got 3" "$wabench" sweep 
 check duplicate_key "key controller.gripper.grip_force_N is given twice" "$wabench" run duplicate.json --out s7
 check trace_trials_range "sweep.trace_trials: got 99, expected trial indices 0-1" "$wabench" sweep trace_trials.json --out s8
 check uniform_reversed "sweep.axes[0].uniform: got [2, 1], expected [low, high] with low <= high" "$wabench" sweep uniform.json --out s9
+check preset_unknown 'sweep axis sensor.preset = "ur5ee": invalid value at sensor.preset: got "ur5ee", expected a sensor preset, one of "ideal", "ur5e", "high"' "$wabench" sweep preset.json --out s11
 check com_outside_block "payload.com_offset_block_m[1]: got 0.04, expected within 90 % of the half extent: |value| <= 0.018 m" "$wabench" run com_outside.json --out s10
 check garbage_index "trials.csv row 1: trial index 'x7' is not a trial of this sweep" "$wabench" sweep "$sweeps/quick.json" --trials 1 --out garbage_index --resume --quiet
 check out_is_a_file "--out a_file is a file, not a run folder" "$wabench" sweep "$sweeps/quick.json" --trials 1 --out a_file

@@ -1,5 +1,6 @@
-wabench_add_test(test_sweep test_sweep_spec.cpp test_sweep_runner.cpp test_compare.cpp)
-target_link_libraries(test_sweep PRIVATE sweep robot_config trial_metrics rigid_plant)
+wabench_add_test(test_sweep test_sweep_spec.cpp test_sweep_runner.cpp test_compare.cpp
+                 test_sweep_trial_paths.cpp)
+target_link_libraries(test_sweep PRIVATE sweep robot_config trial trial_metrics rigid_plant)
 
 # Resume after a real SIGKILL at several moments, against an uninterrupted run of the same sweep.
 add_test(NAME sweep_sigkill_resume
