@@ -17,6 +17,9 @@ add_subdirectory(results)
 # Analytic models the simulation is validated against.
 add_subdirectory(analysis)
 
+# The sensor's noise and drift from a still stretch of a trace.
+add_subdirectory(noise)
+
 # The Bullet world.
 add_subdirectory(world)
 
