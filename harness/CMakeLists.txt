@@ -34,7 +34,7 @@ add_subdirectory(virtual_robot)
 
 # The wabench command line.
 add_executable(wabench apps/wabench.cpp)
-target_link_libraries(wabench PRIVATE trial sweep CLI11::CLI11 wabench_warnings)
+target_link_libraries(wabench PRIVATE trial sweep sensor_noise CLI11::CLI11 wabench_warnings)
 # `wabench serve`: the virtual UR5e over the Bullet simulation.
 target_sources(wabench PRIVATE apps/wabench_serve.cpp)
 target_link_libraries(wabench PRIVATE virtual_robot_bullet)

@@ -1,6 +1,7 @@
 // wabench: runs the controller library against the Bullet simulation - one trial (run), Monte
 // Carlo sweeps on all cores (sweep), shard merging (merge), comparing two runs (compare),
-// throughput at several thread counts (bench), the virtual UR5e over RTDE (serve).
+// throughput at several thread counts (bench), the virtual UR5e over RTDE (serve), the wrist
+// sensor's noise and drift from a still stretch of a trace (sensor-noise).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -15,6 +16,7 @@
 #include <tuple>
 #include <utility>
 
+#include "harness/noise/sensor_noise.hpp"
 #include "harness/results/stats.hpp"
 #include "harness/sweep/compare.hpp"
 #include "harness/sweep/sweep_runner.hpp"
@@ -313,6 +315,38 @@ int main(int argc, char** argv) {
   bench->add_option("--repetitions", repetitions, "interleaved runs per thread count (default 3)")
       ->check(CLI::Range(1, 10000));
 
+  std::string noise_trace;
+  double noise_from = 0.0, noise_to = 0.0;
+  hs::SensorNoiseOptions noise_options;
+  auto* noise = app.add_subcommand(
+      "sensor-noise",
+      "white noise and drift of the wrist sensor per wrench component from a still stretch of a "
+      "trace, and the controller.sensor keys to set");
+  noise->add_option("trace", noise_trace, "trace CSV (wabench run, the UR5e runner)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  noise->add_option("--from", noise_from,
+                    "start of the still stretch, trace time time_s [s] (default: the longest "
+                    "still stretch)");
+  noise->add_option("--to", noise_to, "end of the still stretch, trace time time_s [s]");
+  const CLI::Validator positive(
+      [](std::string& text) {
+        double v = 0.0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        const bool ok =
+            ec == std::errc() && end == text.data() + text.size() && v > 0.0 && std::isfinite(v);
+        return ok ? std::string() : "got " + text + ", expected a number > 0";
+      },
+      "> 0");
+  noise
+      ->add_option("--still-speed", noise_options.still_speed_m_per_s,
+                   "still: TCP speed at most this [m/s] (default 0.001)")
+      ->check(positive);
+  noise
+      ->add_option("--still-rate", noise_options.still_rate_rad_per_s,
+                   "still: TCP angular speed at most this [rad/s] (default 0.001)")
+      ->check(positive);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -322,6 +356,14 @@ int main(int argc, char** argv) {
   if (serve.chosen()) return serve.run();
 
   try {
+    if (*noise) {
+      if (noise->count("--from") != 0) noise_options.from_s = noise_from;
+      if (noise->count("--to") != 0) noise_options.to_s = noise_to;
+      const auto report =
+          hs::estimate_sensor_noise(hs::read_noise_trace(noise_trace), noise_options);
+      std::printf("%s", hs::format_report(report).c_str());
+      return 0;
+    }
     if (*bench) return run_bench(config_path, bench_trials, thread_counts, repetitions);
     if (*compare) return run_compare(compare_dirs, compare_metrics, fail_if, alpha, compare_json);
     if (*merge) {

@@ -21,6 +21,23 @@ printf '{"base_file": "%s/paper_representative.json", "axes": [{"path": "control
   "$sweeps" > uniform.json
 printf '{"runner": {"frequency_hz": 250}}' > frequency.json
 printf 'not a folder\n' > a_file
+# Traces for sensor-noise: only the columns it reads, 500 Hz, still unless the TCP speed is set.
+noise_trace() { # ROWS MOVING_FROM MOVING_TO
+  awk -v rows="$1" -v m0="$2" -v m1="$3" 'BEGIN {
+    srand(1)
+    print "time_s,ft_raw_fx_N,ft_raw_fy_N,ft_raw_fz_N,ft_raw_tx_Nm,ft_raw_ty_Nm,ft_raw_tz_Nm,tcp_speed_vx_m_per_s,tcp_speed_vy_m_per_s,tcp_speed_vz_m_per_s,tcp_speed_wx_rad_per_s,tcp_speed_wy_rad_per_s,tcp_speed_wz_rad_per_s"
+    for (k = 1; k <= rows; k++)
+      printf "%.3f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%s,0,0,0,0,0\n", 0.002 * k, rand() - 0.5,
+             rand() - 0.5, rand() - 12, (rand() - 0.5) / 20, (rand() - 0.5) / 20,
+             (rand() - 0.5) / 20, (k >= m0 && k <= m1) ? "0.05" : "0"
+  }'
+}
+noise_trace 1000 0 0 > still.csv
+noise_trace 100 0 0 > short.csv
+noise_trace 1000 601 699 > moving.csv
+sed '5s/^\([^,]*\),\([^,]*\),[^,]*/\1,\2,abc/' still.csv > bad_cell.csv
+printf 'time_s,ft_raw_fx_N\n0.002,1\n' > columns.csv
+: > empty.csv
 "$wabench" sweep "$sweeps/quick.json" --trials 1 --out done --quiet > /dev/null 2>&1 || exit 1
 cp -r done garbage_index
 sed -i '2s/^[0-9]*/x7/' garbage_index/trials.csv
@@ -70,6 +87,18 @@ check out_is_a_file "--out a_file is a file, not a run folder" "$wabench" sweep 
 check compare_incomplete "incomplete is not complete" "$wabench" compare done incomplete
 check runner_frequency "runner.frequency_hz = 250 contradicts controller.safety.nominal_period_s = 0.002" "$runner" frequency.json
 check serve_controller_version "--controller-version 'five': expected MAJOR.MINOR.BUGFIX" "$wabench" serve "$sweeps/virtual_ur5e.json" --port-rtde 0 --port-script 0 --controller-version five
+check noise_missing_trace "trace: File does not exist: nope.csv" "$wabench" sensor-noise nope.csv
+check noise_empty_trace "empty.csv is empty: expected a trace CSV" "$wabench" sensor-noise empty.csv
+check noise_missing_columns "columns.csv: missing columns ft_raw_fy_N, ft_raw_fz_N" "$wabench" sensor-noise columns.csv
+check noise_not_a_number "bad_cell.csv line 5, column ft_raw_fy_N: got 'abc', expected a finite number" "$wabench" sensor-noise bad_cell.csv
+check noise_from_text "Could not convert: --from = x" "$wabench" sensor-noise still.csv --from x
+check noise_from_not_below_to "--from 1.5 is not below --to 0.5: expected a stretch from < to" "$wabench" sensor-noise still.csv --from 1.5 --to 0.5
+check noise_to_outside "--to 50: outside the trace (the trace still.csv spans time_s 0.002 to 2 s)" "$wabench" sensor-noise still.csv --to 50
+check noise_from_outside "--from -3: outside the trace" "$wabench" sensor-noise still.csv --from -3 --to 1
+check noise_stretch_too_short "--from 0.1 --to 0.3 holds 101 samples; estimating the noise needs at least 200 samples (0.4 s at 500 Hz)" "$wabench" sensor-noise still.csv --from 0.1 --to 0.3
+check noise_found_too_short "short.csv: the longest still stretch is 0.002-0.2 s (100 samples" "$wabench" sensor-noise short.csv
+check noise_arm_moving "moving.csv: the arm is not still in --from 0.1 --to 1.9: the TCP moves at 0.05 m/s at time_s 1.202 s" "$wabench" sensor-noise moving.csv --from 0.1 --to 1.9
+check noise_still_speed "--still-speed: got 0, expected a number > 0" "$wabench" sensor-noise still.csv --still-speed 0
 
 [ "$(cat a_file)" = "not a folder" ] || { echo "FAIL: --out a_file changed the file"; fail=$((fail + 1)); }
 echo "$((rows - fail)) passed, $fail failed"
