@@ -357,8 +357,19 @@ TEST(SensorNoise, BadInputsNameTheProblem) {
   text = minimal_trace(300);
   text.replace(text.find("\n0.006,"), 7, "\n0.002,");
   write_file(path, text);
-  EXPECT_NE(estimate().find("line 4: time_s 0.002 does not increase"), std::string::npos)
+  EXPECT_NE(estimate().find("line 4: time_s 0.002 goes back (the row before has 0.004)"),
+            std::string::npos)
       << estimate();
+
+  // A repeated time_s (the runner's held clock) is skipped, and said.
+  text = minimal_trace(300);
+  text.replace(text.find("\n0.006,"), 7, "\n0.004,");
+  write_file(path, text);
+  const hs::NoiseTrace held = hs::read_noise_trace(path);
+  EXPECT_EQ(held.held_rows, 1);
+  EXPECT_EQ(held.time_s.size(), 299u);
+  const std::size_t second = text.find("\n0.004,", text.find("\n0.004,") + 1);
+  EXPECT_EQ(held.wrench[0][1], std::stod(text.substr(second + 7)));  // the last one is kept
 
   write_file(path, minimal_trace(300));
   hs::SensorNoiseOptions o;

@@ -409,10 +409,22 @@ NoiseTrace read_noise_trace(const std::string& path) {
       continue;
     }
     const double t = parse_cell(fields[index[0]], path, line_number, names[0]);
-    if (!trace.time_s.empty() && !(t > trace.time_s.back()))
+    if (!trace.time_s.empty() && t < trace.time_s.back())
       throw std::invalid_argument(path + " line " + std::to_string(line_number) + ": time_s " +
-                                  number_text(t) + " does not increase (the row before has " +
-                                  number_text(trace.time_s.back()) + ")");
+                                  number_text(t) + " goes back (the row before has " +
+                                  number_text(trace.time_s.back()) +
+                                  "): expected time_s not to decrease");
+    if (!trace.time_s.empty() && t == trace.time_s.back()) {
+      // The runner's controller clock, held until the robot program runs: the last of the held
+      // rows is the one the clock runs on from.
+      ++trace.held_rows;
+      trace.time_s.pop_back();
+      for (std::size_t i = 0; i < 6; ++i) {
+        trace.wrench[i].pop_back();
+        trace.tcp_speed[i].pop_back();
+      }
+      if (has_gripper) trace.gripper_moving.pop_back();
+    }
     trace.time_s.push_back(t);
     for (std::size_t i = 0; i < 6; ++i) {
       trace.wrench[i].push_back(parse_cell(fields[index[1 + i]], path, line_number, names[1 + i]));
@@ -551,6 +563,10 @@ SensorNoiseReport estimate_sensor_noise(const NoiseTrace& trace,
   const std::vector<double> ts(t.begin() + static_cast<std::ptrdiff_t>(used.begin),
                                t.begin() + static_cast<std::ptrdiff_t>(used.end));
   report.sample_period_s = median_step(ts, 0, ts.size());
+  if (trace.held_rows > 0)
+    report.warnings.push_back("skipped " + std::to_string(trace.held_rows) +
+                              " rows whose time_s the next row repeats (the UR5e runner holds "
+                              "the controller's clock until the robot program runs)");
   if (trace.dropped_rows > 0)
     report.warnings.push_back(std::to_string(trace.dropped_rows) +
                               " rows of the trace were dropped (a torn last line or a wrong "

@@ -64,11 +64,14 @@ struct NoiseTrace {
   std::array<std::vector<double>, 6> tcp_speed;  ///< tcp_speed_vx_m_per_s ... wz_rad_per_s
   std::vector<double> gripper_moving;            ///< gripper_moving; empty if the trace lacks it
   int dropped_rows = 0;  ///< a torn last line or rows of the wrong field count, skipped
+  /// Rows whose time_s equals the next row's, skipped (the last of equal ones is kept): the UR5e
+  /// runner holds the controller (and its clock) at its first step until the robot program runs.
+  int held_rows = 0;
 };
 
 /// Reads a trace CSV. Throws std::invalid_argument naming the file (and the line and column)
 /// when it cannot be read, lacks a column, holds a cell that is not a finite number, or its
-/// time_s does not increase.
+/// time_s decreases.
 NoiseTrace read_noise_trace(const std::string& path);
 
 struct SensorNoiseOptions {
