@@ -4,10 +4,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -376,6 +380,9 @@ TEST(SensorNoise, BadInputsNameTheProblem) {
   o.from_s = 0.5;
   o.to_s = 0.2;
   EXPECT_NE(estimate(o).find("--from 0.5 is not below --to 0.2"), std::string::npos);
+  o.from_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(estimate(o).find("--from nan: expected a finite time_s"), std::string::npos)
+      << estimate(o);
   o.from_s = 2.0;
   o.to_s.reset();
   EXPECT_NE(estimate(o).find("--from 2: outside the trace"), std::string::npos) << estimate(o);

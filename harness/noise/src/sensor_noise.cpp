@@ -521,6 +521,10 @@ SensorNoiseReport estimate_sensor_noise(const NoiseTrace& trace,
                                    " to " + time_text(t.back()) + " s";
     // One sample period of slack: --from 0 with the first row at one period is fine.
     const double tolerance = 1.5 * trace_dt;
+    if (!std::isfinite(from) || !std::isfinite(to))
+      throw std::invalid_argument(std::string(std::isfinite(from) ? "--to " : "--from ") +
+                                  number_text(std::isfinite(from) ? to : from) +
+                                  ": expected a finite time_s [s]");
     if (options.from_s && options.to_s && !(from < to))
       throw std::invalid_argument("--from " + number_text(from) + " is not below --to " +
                                   number_text(to) + ": expected a stretch from < to");
