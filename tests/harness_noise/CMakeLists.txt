@@ -1,7 +1,7 @@
 # wabench sensor-noise: the estimate on the sensor model's output through a trace (unit), and on
 # a simulated trial's trace (physics: it runs the Bullet world).
 wabench_add_test(test_sensor_noise test_sensor_noise.cpp)
-target_link_libraries(test_sensor_noise PRIVATE sensor_noise sensor_model trace)
+target_link_libraries(test_sensor_noise PRIVATE sensor_noise sensor_model trace robot_config)
 
 wabench_add_test(test_sensor_noise_trial test_sensor_noise_trial.cpp LABEL physics)
 target_link_libraries(test_sensor_noise_trial PRIVATE sensor_noise trial trace)

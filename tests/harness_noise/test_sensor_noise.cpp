@@ -17,6 +17,7 @@
 
 #include "controller/controller.hpp"
 #include "harness/noise/sensor_noise.hpp"
+#include "robot/config/controller_config.hpp"
 #include "harness/sensor_model.hpp"
 #include "robot/trace/csv.hpp"
 #include "robot/trace/trace_schema.hpp"
@@ -183,6 +184,12 @@ TEST(SensorNoise, Ur5ePresetFromATrace) {
     EXPECT_EQ(value.get<double>(), v.value);
     EXPECT_LE(value.dump().size(), 7u) << value.dump();  // 3 significant digits: "0.00198"
   }
+  // It pastes into a config as is: the controller reads the four keys.
+  const auto read = wabench::config::controller_params_from_json(j.at("controller"));
+  EXPECT_EQ(read.sensor.force_noise_std_N, r.config[0].value);
+  EXPECT_EQ(read.sensor.torque_noise_std_Nm, r.config[1].value);
+  EXPECT_EQ(read.sensor.force_drift_N_per_sqrt_s, r.config[2].value);
+  EXPECT_EQ(read.sensor.torque_drift_Nm_per_sqrt_s, r.config[3].value);
 }
 
 // More seeds of the setup above, straight from the sensor model (no file): every seed within the
