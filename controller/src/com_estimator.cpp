@@ -26,6 +26,10 @@ void ComAccumulator::add(const Vec3& f, const Vec3& tau, const Vec3& lever,
   sum_residual_ += force_residual;
 }
 
+Vec3 ComAccumulator::mean_lever() const {
+  return count_ > 0 ? Vec3(sum_lever_ / static_cast<double>(count_)) : Vec3::Zero();
+}
+
 Vec3 ComAccumulator::force_bias() const {
   return count_ > 0 ? Vec3(sum_residual_ / static_cast<double>(count_)) : Vec3::Zero();
 }
@@ -44,7 +48,6 @@ ComNormalEquations ComAccumulator::normal_equations(bool remove_force_bias) cons
   s.btb = sum_tau2_ + 2.0 * b.dot(sum_tau_cross_lever_) +
           b.squaredNorm() * sum_lever_lever_.trace() - b.dot(sum_lever_lever_ * b);
   s.sum_f = sum_f_ - n * b;
-  s.mean_lever = count_ > 0 ? Vec3(sum_lever_ / n) : Vec3::Zero();
   return s;
 }
 
@@ -120,7 +123,6 @@ ComSolution solve_com(const ComNormalEquations& system, const ComNoiseModel& noi
   s.condition_number = numerical_rank == 3 ? s.singular_values[0] / s.singular_values[2]
                                            : std::numeric_limits<double>::infinity();
   if (rank < 3) s.unobservable_direction = u.col(2);
-  s.unobservable_basis.setZero();
   for (int i = rank; i < 3; ++i) s.unobservable_basis.col(i) = u.col(i);
   return s;
 }

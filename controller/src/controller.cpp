@@ -28,6 +28,13 @@ std::string join_bits(std::uint32_t bits, const char* const* names, int count) {
   return s;
 }
 
+// Variance of a drifting bias averaged over a window of length w starting `gap` after a tare
+// window of length t ended, less the tare's own average: the random walk's variance rate times
+// gap + w / 3 + t / 3.
+double drift_since_tare_var(double rate, double gap_s, double window_s, double tare_s) {
+  return rate * rate * (std::max(0.0, gap_s) + window_s / 3.0 + tare_s / 3.0);
+}
+
 const ControllerParams& validated(const ControllerParams& params) {
   params.validate();
   return params;
@@ -174,13 +181,6 @@ void WrenchAwareController::begin_release() {
   enter(Phase::kRelease);
 }
 
-// Variance of a drifting bias averaged over a window of length w starting `gap` after a tare
-// window of length t ended, less the tare's own average: the random walk's variance rate times
-// gap + w / 3 + t / 3.
-double drift_since_tare_var(double rate, double gap_s, double window_s, double tare_s) {
-  return rate * rate * (std::max(0.0, gap_s) + window_s / 3.0 + tare_s / 3.0);
-}
-
 ComNoiseModel WrenchAwareController::com_noise_model() const {
   ComNoiseModel m;
   if (params_.com.uncertainty == ComUncertainty::kWhiteNoise) {
@@ -190,7 +190,7 @@ ComNoiseModel WrenchAwareController::com_noise_model() const {
   const SensorNoiseParams& sn = params_.sensor;
   // The torque about the TCP carries the sensor's torque noise and its force noise times the
   // lever it was moved by.
-  const double lever_m = com_accumulator_.normal_equations(false).mean_lever.norm();
+  const double lever_m = com_accumulator_.mean_lever().norm();
   m.white_std_Nm = std::sqrt(sn.torque_noise_std_Nm * sn.torque_noise_std_Nm +
                              lever_m * lever_m * sn.force_noise_std_N * sn.force_noise_std_N);
   m.filter_correlation = filter_correlation_;
@@ -328,8 +328,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       const double open = ramp + cp.delay_s;
       if (phase_time_s_ >= open && cw.f_base.norm() >= cp.min_force_N) {
         if (com_window_start_s_ < 0.0) com_window_start_s_ = time_s_;
-        com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base,
-                             cw.f_base + mass_.mass_kg * cw.specific_force_base);
+        com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base, force_residual);
         Vec3 f = cw.f_base;
         Vec3 tau = cw.tau_tcp_base;
         if (cp.remove_force_drift) com_accumulator_.unbias(f, tau, cw.lever_base);

@@ -12,9 +12,8 @@ struct ComNormalEquations {
   Vec3 atb = Vec3::Zero();
   double btb = 0.0;
   int count = 0;
-  int extra_parameters = 0;        ///< parameters estimated besides r (3 with the force bias)
-  Vec3 sum_f = Vec3::Zero();       ///< sum of the forces [N], for the effect of a torque bias
-  Vec3 mean_lever = Vec3::Zero();  ///< mean p_tcp - p_sensor [m], for the force noise's torque
+  int extra_parameters = 0;   ///< parameters estimated besides r (3 with the force bias)
+  Vec3 sum_f = Vec3::Zero();  ///< sum of the forces [N], for the effect of a torque bias
 };
 
 /// The noise the CoM window's torques carry, for the covariance and the rank decision.
@@ -49,6 +48,8 @@ class ComAccumulator {
            const Vec3& force_residual_base);
 
   int count() const { return count_; }
+  /// Mean lever p_tcp - p_sensor of the samples [m] (the force noise's arm in the torque).
+  Vec3 mean_lever() const;
   /// Mean force residual: the force bias normal_equations(true) removes [N].
   Vec3 force_bias() const;
   /// The system over the samples as given, or with force_bias() removed from each.

@@ -74,9 +74,9 @@ Run load_run(const std::string& dir) {
   }
   std::vector<std::size_t> axis_cols;
   for (const auto& a : run.grid_axes) {
-    const auto it = std::find(table.header.begin(), table.header.end(), a);
-    if (it == table.header.end()) throw ConfigError(where + ": no column for axis " + a);
-    axis_cols.push_back(static_cast<std::size_t>(it - table.header.begin()));
+    const auto col = table.find_column(a);
+    if (!col) throw ConfigError(where + ": no column for axis " + a);
+    axis_cols.push_back(*col);
   }
   for (std::size_t c = status_col + 1; c < table.header.size(); ++c)
     run.metrics.push_back(table.header[c]);

@@ -343,18 +343,12 @@ nlohmann::json summarize_folder(const std::string& dir) {
     // Calibration of the reported CoM std, over the trials that report one: the share whose
     // error lies within two reported sigma (95 % for a calibrated Gaussian), and the rms error
     // (bias included) over the rms reported std (1 when calibrated).
-    const auto column_of = [&table](const std::string& name) {
-      const auto it = std::find(table.header.begin(), table.header.end(), name);
-      return it == table.header.end() ? table.header.size()
-                                      : static_cast<std::size_t>(it - table.header.begin());
-    };
     for (const char* axis : {"x", "y"}) {
-      const std::size_t z_col = column_of(std::string("com_z_score_") + axis);
-      const std::size_t e_col = column_of(std::string("com_error_") + axis + "_m");
-      const std::size_t s_col = column_of(std::string("com_std_") + axis + "_m");
-      if (z_col == table.header.size() || e_col == table.header.size() ||
-          s_col == table.header.size())
-        continue;
+      const auto z = table.find_column(std::string("com_z_score_") + axis);
+      const auto e = table.find_column(std::string("com_error_") + axis + "_m");
+      const auto sd = table.find_column(std::string("com_std_") + axis + "_m");
+      if (!z || !e || !sd) continue;
+      const std::size_t z_col = *z, e_col = *e, s_col = *sd;
       long with_std = 0;
       long within = 0;
       double error_ss = 0.0;

@@ -2,6 +2,7 @@
 /// CSV writing shared by every result file: numbers that read back exactly, rows written whole.
 
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,8 @@ struct CsvTable {
 
   /// Column position of name, or throws std::runtime_error naming it.
   std::size_t column(const std::string& name) const;
+  /// The column's index, or none when the header lacks it.
+  std::optional<std::size_t> find_column(const std::string& name) const;
 };
 CsvTable read_csv(const std::string& path);
 
