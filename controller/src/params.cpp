@@ -1,9 +1,9 @@
 #include "controller/params.hpp"
 
-#include <cmath>
-#include <stdexcept>
+#include "controller/number_text.hpp"
 
 namespace wabench::controller {
+
 Vec3 AdmittanceParams::damping() const {
   if (damping_N_s_per_m) return *damping_N_s_per_m;
   return 2.0 * damping_ratio.cwiseProduct((mass_kg.cwiseProduct(stiffness_N_per_m)).cwiseSqrt());

@@ -2,10 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
-#include "controller/number_text.hpp"
 #include "robot/config/json_fields.hpp"
 
 namespace wabench::harness {
