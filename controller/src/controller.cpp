@@ -1,5 +1,6 @@
 #include "controller/controller.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -9,6 +10,13 @@ namespace {
 constexpr double kPayloadLostDebounce_s = 0.1;
 constexpr double kMinPayloadForLossCheck_kg = 0.05;
 constexpr double kHorizontalUnobservable = 0.1;  // |u_xy| above this: a horizontal blind spot
+// Lift-off: the first sample whose force carries this share of m_hat g; the lift's check begins
+// kLiftCheckDelay_s later (the filtered force still lags the weight's transfer from the table)
+// and its drift is the mean from kLiftSettle_s after lift-off on.
+constexpr double kLiftShare = 0.9;
+constexpr double kLiftCheckDelay_s = 0.08;
+constexpr double kLiftSettle_s = 0.25;
+constexpr double kRadToDeg = 57.29577951308232;
 
 bool finite_input(const ControllerInput& in) {
   return std::isfinite(in.timestamp_s) && in.q_rad.allFinite() && in.qd_rad_per_s.allFinite() &&
@@ -55,15 +63,15 @@ int period_count(double dt, const SafetyParams& safety) {
 std::string describe_faults(std::uint32_t faults) {
   static const char* const kNames[] = {"non_finite_input", "bad_period",   "force_limit",
                                        "segment_timeout",  "grasp_failed", "release_failed",
-                                       "payload_lost",     "mass_invalid"};
-  return join_bits(faults, kNames, 8);
+                                       "payload_lost",     "mass_invalid", "payload_slipping"};
+  return join_bits(faults, kNames, 9);
 }
 
 std::string describe_warnings(std::uint32_t warnings) {
-  static const char* const kNames[] = {"com_unobservable",          "correction_clamped",
-                                       "settled_outside_tolerance", "speed_limited",
-                                       "released_on_contact",       "com_poorly_observed"};
-  return join_bits(warnings, kNames, 6);
+  static const char* const kNames[] = {
+      "com_unobservable",    "correction_clamped",  "settled_outside_tolerance", "speed_limited",
+      "released_on_contact", "com_poorly_observed", "payload_slipping"};
+  return join_bits(warnings, kNames, 7);
 }
 
 WrenchAwareController::WrenchAwareController(const ControllerParams& params)
@@ -73,7 +81,96 @@ WrenchAwareController::WrenchAwareController(const ControllerParams& params)
       conditioner_(params.conditioning, params.tool, params.safety.nominal_period_s),
       mass_estimator_(params.mass),
       filter_correlation_(1.0 / butterworth_noise_gain(params.conditioning.filter_cutoff_Hz,
-                                                       params.safety.nominal_period_s)) {}
+                                                       params.safety.nominal_period_s)),
+      // One sample per step from the mass window's start to its lock.
+      lift_recorder_(static_cast<int>(std::ceil((params.mass.delay_s + params.mass.window_s) /
+                                                params.safety.nominal_period_s)) +
+                     2) {}
+
+void WrenchAwareController::reset_slip() {
+  lift_recorder_.reset();
+  tilt_regression_.reset();
+  tilt_fit_ = TiltRegression::Result{};
+  creep_window_s_ = 0.0;
+  creep_checked_ = false;
+  levelling_ = false;
+  slip_residual_N_ = ControllerDiagnostics::NaN;
+  slip_residual_max_N_ = 0.0;
+  slip_r_z_std_m_ = ControllerDiagnostics::NaN;
+  slip_tilt_deg_ = ControllerDiagnostics::NaN;
+  slip_detected_s_ = ControllerDiagnostics::NaN;
+}
+
+// The lift, replayed with the locked mass: a payload that moved in the grasp while the weight
+// came onto it is gross slip.
+void WrenchAwareController::check_lift() {
+  const SlipParams& sp = params_.slip;
+  const LiftRecorder::Check c = lift_recorder_.check(
+      mass_.mass_kg, params_.conditioning.gravity_base_m_per_s2, kLiftShare, kLiftCheckDelay_s,
+      kLiftSettle_s, sp.residual_time_constant_s, sp.drift_time_constant_s);
+  if (c.lift_off_s < 0.0) {
+    // No lift seen in the window (e.g. the weight came on before it): follow from here.
+    newton_residual_.start(conditioner_.last().f_base +
+                           mass_.mass_kg * conditioner_.last().specific_force_base);
+    return;
+  }
+  newton_residual_ = c.residual;
+  slip_residual_N_ = c.max_deviation_N;
+  slip_residual_max_N_ = std::max(slip_residual_max_N_, c.max_deviation_N);
+  if (c.max_deviation_N > gross_residual_limit_N()) {
+    slip_detected_s_ = time_s_;
+    raise(fault::kPayloadSlipping);
+  }
+}
+
+// End of the creep window: r_z below the grasped height by more than creep_sigma std means the
+// payload turned about the grasp. Base z is taken as up (the regression's rows are base x, y).
+void WrenchAwareController::check_creep() {
+  const SlipParams& sp = params_.slip;
+  creep_checked_ = true;
+  if (!tilt_fit_.valid) return;
+  slip_r_z_std_m_ = std::hypot(tilt_fit_.white_std_m, sp.r_z_model_std_m);
+  if (!sp.com_height_m) return;  // no grasped height to compare with
+  const double com_height_m = *sp.com_height_m;
+  const Vec3 up = Vec3::UnitZ();
+  const Vec3 r_est(com_used_.x(), com_used_.y(), tilt_fit_.r_z_m);
+  const double tilt_rad = tilt_from_com(r_est, com_height_m, up);
+  slip_tilt_deg_ = tilt_rad * kRadToDeg;
+  if (!(tilt_fit_.r_z_m - com_height_m < -sp.creep_sigma * slip_r_z_std_m_)) return;
+  warnings_ |= warning::kPayloadSlipping;
+  slip_detected_s_ = time_s_;
+  if (slip_tilt_deg_ > sp.gross_tilt_deg) {
+    raise(fault::kPayloadSlipping);
+    return;
+  }
+  if (sp.handling != SlipHandling::kLevel) return;
+  // Turn tool and payload back by the tilt about the axis the CoM sank about; eq. 17 then takes
+  // the levelled offset.
+  const Mat3 back = Eigen::AngleAxisd(-tilt_rad, sinking_axis(r_est, up)).toRotationMatrix();
+  R_target_base_ = back * R_target_base_;
+  levelling_ = true;
+  com_used_ = back * r_est;
+  const auto place =
+      corrected_placement(params_.task.waypoints.place_m, com_used_, layer_, params_.placement);
+  if (place.clamped) warnings_ |= warning::kCorrectionClamped;
+  place_cmd_ = place.p_cmd_base;
+}
+
+double WrenchAwareController::gross_residual_limit_N() const {
+  const SlipParams& sp = params_.slip;
+  const double weight_N = mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
+  // Well above the filtered force noise too: 5 sigma of its norm over three axes, as
+  // controller.sensor states it or as the last tare window measured it, whichever is larger.
+  const double stated_N = std::sqrt(3.0 / filter_correlation_) * params_.sensor.force_noise_std_N;
+  const double noise_N = 5.0 * std::max(stated_N, conditioner_.tare_force_noise_N());
+  return std::max({sp.gross_residual_floor_N, sp.gross_residual_share * weight_N, noise_N});
+}
+
+bool WrenchAwareController::levelled() const {
+  if (!levelling_) return true;
+  const double error_rad = Eigen::AngleAxisd(R_target_base_ * R_actual_.transpose()).angle();
+  return error_rad * kRadToDeg < params_.slip.level_tolerance_deg;
+}
 
 void WrenchAwareController::reset() {
   initialized_ = false;
@@ -244,6 +341,29 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
   // before the grasp).
   const Vec3 force_residual = cw.f_base + mass_.mass_kg * cw.specific_force_base;
   if (traits.tracks_drift) track_free_drift(force_residual, dt);
+  const SlipParams& sp = params_.slip;
+  slip_residual_N_ = ControllerDiagnostics::NaN;
+  if (sp.detection && traits.gross_slip_check && mass_locked_) {
+    slip_residual_N_ = newton_residual_.update(force_residual, dt, sp.residual_time_constant_s,
+                                               sp.drift_time_constant_s, true);
+    slip_residual_max_N_ = std::max(slip_residual_max_N_, slip_residual_N_);
+    if (slip_residual_N_ > gross_residual_limit_N()) {
+      slip_detected_s_ = time_s_;
+      raise(fault::kPayloadSlipping);
+      return;
+    }
+  }
+  if (sp.detection && traits.creep_check && !creep_checked_) {
+    // The measured wrench: the force drift since the tare is constant over the short window, so
+    // its share of the torque is taken up by the fit's offsets and no mass error enters.
+    tilt_regression_.add(cw.f_base, cw.tau_tcp_base, com_used_.x(), com_used_.y());
+    tilt_fit_ = tilt_regression_.solve(filter_correlation_);
+    creep_window_s_ += dt;
+    if (creep_window_s_ >= sp.creep_window_s) {
+      check_creep();
+      if (phase_ == Phase::kFault) return;
+    }
+  }
 
   switch (phase_) {
     case Phase::kStartupTare:
@@ -295,6 +415,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       break;
     case Phase::kMassWindow: {
       const auto& mp = params_.mass;
+      lift_recorder_.add(cw.f_base, cw.specific_force_base, dt);
       if (phase_time_s_ >= mp.delay_s) {
         if (mass_estimator_.add(cw.f_base, cw.specific_force_base) && mass_.samples == 0)
           mass_window_start_s_ = time_s_;
@@ -318,6 +439,10 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
         com_accumulator_.reset();
         com_filtered_primed_ = false;
         com_window_start_s_ = -1.0;
+        if (sp.detection) {
+          check_lift();
+          if (phase_ == Phase::kFault) break;
+        }
         enter(Phase::kComWindow);
       }
       break;
@@ -357,6 +482,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
         begin_release();
       } else if (reached_reference()) {
         if (phase_ == Phase::kPrePlace) {
+          if (!levelled()) break;
           enter(Phase::kPlace);
         } else {
           begin_release();
@@ -366,7 +492,11 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
     case Phase::kRelease:
       if (!in.gripper.moving && !in.gripper.object_detected) {
         fingers_settled_s_ += dt;
-        if (fingers_settled_s_ >= grip.release_settle_s) enter(Phase::kRetreatLift);
+        if (fingers_settled_s_ >= grip.release_settle_s) {
+          R_target_base_ = R_start_base_;  // no longer levelling a payload
+          levelling_ = false;
+          enter(Phase::kRetreatLift);
+        }
       } else if (phase_time_s_ > grip.release_timeout_s) {
         raise(fault::kReleaseFailed);
       }
@@ -386,6 +516,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
           mass_ = MassEstimate{};
           mass_std_kg_ = 0.0;
           com_ = ComSolution{};
+          reset_slip();
           enter(Phase::kApproach);
         } else {
           enter(Phase::kDone);
@@ -427,8 +558,11 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
   }
 
   p_tcp_ = in.tcp_pose_base.head<3>();
+  R_actual_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
   if (!initialized_) {
     R_target_base_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
+    R_start_base_ = R_target_base_;
+    reset_slip();
     admittance_.reset(p_tcp_);
     ideal_.reset(p_tcp_);
     conditioner_.reset();
@@ -498,9 +632,8 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
   } else {
     const Vec3 v = admittance_.velocity() +
                    params_.safety.tracking_gain_per_s * (admittance_.position() - p_tcp_);
-    const Mat3 R_actual = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
     const Vec3 w = params_.orientation.gain_per_s *
-                   rotvec_from_rotation(R_target_base_ * R_actual.transpose());
+                   rotvec_from_rotation(R_target_base_ * R_actual_.transpose());
     out.twist_base.head<3>() = clamp_norm(v, params_.admittance.max_speed_m_per_s);
     out.twist_base.tail<3>() = clamp_norm(w, params_.orientation.max_angular_speed_rad_per_s);
   }
@@ -549,6 +682,12 @@ void WrenchAwareController::fill_output(ControllerOutput& out) const {
   d.com_locked = com_locked_;
   d.com_used_m = com_used_;
   d.place_cmd_base = place_cmd_;
+  d.slip_residual_N = slip_residual_N_;
+  d.slip_residual_max_N = slip_residual_max_N_;
+  d.slip_r_z_m = tilt_fit_.valid ? tilt_fit_.r_z_m : ControllerDiagnostics::NaN;
+  d.slip_r_z_std_m = slip_r_z_std_m_;
+  d.slip_tilt_deg = slip_tilt_deg_;
+  d.slip_detected_s = slip_detected_s_;
 }
 
 }  // namespace wabench::controller

@@ -1,5 +1,7 @@
 #include "controller/wrench_conditioning.hpp"
 
+#include <cmath>
+
 namespace wabench::controller {
 
 ToolFrames tool_frames(const Vec6& tcp_pose_base, const ToolParams& tool) {
@@ -28,7 +30,9 @@ void WrenchConditioner::reset() {
   bias_sensor_.setZero();
   last_R_base_sensor_.setIdentity();
   tare_sum_.setZero();
+  tare_force_sq_sum_.setZero();
   tare_count_ = 0;
+  tare_force_noise_N_ = 0.0;
   have_prev_velocity_ = false;
   out_ = ConditionedWrench{};
 }
@@ -84,11 +88,13 @@ const ConditionedWrench& WrenchConditioner::update(const Vec6& raw_wrench,
 
 void WrenchConditioner::begin_tare() {
   tare_sum_.setZero();
+  tare_force_sq_sum_.setZero();
   tare_count_ = 0;
 }
 
 void WrenchConditioner::add_tare_sample() {
   tare_sum_ += last_filtered_minus_tool_;
+  tare_force_sq_sum_ += last_filtered_minus_tool_.head<3>().cwiseAbs2();
   ++tare_count_;
 }
 
@@ -98,7 +104,10 @@ void WrenchConditioner::add_force_bias(const Vec3& bias_base) {
 
 bool WrenchConditioner::finish_tare() {
   if (tare_count_ == 0) return false;
-  bias_sensor_ = tare_sum_ / static_cast<double>(tare_count_);
+  const double n = static_cast<double>(tare_count_);
+  bias_sensor_ = tare_sum_ / n;
+  const Vec3 mean = bias_sensor_.head<3>();
+  tare_force_noise_N_ = std::sqrt((tare_force_sq_sum_ / n - mean.cwiseAbs2()).cwiseMax(0.0).sum());
   return true;
 }
 

@@ -161,7 +161,9 @@ TEST(ControllerTask, CompletesUnderWorstCaseForceNoiseAndDrift) {
   wabench::harness::RigidPlantParams plant;
   plant.force_noise_std_N = 3.5;
   plant.wrench_drift_per_s << 0.0, 0.0, 0.1, 0.0, 0.0, 0.0;
-  const auto r = run_task(ctl::ControllerParams{}, plant);
+  ctl::ControllerParams params;
+  params.sensor.force_noise_std_N = 3.5;  // what the controller is told of its sensor
+  const auto r = run_task(params, plant);
   ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
   EXPECT_EQ(r.release_tcp.size(), 1u);
 }

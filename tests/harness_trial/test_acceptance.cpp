@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -131,4 +132,51 @@ TEST(Acceptance, ReportedComStdIsCalibrated) {
     EXPECT_LT(ratio, 1.3) << axis;
     std::printf("%s: within 2 sigma %.3f, rms error / reported std %.3f\n", axis, within, ratio);
   }
+}
+
+// sweeps/acceptance/slip.json: pad friction {0.8, 0.40, 0.34} x slip handling {none, level}, 5
+// seeds per cell. Measured on its seeds: one slip verdict of 10 at 0.8 (a false alarm; 3 in 370
+// sticking trials overall); at 0.40 (creep 9-11 deg) the verdict in 5 of 10 and levelling
+// balanced 4 of 5 against 0 of 5; at 0.34 every trial stopped as payload_slipping. The 20-seed
+// figures are sweeps/slip.json's, in the README.
+TEST(Acceptance, SlipIsSeenAndHandled) {
+  const std::string dir = std::string(WABENCH_ACCEPTANCE_DIR) + "/slip";
+  RunFolder run;
+  run.trials = wabench::trace::read_csv(dir + "/trials.csv");
+  ASSERT_EQ(run.trials.rows.size(), 30u) << dir;
+  struct Cell {
+    int n = 0, detected = 0, balanced = 0, slipping = 0, force_limit = 0;
+  };
+  std::map<std::string, Cell> cells;
+  for (std::size_t i = 0; i < run.trials.rows.size(); ++i) {
+    const std::string key =
+        run.text(i, "scene.pad_friction") + "/" + run.text(i, "controller.slip.handling");
+    Cell& c = cells[key];
+    ++c.n;
+    c.detected += run.value(i, "slip_detected") == 1.0;
+    c.balanced += run.value(i, "balanced") == 1.0;
+    c.slipping += run.text(i, "status") == "payload_slipping";
+    c.force_limit += run.text(i, "status").find("force_limit") != std::string::npos;
+  }
+  for (const auto& [key, c] : cells) {
+    std::printf("%-12s n %d detected %d balanced %d payload_slipping %d\n", key.c_str(), c.n,
+                c.detected, c.balanced, c.slipping);
+    EXPECT_EQ(c.force_limit, 0) << key;
+  }
+  const Cell& stick_none = cells["0.8/\"none\""];
+  const Cell& stick_level = cells["0.8/\"level\""];
+  ASSERT_EQ(stick_none.n + stick_level.n, 10);
+  // A grasp that sticks: about 1 % false alarms (3 in 370): at most one here.
+  EXPECT_LE(stick_none.detected + stick_level.detected, 1);
+  EXPECT_EQ(stick_none.balanced + stick_level.balanced, 10);
+  const Cell& creep_none = cells["0.4/\"none\""];
+  const Cell& creep_level = cells["0.4/\"level\""];
+  ASSERT_EQ(creep_none.n + creep_level.n, 10);
+  EXPECT_GE(creep_none.detected + creep_level.detected, 4);
+  EXPECT_GE(creep_level.balanced, 4);
+  EXPECT_LE(creep_none.balanced, 1);
+  const Cell& gross_none = cells["0.34/\"none\""];
+  const Cell& gross_level = cells["0.34/\"level\""];
+  ASSERT_EQ(gross_none.n + gross_level.n, 10);
+  EXPECT_EQ(gross_none.slipping + gross_level.slipping, 10);
 }

@@ -7,6 +7,7 @@
 /// step() never allocates and never throws.
 
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "controller/admittance.hpp"
@@ -16,6 +17,7 @@
 #include "controller/params.hpp"
 #include "controller/phases.hpp"
 #include "controller/placement.hpp"
+#include "controller/slip_monitor.hpp"
 #include "controller/wrench_conditioning.hpp"
 
 namespace wabench::controller {
@@ -30,6 +32,8 @@ constexpr std::uint32_t kGraspFailed = 1u << 4;     ///< no object detected in t
 constexpr std::uint32_t kReleaseFailed = 1u << 5;   ///< fingers did not open in time
 constexpr std::uint32_t kPayloadLost = 1u << 6;     ///< payload force vanished in transport
 constexpr std::uint32_t kMassInvalid = 1u << 7;     ///< no usable mass sample, or mass <= 0
+/// Gross slip: the payload moved in the grasp (slip.gross_residual_share, slip.gross_tilt_deg).
+constexpr std::uint32_t kPayloadSlipping = 1u << 8;
 }  // namespace fault
 
 /// Warning bits: reported, the task goes on.
@@ -42,6 +46,8 @@ constexpr std::uint32_t kReleasedOnContact = 1u << 4;  ///< released where a sup
 /// The CoM estimate eq. 17 uses has a horizontal std above com.max_std_m (e.g. a mass error's
 /// share), though its directions count as observable.
 constexpr std::uint32_t kComPoorlyObserved = 1u << 5;
+/// The payload turned in the grasp (creep): its CoM sank (slip.creep_sigma).
+constexpr std::uint32_t kPayloadSlipping = 1u << 6;
 }  // namespace warning
 
 /// "non_finite_input|force_limit" etc.; allocates, for logs and reports only.
@@ -74,6 +80,7 @@ struct GripperCommand {
 
 /// What the controller knows, for traces and metrics (never fed back into anything).
 struct ControllerDiagnostics {
+  static constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
   Phase phase = Phase::kStartupTare;
   int layer = 0;  ///< n of eq. 18
   std::uint32_t faults = 0;
@@ -109,6 +116,14 @@ struct ControllerDiagnostics {
   bool com_locked = false;
   Vec3 com_used_m = Vec3::Zero();      ///< estimate handed to eq. 17 [m]
   Vec3 place_cmd_base = Vec3::Zero();  ///< corrected place point of this layer [m]
+  /// |low-passed f + m_hat s - its drift| where gross slip is checked, else NaN [N]; at the mass
+  /// lock the largest over the lift.
+  double slip_residual_N = NaN;
+  double slip_residual_max_N = 0.0;  ///< largest slip_residual_N so far this layer [N]
+  double slip_r_z_m = NaN;           ///< r_z of the creep window, from its first sample on [m]
+  double slip_r_z_std_m = NaN;       ///< its std (white noise and the mass error's share) [m]
+  double slip_tilt_deg = NaN;        ///< estimated turn of the payload in the grasp [deg]
+  double slip_detected_s = NaN;      ///< controller time slip was detected this layer [s]
 };
 
 struct ControllerOutput {
@@ -153,6 +168,11 @@ class WrenchAwareController {
   void raise(std::uint32_t fault_bits);
   void lock_com();
   void track_free_drift(const Vec3& residual_base, double dt);
+  void reset_slip();
+  void check_lift();
+  void check_creep();
+  bool levelled() const;
+  double gross_residual_limit_N() const;
   void advance_task(const ControllerInput& in, double dt);
   void fill_output(ControllerOutput& out) const;
 
@@ -213,6 +233,22 @@ class WrenchAwareController {
   bool free_drift_primed_ = false;
   Vec3 pre_place_cmd_ = Vec3::Zero();
   Vec3 place_cmd_ = Vec3::Zero();
+
+  // Slip (params_.slip).
+  LiftRecorder lift_recorder_;
+  NewtonResidual newton_residual_;
+  TiltRegression tilt_regression_;
+  Mat3 R_actual_ = Mat3::Identity();
+  Mat3 R_start_base_ = Mat3::Identity();  // orientation at the first step, held between payloads
+  bool levelling_ = false;                // R_target_base_ turned to level the payload
+  double creep_window_s_ = 0.0;           // time in the creep window so far
+  bool creep_checked_ = false;
+  double slip_residual_N_ = ControllerDiagnostics::NaN;
+  double slip_residual_max_N_ = 0.0;
+  TiltRegression::Result tilt_fit_;
+  double slip_r_z_std_m_ = ControllerDiagnostics::NaN;
+  double slip_tilt_deg_ = ControllerDiagnostics::NaN;
+  double slip_detected_s_ = ControllerDiagnostics::NaN;
 };
 
 }  // namespace wabench::controller

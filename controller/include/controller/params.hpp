@@ -123,6 +123,44 @@ struct ComParams {
   bool remove_force_drift = true;
 };
 
+/// What the controller does once it sees the payload turning in the grasp.
+enum class SlipHandling {
+  kNone,   ///< report it (warning payload_slipping), place as estimated
+  kLevel,  ///< turn the tool back by the estimated tilt before the place; eq. 17 from the levelled
+           ///< r
+};
+
+/// Slip in the grasp, seen from the wrist wrench alone (beyond the paper: detection off gives the
+/// paper's controller).
+struct SlipParams {
+  bool detection = true;
+  /// Gross slip: the payload's force f + m_hat s (zero for a rigid payload), low-passed, leaving
+  /// its slow drift by more than this share of m_hat |g| (and more than gross_residual_floor_N
+  /// and 5 sigma of the filtered force noise, as controller.sensor states it or as the last tare
+  /// window measured it) is a payload_slipping fault;
+  /// checked from lift-off (at the mass lock, over the recorded window) until the transport towards
+  /// the support begins.
+  double gross_residual_share = 0.06;
+  double gross_residual_floor_N = 0.3;      ///< [N]
+  double residual_time_constant_s = 0.025;  ///< low-pass of f + m_hat s [s]
+  double drift_time_constant_s = 1.0;       ///< its slow drift, followed after the mass lock [s]
+  /// Creep: r_z from the horizontal accelerations of the first creep_window_s of pre_place ...
+  double creep_window_s = 0.4;
+  /// ... below com_height_m by more than creep_sigma of its std: the payload has turned about
+  /// the grasp (its CoM sank). com_height_m is r_z of the payload as grasped, which the wrench
+  /// cannot tell from a turn: set it where the grasp is known (0: a box grasped at the height of
+  /// its CoM); unset, r_z is estimated and traced but creep is not judged [m].
+  double creep_sigma = 2.33;
+  std::optional<double> com_height_m;
+  /// r_z's error beyond the fit's white noise (the payload rocking in the pads, the window's
+  /// vertical accelerations), as measured with a sticking grasp [m].
+  double r_z_model_std_m = 0.003;
+  /// A tilt estimated above this is gross slip: the payload_slipping fault [deg].
+  double gross_tilt_deg = 20.0;
+  SlipHandling handling = SlipHandling::kLevel;
+  double level_tolerance_deg = 0.3;  ///< the place begins once the tool is this close to level
+};
+
 /// Placement correction (eq. 17) and stacking (eq. 18).
 struct PlacementParams {
   bool correction = true;          ///< apply eq. 17; off gives the nominal placement
@@ -185,6 +223,7 @@ struct ControllerParams {
   SensorNoiseParams sensor;
   MassParams mass;
   ComParams com;
+  SlipParams slip;
   PlacementParams placement;
   GripperParams gripper;
   TaskParams task;
@@ -260,6 +299,21 @@ void visit(V& v, ComParams& p) {
   v("remove_force_drift", p.remove_force_drift);
 }
 template <typename V>
+void visit(V& v, SlipParams& p) {
+  v("detection", p.detection);
+  v("gross_residual_share", p.gross_residual_share, fields::kPositive);
+  v("gross_residual_floor_N", p.gross_residual_floor_N, fields::kPositive);
+  v("residual_time_constant_s", p.residual_time_constant_s, fields::kPositive);
+  v("drift_time_constant_s", p.drift_time_constant_s, fields::kPositive);
+  v("creep_window_s", p.creep_window_s, fields::kPositive);
+  v("creep_sigma", p.creep_sigma, fields::kPositive);
+  v("com_height_m", p.com_height_m, fields::kFinite);
+  v("r_z_model_std_m", p.r_z_model_std_m, fields::kNonNegative);
+  v("gross_tilt_deg", p.gross_tilt_deg, fields::above_up_to(0.0, 90.0, "an angle in (0, 90] deg"));
+  v("handling", p.handling);
+  v("level_tolerance_deg", p.level_tolerance_deg, fields::kPositive);
+}
+template <typename V>
 void visit(V& v, PlacementParams& p) {
   v("correction", p.correction);
   v("layers", p.layers, fields::range(1, 100, "an integer in [1, 100]"));
@@ -317,6 +371,7 @@ void visit(V& v, ControllerParams& p) {
   v("sensor", p.sensor);
   v("mass", p.mass);
   v("com", p.com);
+  v("slip", p.slip);
   v("placement", p.placement);
   v("gripper", p.gripper);
   v("task", p.task);
@@ -342,6 +397,11 @@ inline const std::array<fields::EnumName<MassMethod>, 2>& enum_table(MassMethod)
 inline const std::array<fields::EnumName<ComUncertainty>, 2>& enum_table(ComUncertainty) {
   static const std::array<fields::EnumName<ComUncertainty>, 2> t{
       {{ComUncertainty::kCalibrated, "calibrated"}, {ComUncertainty::kWhiteNoise, "white_noise"}}};
+  return t;
+}
+inline const std::array<fields::EnumName<SlipHandling>, 2>& enum_table(SlipHandling) {
+  static const std::array<fields::EnumName<SlipHandling>, 2> t{
+      {{SlipHandling::kNone, "none"}, {SlipHandling::kLevel, "level"}}};
   return t;
 }
 inline const std::array<fields::EnumName<ComEstimateSource>, 2>& enum_table(ComEstimateSource) {

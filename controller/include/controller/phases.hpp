@@ -67,27 +67,32 @@ struct PhaseTraits {
   bool tracks_drift;
   /// ... and removed from the force when the contact phase after it begins.
   bool removes_tracked_drift;
+  /// Carrying in free space after the mass lock, before any support can be near: f + m_hat s
+  /// leaving its drift is gross slip (slip.gross_residual_share).
+  bool gross_slip_check;
+  /// Its first slip.creep_window_s measures r_z in the horizontal accelerations (creep).
+  bool creep_check;
 };
 
 // clang-format off
 inline constexpr std::array<PhaseTraits, kPhaseCount> kPhaseTable = {{
-  //  phase                  name              reference                     reach          held   carry  transp loss   track  remove
-  {Phase::kStartupTare,   "startup_tare",   Reference::kKeep,              Reach::kNone, true,  false, false, false, false, false},
-  {Phase::kToStart,       "to_start",       Reference::kStart,             Reach::kVia,  false, false, false, false, false, false},
-  {Phase::kApproach,      "approach",       Reference::kApproach,          Reach::kVia,  false, false, false, false, true,  false},
-  {Phase::kDescend,       "descend",        Reference::kGrasp,             Reach::kFine, false, false, false, false, false, true},
-  {Phase::kTare,          "tare",           Reference::kHere,              Reach::kNone, true,  false, false, false, false, false},
-  {Phase::kGrasp,         "grasp",          Reference::kKeep,              Reach::kNone, true,  false, false, false, false, false},
-  {Phase::kMassWindow,    "mass_window",    Reference::kMeasurement,       Reach::kNone, false, true,  false, false, false, false},
-  {Phase::kComWindow,     "com_window",     Reference::kKeep,              Reach::kNone, false, true,  false, true,  false, false},
-  {Phase::kToMeasurement, "to_measurement", Reference::kKeep,              Reach::kVia,  false, true,  true,  true,  false, false},
-  {Phase::kPrePlace,      "pre_place",      Reference::kCorrectedPrePlace, Reach::kVia,  false, true,  true,  true,  true,  false},
-  {Phase::kPlace,         "place",          Reference::kCorrectedPlace,    Reach::kFine, false, true,  true,  false, false, true},
-  {Phase::kRelease,       "release",        Reference::kHere,              Reach::kNone, true,  false, false, false, false, false},
-  {Phase::kRetreatLift,   "retreat_lift",   Reference::kAboveRelease,      Reach::kVia,  false, false, false, false, false, false},
-  {Phase::kRetreat,       "retreat",        Reference::kRetreat,           Reach::kVia,  false, false, false, false, false, false},
-  {Phase::kDone,          "done",           Reference::kKeep,              Reach::kNone, false, false, false, false, false, false},
-  {Phase::kFault,         "fault",          Reference::kKeep,              Reach::kNone, false, false, false, false, false, false},
+  //  phase                  name              reference                     reach          held   carry  transp loss   track  remove  gross  creep
+  {Phase::kStartupTare,   "startup_tare",   Reference::kKeep,              Reach::kNone, true,  false, false, false, false, false, false, false},
+  {Phase::kToStart,       "to_start",       Reference::kStart,             Reach::kVia,  false, false, false, false, false, false, false, false},
+  {Phase::kApproach,      "approach",       Reference::kApproach,          Reach::kVia,  false, false, false, false, true,  false, false, false},
+  {Phase::kDescend,       "descend",        Reference::kGrasp,             Reach::kFine, false, false, false, false, false, true, false, false},
+  {Phase::kTare,          "tare",           Reference::kHere,              Reach::kNone, true,  false, false, false, false, false, false, false},
+  {Phase::kGrasp,         "grasp",          Reference::kKeep,              Reach::kNone, true,  false, false, false, false, false, false, false},
+  {Phase::kMassWindow,    "mass_window",    Reference::kMeasurement,       Reach::kNone, false, true,  false, false, false, false, false, false},
+  {Phase::kComWindow,     "com_window",     Reference::kKeep,              Reach::kNone, false, true,  false, true,  false, false, true,  false},
+  {Phase::kToMeasurement, "to_measurement", Reference::kKeep,              Reach::kVia,  false, true,  true,  true,  false, false, true,  false},
+  {Phase::kPrePlace,      "pre_place",      Reference::kCorrectedPrePlace, Reach::kVia,  false, true,  true,  true,  true,  false, false, true},
+  {Phase::kPlace,         "place",          Reference::kCorrectedPlace,    Reach::kFine, false, true,  true,  false, false, true, false, false},
+  {Phase::kRelease,       "release",        Reference::kHere,              Reach::kNone, true,  false, false, false, false, false, false, false},
+  {Phase::kRetreatLift,   "retreat_lift",   Reference::kAboveRelease,      Reach::kVia,  false, false, false, false, false, false, false, false},
+  {Phase::kRetreat,       "retreat",        Reference::kRetreat,           Reach::kVia,  false, false, false, false, false, false, false, false},
+  {Phase::kDone,          "done",           Reference::kKeep,              Reach::kNone, false, false, false, false, false, false, false, false},
+  {Phase::kFault,         "fault",          Reference::kKeep,              Reach::kNone, false, false, false, false, false, false, false, false},
 }};
 // clang-format on
 

@@ -58,6 +58,9 @@ class WrenchConditioner {
   /// Ends the window: the mean becomes the bias. Returns false if it held no sample.
   bool finish_tare();
   int tare_samples() const { return tare_count_; }
+  /// Norm over the three axes of the filtered force's std in the last finished tare window: the
+  /// sensor's noise as the controller sees it [N].
+  double tare_force_noise_N() const { return tare_force_noise_N_; }
   /// Adds a force bias found while holding a payload (base axes, in the sensor frame of the
   /// last update) to the tare, so later samples have it removed.
   void add_force_bias(const Vec3& bias_base);
@@ -75,7 +78,9 @@ class WrenchConditioner {
   Butterworth2<3> accel_filter_;
   Vec6 bias_sensor_ = Vec6::Zero();
   Vec6 tare_sum_ = Vec6::Zero();
+  Vec3 tare_force_sq_sum_ = Vec3::Zero();
   int tare_count_ = 0;
+  double tare_force_noise_N_ = 0.0;
   Vec6 last_filtered_minus_tool_ = Vec6::Zero();
   Mat3 last_R_base_sensor_ = Mat3::Identity();
   Vec3 prev_tcp_velocity_ = Vec3::Zero();

@@ -43,6 +43,10 @@ const std::vector<std::string>& metric_names() {
                                                  "com_rank",
                                                  "com_z_score_x",
                                                  "com_z_score_y",
+                                                 "slip_detected",
+                                                 "slip_detected_s",
+                                                 "slip_tilt_estimate_deg",
+                                                 "slip_residual_max_N",
                                                  "duration_s"};
   return names;
 }
@@ -70,6 +74,10 @@ std::vector<double> metric_values(const TrialMetricsRow& r) {
           r.com_rank,
           r.com_z_score_x,
           r.com_z_score_y,
+          r.slip_detected,
+          r.slip_detected_s,
+          r.slip_tilt_estimate_deg,
+          r.slip_residual_max_N,
           r.duration_s};
 }
 
@@ -130,6 +138,14 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
     slip_rotation_deg_ = std::max(slip_rotation_deg_, truth.slip_rotation_deg);
     slip_translation_m_ = std::max(slip_translation_m_, truth.slip_translation_m);
   }
+  if (first_layer) {
+    const bool slipping = (d.warnings & controller::warning::kPayloadSlipping) ||
+                          (d.faults & controller::fault::kPayloadSlipping);
+    if (slipping && !slip_detected_) slip_detected_s_ = d.slip_detected_s;
+    slip_detected_ = slip_detected_ || slipping;
+    if (std::isfinite(d.slip_tilt_deg)) slip_tilt_estimate_deg_ = d.slip_tilt_deg;
+    slip_residual_max_N_ = std::max(slip_residual_max_N_, d.slip_residual_max_N);
+  }
   if (phase == Phase::kRelease && last_phase_ != Phase::kRelease) {
     // The moment of release: the fingers are commanded open in this step.
     layer.actual_com_x_m = truth.com_from_tcp_base_m.x();
@@ -167,6 +183,10 @@ TrialMetricsRow TrialMetrics::finish() const {
   r.transport_sag_m = sag_m_;
   r.slip_rotation_deg = slip_rotation_deg_;
   r.slip_translation_m = slip_translation_m_;
+  r.slip_detected = slip_detected_ ? 1.0 : 0.0;
+  r.slip_detected_s = slip_detected_s_;
+  r.slip_tilt_estimate_deg = slip_tilt_estimate_deg_;
+  r.slip_residual_max_N = slip_residual_max_N_;
   bool all_balanced = !layers_.empty();
   for (const auto& l : layers_) all_balanced = all_balanced && l.released && l.balanced;
   r.balanced = all_balanced ? 1.0 : 0.0;

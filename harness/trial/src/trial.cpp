@@ -108,7 +108,9 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
 
   if (result.status == "ok") {
     if (status == ctl::StepStatus::kFault) {
-      if (out.diag.faults & ctl::fault::kPayloadLost) {
+      if (out.diag.faults & ctl::fault::kPayloadSlipping) {
+        result.status = "payload_slipping";
+      } else if (out.diag.faults & ctl::fault::kPayloadLost) {
         result.status = "payload_dropped";
       } else if (out.diag.faults & ctl::fault::kSegmentTimeout) {
         result.status = "timeout";

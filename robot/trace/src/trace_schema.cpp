@@ -171,6 +171,20 @@ Columns build() {
        [](const Sample& s) { return diag(s).com_used_m; });
   vec3(c, "place_cmd", "_m", "corrected place point of this layer (eqs. 17-18), base",
        [](const Sample& s) { return diag(s).place_cmd_base; });
+  number(c, "slip_residual_N",
+         "|low-passed f + m_hat s - its drift| where gross slip is checked (at the mass lock: the "
+         "lift's largest), else empty [N]",
+         [](const Sample& s) { return diag(s).slip_residual_N; });
+  number(c, "slip_residual_max_N", "largest slip_residual_N so far this layer [N]",
+         [](const Sample& s) { return diag(s).slip_residual_max_N; });
+  number(c, "slip_r_z_m", "r_z from the creep window's horizontal accelerations, base [m]",
+         [](const Sample& s) { return diag(s).slip_r_z_m; });
+  number(c, "slip_r_z_std_m", "its std at the window's end [m]",
+         [](const Sample& s) { return diag(s).slip_r_z_std_m; });
+  number(c, "slip_tilt_deg", "estimated turn of the payload in the grasp [deg]",
+         [](const Sample& s) { return diag(s).slip_tilt_deg; });
+  number(c, "slip_detected_s", "controller time slip was detected this layer, else empty [s]",
+         [](const Sample& s) { return diag(s).slip_detected_s; });
   integer(c, "faults", "fault bits (controller::fault)",
           [](const Sample& s) { return diag(s).faults; });
   integer(c, "warnings", "warning bits (controller::warning)",

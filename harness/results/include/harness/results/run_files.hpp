@@ -7,7 +7,7 @@
 
 namespace wabench::harness {
 
-inline constexpr int kResultSchemaVersion = 2;
+inline constexpr int kResultSchemaVersion = 3;
 
 /// SHA-256 of data, lower-case hex.
 std::string sha256_hex(const std::string& data);

@@ -28,6 +28,12 @@
 ///   (layer 0; NaN where it reports none: an unobservable direction reaches the axis).
 /// - com_rank: observable directions of r at the lock (layer 0).
 /// - com_z_score_x, com_z_score_y: com_error / com_std per axis (NaN without a std).
+/// - slip_detected: 1 if the controller saw the payload slip (warning or fault payload_slipping,
+///   layer 0), from the wrench alone; compare with slip_rotation_deg.
+/// - slip_detected_s: controller time it did (NaN if it did not).
+/// - slip_tilt_estimate_deg: the payload's turn in the grasp it estimated in the creep window
+///   (NaN if it never got there).
+/// - slip_residual_max_N: largest |low-passed f + m_hat s - drift| where gross slip is checked.
 
 #include <limits>
 #include <string>
@@ -72,6 +78,10 @@ struct TrialMetricsRow {
   double com_rank;
   double com_z_score_x;
   double com_z_score_y;
+  double slip_detected;
+  double slip_detected_s;
+  double slip_tilt_estimate_deg;
+  double slip_residual_max_N;
   double duration_s;
 };
 
@@ -125,6 +135,10 @@ class TrialMetrics {
   double sag_m_ = 0.0;
   double slip_rotation_deg_ = 0.0;
   double slip_translation_m_ = 0.0;
+  bool slip_detected_ = false;
+  double slip_detected_s_ = std::numeric_limits<double>::quiet_NaN();
+  double slip_tilt_estimate_deg_ = std::numeric_limits<double>::quiet_NaN();
+  double slip_residual_max_N_ = 0.0;
   double duration_s_ = 0.0;
 };
 

@@ -12,7 +12,7 @@
 
 namespace wabench::trace {
 
-inline constexpr int kTraceSchemaVersion = 2;
+inline constexpr int kTraceSchemaVersion = 3;
 
 /// Ground truth a simulator knows (metrics only; never fed to the controller).
 struct TraceTruth {
