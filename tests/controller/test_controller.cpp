@@ -367,3 +367,42 @@ TEST(ControllerParams, BadValuesAreRejectedNamingTheField) {
     }
   }
 }
+
+// A CoM 10 mm below the grasp looks to the wrench like a payload turned by atan(10 / 85) =
+// 6.7 deg: judged against com_height_m = 0 it gets the creep verdict and is levelled (the tool
+// turned back, eq. 17 from the levelled offset); told its height, it does not; unset, r_z is
+// only reported.
+TEST(ControllerTask, CreepVerdictLevelsByTheTiltTheGraspedHeightImplies) {
+  wabench::harness::RigidPlantParams plant;
+  plant.payload_com_from_tcp_base_m = Vec3(-0.085, 0.0, -0.010);
+  ctl::ControllerParams params;
+  params.slip.com_height_m = 0.0;
+  const auto judged = run_task(params, plant);
+  ASSERT_EQ(judged.status, ctl::StepStatus::kDone) << ctl::describe_faults(judged.last.diag.faults);
+  const auto& d = judged.last.diag;
+  EXPECT_TRUE(d.warnings & ctl::warning::kPayloadSlipping);
+  EXPECT_NEAR(d.slip_r_z_m, -0.010, 0.002);
+  EXPECT_NEAR(d.slip_tilt_deg, std::atan2(0.010, 0.085) * 180.0 / M_PI, 1.5);
+  EXPECT_GT(d.slip_detected_s, 0.0);
+  // Levelled: the estimated offset (r_xy as locked, r_z of the creep window) turned back to the
+  // grasped height, its length kept (85.6 mm).
+  const Vec3 r_est(d.com_batch_m.x(), d.com_batch_m.y(), d.slip_r_z_m);
+  EXPECT_NEAR(d.com_used_m.norm(), r_est.norm(), 1e-9);
+  EXPECT_NEAR(d.com_used_m.z(), 0.0, 1e-9);
+  EXPECT_LT(d.com_used_m.x(), d.com_batch_m.x());
+  EXPECT_NEAR(d.place_cmd_base.x(), -0.300 - d.com_used_m.x(), 1e-12);
+
+  params.slip.com_height_m = -0.010;
+  const auto told = run_task(params, plant);
+  ASSERT_EQ(told.status, ctl::StepStatus::kDone);
+  EXPECT_FALSE(told.last.diag.warnings & ctl::warning::kPayloadSlipping);
+  EXPECT_NEAR(told.last.diag.slip_tilt_deg, 0.0, 1.5);
+
+  params.slip.com_height_m.reset();
+  const auto unknown = run_task(params, plant);
+  ASSERT_EQ(unknown.status, ctl::StepStatus::kDone);
+  EXPECT_FALSE(unknown.last.diag.warnings & ctl::warning::kPayloadSlipping);
+  EXPECT_TRUE(std::isnan(unknown.last.diag.slip_tilt_deg));
+  EXPECT_NEAR(unknown.last.diag.slip_r_z_m, -0.010, 0.002);
+  EXPECT_NEAR(unknown.last.diag.com_used_m.x(), -0.085, 5e-4);
+}

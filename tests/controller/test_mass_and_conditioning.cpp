@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "controller/butterworth.hpp"
 #include "controller/mass_estimator.hpp"
 #include "controller/wrench_conditioning.hpp"
 
@@ -163,6 +164,32 @@ TEST(WrenchConditioning, TareRemovesTheBiasAtRest) {
   EXPECT_LT(c.f_base.norm(), 1e-12);
   EXPECT_LT(c.tau_tcp_base.norm(), 1e-12);
   EXPECT_LT((cond.bias_sensor() - sc.bias).norm(), 1e-12);
+}
+
+// The tare window's spread is the filtered force noise: white noise sigma per axis through the
+// 10 Hz filter at 500 Hz keeps sigma / sqrt(22.5) per axis, sqrt(3) of it over three axes.
+TEST(WrenchConditioning, TareWindowMeasuresTheFilteredForceNoise) {
+  const Scene sc;
+  const auto tool = sc.tool_params();
+  ctl::WrenchConditioner cond(ctl::ConditioningParams{}, tool, 0.002);
+  const auto fr = ctl::tool_frames(down_pose(Vec3(0.0, 0.6, 0.1)), tool);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const double sigma_N = 2.0;
+  EXPECT_EQ(cond.tare_force_noise_N(), 0.0);  // no tare finished yet
+  for (int k = 0; k < 5000; ++k) {
+    Vec6 w = raw_wrench(sc, fr, Vec3::Zero(), false);
+    for (int i = 0; i < 3; ++i) w[i] += sigma_N * noise(rng);
+    cond.update(w, fr.R_base_sensor.transpose() * (-kGravity), Vec6::Zero(), fr);
+    if (k == 250) cond.begin_tare();  // after the filter's start-up
+    if (k > 250) cond.add_tare_sample();
+  }
+  ASSERT_TRUE(cond.finish_tare());
+  const double expected_N =
+      sigma_N * std::sqrt(3.0 * ctl::butterworth_noise_gain(
+                                    ctl::ConditioningParams{}.filter_cutoff_Hz, 0.002));
+  // 4750 correlated samples (about 210 independent): within 10 %.
+  EXPECT_NEAR(cond.tare_force_noise_N(), expected_N, 0.1 * expected_N);
 }
 
 TEST(WrenchConditioning, ToolFramesFollowTheTcpOffset) {
