@@ -152,8 +152,9 @@ struct SlipParams {
   /// its CoM); unset, r_z is estimated and traced but creep is not judged [m].
   double creep_sigma = 2.33;
   std::optional<double> com_height_m;
-  /// r_z's error beyond the fit's white noise (the payload rocking in the pads, the window's
-  /// vertical accelerations), as measured with a sticking grasp [m].
+  /// r_z's error beyond what the fit's residual shows (the sensor's noise and drift, which the
+  /// short window cannot tell from the signal), as measured with a sticking grasp and the
+  /// sensor in use [m].
   double r_z_model_std_m = 0.003;
   /// A tilt estimated above this is gross slip: the payload_slipping fault [deg].
   double gross_tilt_deg = 20.0;
