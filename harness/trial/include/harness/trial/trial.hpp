@@ -11,7 +11,8 @@
 namespace wabench::harness {
 
 struct TrialResult {
-  std::string status = "ok";  ///< ok, payload_dropped, payload_slipping, timeout, estimate_unobservable, fault:<bits>
+  /// ok, payload_dropped, payload_slipping, timeout, estimate_unobservable, fault:<bits>
+  std::string status = "ok";
   TrialMetricsRow metrics{};
   std::vector<LayerResult> layers;
   double sim_time_s = 0.0;
