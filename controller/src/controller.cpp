@@ -8,6 +8,10 @@ namespace wabench::controller {
 namespace {
 
 constexpr double kPayloadLostDebounce_s = 0.1;
+// Gross slip while carrying holds this long with the payload still held: a dropped payload's
+// filtered force passes from 6 % of its weight gone to half of it in about 30 ms, and is then the
+// loss check's.
+constexpr double kGrossSlipDebounce_s = 0.05;
 constexpr double kMinPayloadForLossCheck_kg = 0.05;
 constexpr double kHorizontalUnobservable = 0.1;  // |u_xy| above this: a horizontal blind spot
 // Lift-off: the first sample whose force carries this share of m_hat g; the lift's check begins
@@ -92,6 +96,7 @@ void WrenchAwareController::reset_slip() {
   tilt_regression_.reset();
   tilt_fit_ = TiltRegression::Result{};
   creep_window_s_ = 0.0;
+  gross_slip_s_ = 0.0;
   creep_checked_ = false;
   levelling_ = false;
   slip_residual_N_ = ControllerDiagnostics::NaN;
@@ -347,7 +352,12 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
     slip_residual_N_ = newton_residual_.update(force_residual, dt, sp.residual_time_constant_s,
                                                sp.drift_time_constant_s, true);
     slip_residual_max_N_ = std::max(slip_residual_max_N_, slip_residual_N_);
-    if (slip_residual_N_ > gross_residual_limit_N()) {
+    // A payload force that vanished is the loss check's (payload_lost), not slip.
+    const double weight_N = mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
+    const bool still_held = cw.f_base.norm() >= params_.task.payload_lost_fraction * weight_N;
+    gross_slip_s_ =
+        still_held && slip_residual_N_ > gross_residual_limit_N() ? gross_slip_s_ + dt : 0.0;
+    if (gross_slip_s_ >= kGrossSlipDebounce_s) {
       slip_detected_s_ = time_s_;
       raise(fault::kPayloadSlipping);
       return;

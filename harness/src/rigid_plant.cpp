@@ -73,8 +73,13 @@ void RigidPlant::apply(const controller::ControllerOutput& cmd, double dt) {
   const double target = closing_ ? params_.object_width_m : params_.open_width_m;
   const double step = params_.finger_speed_m_per_s * dt;
   width_m_ += std::clamp(target - width_m_, -step, step);
-  if (closing_ && std::abs(width_m_ - params_.object_width_m) < 1e-6) attached_ = true;
+  if (closing_ && !dropped_ && std::abs(width_m_ - params_.object_width_m) < 1e-6) attached_ = true;
   if (!closing_ && width_m_ > params_.object_width_m + 0.005) attached_ = false;
+  grasped_s_ = attached_ ? grasped_s_ + dt : 0.0;
+  if (attached_ && grasped_s_ > params_.drop_after_grasp_s) {
+    attached_ = false;
+    dropped_ = true;
+  }
   time_s_ += dt;
 }
 

@@ -406,3 +406,15 @@ TEST(ControllerTask, CreepVerdictLevelsByTheTiltTheGraspedHeightImplies) {
   EXPECT_NEAR(unknown.last.diag.slip_r_z_m, -0.010, 0.002);
   EXPECT_NEAR(unknown.last.diag.com_used_m.x(), -0.085, 5e-4);
 }
+
+// A payload falling out of the grasp in transport is payload_lost, not gross slip: its force
+// vanishes before the slip verdict's debounce ends.
+TEST(ControllerTask, DroppedPayloadIsLostNotSlipping) {
+  wabench::harness::RigidPlantParams plant;
+  plant.drop_after_grasp_s = 4.0;  // in the CoM window or the move to the measurement point
+  const auto r = run_task(ctl::ControllerParams{}, plant);
+  ASSERT_EQ(r.status, ctl::StepStatus::kFault);
+  EXPECT_EQ(r.last.diag.faults, ctl::fault::kPayloadLost)
+      << ctl::describe_faults(r.last.diag.faults);
+  EXPECT_GT(r.last.diag.slip_residual_max_N, 1.0);  // the residual did see it go
+}

@@ -242,6 +242,7 @@ class WrenchAwareController {
   Mat3 R_start_base_ = Mat3::Identity();  // orientation at the first step, held between payloads
   bool levelling_ = false;                // R_target_base_ turned to level the payload
   double creep_window_s_ = 0.0;           // time in the creep window so far
+  double gross_slip_s_ = 0.0;             // residual above the gross-slip limit, payload held
   bool creep_checked_ = false;
   double slip_residual_N_ = ControllerDiagnostics::NaN;
   double slip_residual_max_N_ = 0.0;

@@ -41,6 +41,9 @@ struct RigidPlantParams {
   Eigen::Vector2d support_xy_m{-0.215, 0.300};
   double support_half_size_m = 0.05;
   double support_stiffness_N_per_m = 2e4;
+  /// The payload falls out of the grasp this long after the fingers closed on it [s]; never by
+  /// default.
+  double drop_after_grasp_s = HUGE_VAL;
   std::uint64_t seed = 1;
 };
 
@@ -70,6 +73,8 @@ class RigidPlant {
   double width_m_;
   bool closing_ = false;
   bool attached_ = false;
+  bool dropped_ = false;
+  double grasped_s_ = 0.0;  // time since the fingers closed on the payload
   double time_s_ = 0.0;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
