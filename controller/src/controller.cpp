@@ -108,15 +108,14 @@ void WrenchAwareController::reset_slip() {
 
 // The lift, replayed with the locked mass: a payload that moved in the grasp while the weight
 // came onto it is gross slip.
-void WrenchAwareController::check_lift() {
+void WrenchAwareController::check_lift(const Vec3& force_residual) {
   const SlipParams& sp = params_.slip;
   const LiftRecorder::Check c = lift_recorder_.check(
       mass_.mass_kg, params_.conditioning.gravity_base_m_per_s2, kLiftShare, kLiftCheckDelay_s,
       kLiftSettle_s, sp.residual_time_constant_s, sp.drift_time_constant_s);
   if (c.lift_off_s < 0.0) {
     // No lift seen in the window (e.g. the weight came on before it): follow from here.
-    newton_residual_.start(conditioner_.last().f_base +
-                           mass_.mass_kg * conditioner_.last().specific_force_base);
+    newton_residual_.start(force_residual);
     return;
   }
   newton_residual_ = c.residual;
@@ -161,14 +160,22 @@ void WrenchAwareController::check_creep() {
   place_cmd_ = place.p_cmd_base;
 }
 
+double WrenchAwareController::payload_weight_N() const {
+  return mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
+}
+
+bool WrenchAwareController::payload_force_vanished(const Vec3& f_base) const {
+  return f_base.norm() < params_.task.payload_lost_fraction * payload_weight_N();
+}
+
 double WrenchAwareController::gross_residual_limit_N() const {
   const SlipParams& sp = params_.slip;
-  const double weight_N = mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
   // Well above the filtered force noise too: 5 sigma of its norm over three axes, as
   // controller.sensor states it or as the last tare window measured it, whichever is larger.
   const double stated_N = std::sqrt(3.0 / filter_correlation_) * params_.sensor.force_noise_std_N;
   const double noise_N = 5.0 * std::max(stated_N, conditioner_.tare_force_noise_N());
-  return std::max({sp.gross_residual_floor_N, sp.gross_residual_share * weight_N, noise_N});
+  return std::max(
+      {sp.gross_residual_floor_N, sp.gross_residual_share * payload_weight_N(), noise_N});
 }
 
 bool WrenchAwareController::levelled() const {
@@ -353,8 +360,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
                                                sp.drift_time_constant_s, true);
     slip_residual_max_N_ = std::max(slip_residual_max_N_, slip_residual_N_);
     // A payload force that vanished is the loss check's (payload_lost), not slip.
-    const double weight_N = mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
-    const bool still_held = cw.f_base.norm() >= params_.task.payload_lost_fraction * weight_N;
+    const bool still_held = !payload_force_vanished(cw.f_base);
     gross_slip_s_ =
         still_held && slip_residual_N_ > gross_residual_limit_N() ? gross_slip_s_ + dt : 0.0;
     if (gross_slip_s_ >= kGrossSlipDebounce_s) {
@@ -450,7 +456,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
         com_filtered_primed_ = false;
         com_window_start_s_ = -1.0;
         if (sp.detection) {
-          check_lift();
+          check_lift(force_residual);
           if (phase_ == Phase::kFault) break;
         }
         enter(Phase::kComWindow);
@@ -540,8 +546,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
 
   // While carrying, a vanished payload force means the object is gone.
   if (phase_traits(phase_).loss_check && mass_.mass_kg > kMinPayloadForLossCheck_kg) {
-    const double expected_N = mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
-    if (cw.f_base.norm() < task.payload_lost_fraction * expected_N) {
+    if (payload_force_vanished(cw.f_base)) {
       payload_lost_s_ += dt;
       if (payload_lost_s_ >= kPayloadLostDebounce_s) raise(fault::kPayloadLost);
     } else {

@@ -121,9 +121,9 @@ struct ControllerDiagnostics {
   double slip_residual_N = NaN;
   double slip_residual_max_N = 0.0;  ///< largest slip_residual_N so far this layer [N]
   double slip_r_z_m = NaN;           ///< r_z of the creep window, from its first sample on [m]
-  double slip_r_z_std_m = NaN;       ///< its std (white noise and the mass error's share) [m]
-  double slip_tilt_deg = NaN;        ///< estimated turn of the payload in the grasp [deg]
-  double slip_detected_s = NaN;      ///< controller time slip was detected this layer [s]
+  double slip_r_z_std_m = NaN;   ///< its std (the fit's white noise and slip.r_z_model_std_m) [m]
+  double slip_tilt_deg = NaN;    ///< estimated turn of the payload in the grasp [deg]
+  double slip_detected_s = NaN;  ///< controller time slip was detected this layer [s]
 };
 
 struct ControllerOutput {
@@ -169,9 +169,12 @@ class WrenchAwareController {
   void lock_com();
   void track_free_drift(const Vec3& residual_base, double dt);
   void reset_slip();
-  void check_lift();
+  void check_lift(const Vec3& force_residual);
   void check_creep();
   bool levelled() const;
+  double payload_weight_N() const;  // m_hat |g|
+  /// The payload force below task.payload_lost_fraction of m_hat |g|: the payload is gone.
+  bool payload_force_vanished(const Vec3& f_base) const;
   double gross_residual_limit_N() const;
   void advance_task(const ControllerInput& in, double dt);
   void fill_output(ControllerOutput& out) const;
