@@ -7,11 +7,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "harness/results/run_files.hpp"
 #include "harness/rigid_plant.hpp"
 #include "harness/sweep/sweep_runner.hpp"
 #include "harness/trial/metrics.hpp"
 #include "robot/config/controller_config.hpp"
+#include "robot/trace/run_files.hpp"
 
 namespace hs = wabench::harness;
 namespace cfg = wabench::config;
@@ -220,11 +220,11 @@ TEST(SweepRunner, OneWriterPerRunFolder) {
   run(s, dir, 2);
   {
     // Another writer holds the folder (a second open file description locks apart).
-    const hs::RunFolderLock holder(dir);
+    const wabench::trace::RunFolderLock holder(dir);
     try {
       run(s, dir, 2, true);
       ADD_FAILURE() << "resumed a folder another writer holds";
-    } catch (const hs::RunFolderBusy& e) {
+    } catch (const wabench::trace::RunFolderBusy& e) {
       EXPECT_NE(std::string(e.what()).find("(pid " + std::to_string(::getpid()) + ")"),
                 std::string::npos)
           << e.what();
@@ -233,7 +233,7 @@ TEST(SweepRunner, OneWriterPerRunFolder) {
   // A holder that dies leaves no stale lock.
   const pid_t child = fork();
   if (child == 0) {
-    const hs::RunFolderLock held(dir);
+    const wabench::trace::RunFolderLock held(dir);
     _exit(0);
   }
   int status = 0;

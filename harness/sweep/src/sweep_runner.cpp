@@ -15,16 +15,21 @@
 #include <optional>
 #include <set>
 
-#include "harness/results/run_files.hpp"
 #include "harness/results/stats.hpp"
 #include "robot/config/json_fields.hpp"
 #include "robot/trace/csv.hpp"
+#include "robot/trace/run_files.hpp"
 
 namespace wabench::harness {
 namespace {
 
 namespace fs = std::filesystem;
 using config::ConfigError;
+using trace::build_info;
+using trace::config_hash;
+using trace::kResultSchemaVersion;
+using trace::RunFolderLock;
+using trace::write_json_atomic;
 using Clock = std::chrono::steady_clock;
 
 const char* const kTimingsHeader[] = {"index", "trial_wall_s", "sim_time_s", "physics_steps"};

@@ -10,6 +10,23 @@
 namespace wabench::trace {
 namespace {
 
+void append_timings_row(std::string& line, const CycleStamp& s) {
+  append_int(line, s.cycle);
+  line += ',';
+  append_double(line, s.timestamp_s);
+  line += ',';
+  append_int(line, s.gap_cycles);
+  line += ',';
+  append_double(line, s.compute_s);
+  line += ',';
+  append_double(line, s.send_s);
+  line += ',';
+  append_int(line, s.counter_sent);
+  line += ',';
+  append_int(line, s.echoed_counter);
+  line += '\n';
+}
+
 std::size_t power_of_two_at_least(std::size_t n) {
   std::size_t p = 1;
   while (p < n) p <<= 1;
@@ -18,13 +35,22 @@ std::size_t power_of_two_at_least(std::size_t n) {
 
 }  // namespace
 
+std::vector<std::string> timings_header() {
+  return {"cycle",  "timestamp_s",  "gap_cycles",    "compute_s",
+          "send_s", "counter_sent", "echoed_counter"};
+}
+
 TraceRecorder::TraceRecorder(const std::string& path, std::size_t capacity,
-                             std::chrono::milliseconds drain_period)
+                             std::chrono::milliseconds drain_period,
+                             const std::string& timings_path)
     : file_(path, trace_header()),
+      timings_(timings_path.empty() ? nullptr
+                                    : std::make_unique<CsvFile>(timings_path, timings_header())),
       slots_(power_of_two_at_least(std::max<std::size_t>(capacity, 2))),
       mask_(slots_.size() - 1),
       drain_period_(drain_period) {
   block_.reserve(1 << 20);
+  if (timings_) timings_block_.reserve(1 << 16);
   writer_ = std::thread([this] { write_loop(); });
 }
 
@@ -38,7 +64,8 @@ TraceRecorder::~TraceRecorder() {
 }
 
 bool TraceRecorder::push(const controller::ControllerInput& in,
-                         const controller::ControllerOutput& out, const RobotStatus& robot) {
+                         const controller::ControllerOutput& out, const RobotStatus& robot,
+                         const CycleStamp& stamp) {
   const std::size_t head = head_.load(std::memory_order_relaxed);
   const std::size_t waiting = head - tail_.load(std::memory_order_acquire);
   if (waiting >= slots_.size()) return false;
@@ -46,6 +73,7 @@ bool TraceRecorder::push(const controller::ControllerInput& in,
   slot.input = in;
   slot.output = out;
   slot.robot = robot;
+  slot.stamp = stamp;
   head_.store(head + 1, std::memory_order_release);
   if (waiting + 1 > high_water_.load(std::memory_order_relaxed))
     high_water_.store(waiting + 1, std::memory_order_relaxed);
@@ -57,14 +85,17 @@ bool TraceRecorder::drain() {
   std::size_t tail = tail_.load(std::memory_order_relaxed);
   while (tail != head) {
     block_.clear();
+    timings_block_.clear();
     // Blocks of up to 256 rows: large writes, and the ring frees up as they go out.
     for (int n = 0; n < 256 && tail != head; ++n, ++tail) {
       const TraceRecord& r = slots_[tail & mask_];
       append_trace_row(block_, {&r.input, &r.output, nullptr, &r.robot});
       block_ += '\n';
+      if (timings_) append_timings_row(timings_block_, r.stamp);
     }
     try {
       file_.write_lines(block_);
+      if (timings_) timings_->write_lines(timings_block_);
     } catch (const std::exception& e) {
       const std::lock_guard<std::mutex> lock(mutex_);
       error_ = e.what();

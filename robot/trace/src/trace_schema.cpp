@@ -229,6 +229,10 @@ Columns build() {
                   [](const Sample& s) { return s.robot->safety_mode; });
   optional_number(c, "echoed_counter", "hardware: sequence counter echoed by the robot program", hw,
                   [](const Sample& s) { return s.robot->echoed_counter; });
+  optional_number(c, "program_running",
+                  "hardware: the robot program executes commands (0/1); before, the runner resets "
+                  "the controller each cycle",
+                  hw, [](const Sample& s) { return s.robot->program_running ? 1.0 : 0.0; });
   return c;
 }
 

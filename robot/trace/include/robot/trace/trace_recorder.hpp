@@ -23,19 +23,37 @@
 
 namespace wabench::trace {
 
+/// When one control cycle happened (the runner's timings.csv): steady-clock durations from the
+/// package's arrival.
+struct CycleStamp {
+  long cycle = 0;                   ///< packages received so far, this one included
+  double timestamp_s = 0.0;         ///< robot timestamp of the package [s]
+  long gap_cycles = 1;              ///< timestamp gap to the previous package (1: none skipped)
+  double compute_s = 0.0;           ///< arrival to the controller step and checks done [s]
+  double send_s = 0.0;              ///< arrival to the command package written [s]
+  std::int32_t counter_sent = 0;    ///< sequence counter of that command
+  std::int32_t echoed_counter = 0;  ///< counter the robot program echoed in this package
+};
+
+/// The header of timings.csv, one column per CycleStamp field.
+std::vector<std::string> timings_header();
+
 /// One trace row's sources, copied by value.
 struct TraceRecord {
   controller::ControllerInput input;
   controller::ControllerOutput output;
   RobotStatus robot;
+  CycleStamp stamp;
 };
 
 class TraceRecorder {
  public:
-  /// Creates `path` with the trace header; the ring holds `capacity` rows (rounded up to a
-  /// power of two); the writer drains it every `drain_period`.
+  /// Creates `path` with the trace header (and `timings_path`, unless empty, with the timings
+  /// header: one row per trace row, from its CycleStamp); the ring holds `capacity` rows
+  /// (rounded up to a power of two); the writer drains it every `drain_period`.
   TraceRecorder(const std::string& path, std::size_t capacity,
-                std::chrono::milliseconds drain_period = std::chrono::milliseconds(10));
+                std::chrono::milliseconds drain_period = std::chrono::milliseconds(10),
+                const std::string& timings_path = "");
   /// Writes what is left, then joins the writer.
   ~TraceRecorder();
   TraceRecorder(const TraceRecorder&) = delete;
@@ -44,7 +62,7 @@ class TraceRecorder {
   /// Real-time safe: copies the row into the ring; false when the ring is full (nothing
   /// written, the row is not dropped silently: the caller must stop).
   bool push(const controller::ControllerInput& in, const controller::ControllerOutput& out,
-            const RobotStatus& robot);
+            const RobotStatus& robot, const CycleStamp& stamp = {});
   /// Real-time safe: the writer failed (disk full, ...); see error().
   bool failed() const { return failed_.load(std::memory_order_acquire); }
   /// Blocks until every pushed row is written (or the writer failed), then flushes.
@@ -63,6 +81,7 @@ class TraceRecorder {
   bool drain();
 
   CsvFile file_;
+  std::unique_ptr<CsvFile> timings_;
   std::vector<TraceRecord> slots_;
   std::size_t mask_;
   std::atomic<std::size_t> head_{0};  // next slot the producer fills
@@ -76,6 +95,7 @@ class TraceRecorder {
   bool flush_requested_ = false;
   std::string error_;
   std::string block_;  // writer thread only
+  std::string timings_block_;
   std::thread writer_;
 };
 

@@ -12,7 +12,7 @@
 
 namespace wabench::trace {
 
-inline constexpr int kTraceSchemaVersion = 3;
+inline constexpr int kTraceSchemaVersion = 4;
 
 /// Ground truth a simulator knows (metrics only; never fed to the controller).
 struct TraceTruth {
@@ -31,6 +31,9 @@ struct RobotStatus {
   int robot_mode = 0;          ///< robot_mode (7 = running)
   int safety_mode = 0;         ///< safety_mode (1 = normal)
   int echoed_counter = 0;      ///< sequence counter echoed by the robot program
+  /// The robot program runs and executes commands; until it does, the runner resets the
+  /// controller before each step (a replay does the same).
+  bool program_running = false;
 };
 
 /// One row's sources; truth and robot may be null.

@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "harness/results/run_files.hpp"
+#include "robot/trace/run_files.hpp"
 
-namespace hs = wabench::harness;
+namespace hs = wabench::trace;
 
 TEST(RunFiles, Sha256OfKnownVectors) {
   EXPECT_EQ(hs::sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");

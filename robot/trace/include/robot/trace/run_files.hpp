@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace wabench::harness {
+namespace wabench::trace {
 
 inline constexpr int kResultSchemaVersion = 3;
 
@@ -19,6 +19,9 @@ std::string config_hash(const nlohmann::json& config);
 /// Writes j (indented) to path through a temporary file and a rename, so readers never see a
 /// half-written file. Throws std::runtime_error naming the path.
 void write_json_atomic(const std::string& path, const nlohmann::json& j);
+
+/// Writes text to path through a temporary file and a rename (like write_json_atomic).
+void write_text_atomic(const std::string& path, const std::string& text);
 
 /// An exclusive kernel lock (flock) on `<folder>/.lock`, held while the object lives: one writer
 /// per run folder. The kernel releases it when the holder exits or dies, so no stale lock
@@ -50,4 +53,4 @@ struct BuildInfo {
 };
 const BuildInfo& build_info();
 
-}  // namespace wabench::harness
+}  // namespace wabench::trace

@@ -1,4 +1,4 @@
-#include "harness/results/run_files.hpp"
+#include "robot/trace/run_files.hpp"
 
 #include <fcntl.h>
 #include <openssl/evp.h>
@@ -14,7 +14,7 @@
 
 #include "wabench_build_info.hpp"
 
-namespace wabench::harness {
+namespace wabench::trace {
 
 std::string sha256_hex(const std::string& data) {
   unsigned char digest[EVP_MAX_MD_SIZE];
@@ -38,12 +38,12 @@ std::string config_hash(const nlohmann::json& config) {
   return sha256_hex(config.dump());
 }
 
-void write_json_atomic(const std::string& path, const nlohmann::json& j) {
+void write_text_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::trunc);
     if (!out) throw std::runtime_error("cannot write " + tmp + ": " + std::strerror(errno));
-    out << j.dump(2) << '\n';
+    out << text;
     out.flush();
     if (!out) throw std::runtime_error("cannot write " + tmp + ": " + std::strerror(errno));
   }
@@ -51,14 +51,18 @@ void write_json_atomic(const std::string& path, const nlohmann::json& j) {
     throw std::runtime_error("cannot move " + tmp + " to " + path + ": " + std::strerror(errno));
 }
 
+void write_json_atomic(const std::string& path, const nlohmann::json& j) {
+  write_text_atomic(path, j.dump(2) + "\n");
+}
+
 const BuildInfo& build_info() {
   static const BuildInfo info{WABENCH_VERSION_STRING, WABENCH_BUILD_TYPE, WABENCH_COMPILER};
   return info;
 }
 
-}  // namespace wabench::harness
+}  // namespace wabench::trace
 
-namespace wabench::harness {
+namespace wabench::trace {
 
 RunFolderLock::RunFolderLock(const std::string& folder) {
   const std::string path = folder + "/.lock";
@@ -88,4 +92,4 @@ RunFolderLock::~RunFolderLock() {
   if (fd_ >= 0) ::close(fd_);  // closing releases the lock
 }
 
-}  // namespace wabench::harness
+}  // namespace wabench::trace

@@ -1,0 +1,162 @@
+#include "robot/trace/trace_reader.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+
+namespace wabench::trace {
+namespace {
+
+const char* const kXyz[] = {"x", "y", "z"};
+const char* const kPose[] = {"x_m", "y_m", "z_m", "rx_rad", "ry_rad", "rz_rad"};
+const char* const kTwist[] = {"vx_m_per_s",   "vy_m_per_s",   "vz_m_per_s",
+                              "wx_rad_per_s", "wy_rad_per_s", "wz_rad_per_s"};
+const char* const kWrench[] = {"fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"};
+
+}  // namespace
+
+double parse_trace_number(const std::string& text, const std::string& where) {
+  if (text.empty()) return std::numeric_limits<double>::quiet_NaN();
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size())
+    throw std::invalid_argument(where + ": '" + text + "' is not a number");
+  return v;
+}
+
+TraceReader::TraceReader(const CsvTable& table, const std::string& where)
+    : table_(table), where_(where) {
+  // Every column this reader uses must be there: a trace of another schema fails here, not
+  // in the middle of a replay.
+  for (const auto& name : trace_header())
+    if (!table.find_column(name))
+      throw std::invalid_argument(where + ": no column " + name + " (a trace of schema " +
+                                  std::to_string(kTraceSchemaVersion) +
+                                  " is expected; re-record it with this version)");
+}
+
+std::size_t TraceReader::col(const std::string& name) const {
+  const auto c = table_.find_column(name);
+  if (!c) throw std::invalid_argument(where_ + ": no column " + name);
+  return *c;
+}
+
+double TraceReader::num(std::size_t i, std::size_t c) const {
+  return parse_trace_number(table_.rows.at(i).at(c),
+                            where_ + " row " + std::to_string(i + 1) + " " + table_.header[c]);
+}
+
+long long TraceReader::integer(std::size_t i, std::size_t c) const {
+  const double v = num(i, c);
+  if (!std::isfinite(v) || v != std::floor(v))
+    throw std::invalid_argument(where_ + " row " + std::to_string(i + 1) + " " + table_.header[c] +
+                                ": expected a whole number");
+  return static_cast<long long>(v);
+}
+
+double TraceReader::number(std::size_t i, const std::string& column) const {
+  return num(i, col(column));
+}
+
+controller::ControllerInput TraceReader::input(std::size_t i) const {
+  controller::ControllerInput in;
+  in.timestamp_s = num(i, col("timestamp_s"));
+  for (int j = 0; j < 6; ++j) {
+    in.q_rad[j] = num(i, col("q" + std::to_string(j) + "_rad"));
+    in.qd_rad_per_s[j] = num(i, col("qd" + std::to_string(j) + "_rad_per_s"));
+    in.tcp_pose_base[j] = num(i, col(std::string("tcp_") + kPose[j]));
+    in.tcp_speed_base[j] = num(i, col(std::string("tcp_speed_") + kTwist[j]));
+    in.ft_raw_wrench[j] = num(i, col(std::string("ft_raw_") + kWrench[j]));
+  }
+  for (int k = 0; k < 3; ++k)
+    in.tool_accelerometer_m_per_s2[k] = num(i, col(std::string("accel_") + kXyz[k] + "_m_per_s2"));
+  in.gripper.width_m = num(i, col("gripper_width_m"));
+  in.gripper.moving = integer(i, col("gripper_moving")) != 0;
+  in.gripper.object_detected = integer(i, col("gripper_object_detected")) != 0;
+  return in;
+}
+
+controller::ControllerOutput TraceReader::output(std::size_t i) const {
+  controller::ControllerOutput out;
+  const auto vec3 = [&](const std::string& prefix, const std::string& unit) {
+    controller::Vec3 v;
+    for (int k = 0; k < 3; ++k) v[k] = num(i, col(prefix + "_" + kXyz[k] + unit));
+    return v;
+  };
+  for (int j = 0; j < 6; ++j) out.twist_base[j] = num(i, col(std::string("cmd_") + kTwist[j]));
+  out.accel_m_per_s2 = num(i, col("cmd_accel_m_per_s2"));
+  out.gripper.close = integer(i, col("cmd_gripper_close")) != 0;
+  out.gripper.force_N = num(i, col("cmd_grip_force_N"));
+  auto& d = out.diag;
+  d.time_s = num(i, col("time_s"));
+  d.phase = static_cast<controller::Phase>(integer(i, col("phase_id")));
+  d.layer = static_cast<int>(integer(i, col("layer")));
+  d.faults = static_cast<std::uint32_t>(integer(i, col("faults")));
+  d.warnings = static_cast<std::uint32_t>(integer(i, col("warnings")));
+  d.p_ref_base = vec3("p_ref", "_m");
+  d.p_virtual_base = vec3("p_virtual", "_m");
+  d.v_virtual_base = vec3("v_virtual", "_m_per_s");
+  d.p_ideal_base = vec3("p_ideal", "_m");
+  d.f_base = vec3("f", "_N");
+  d.tau_tcp_base = vec3("tau_tcp", "_Nm");
+  d.specific_force_base = vec3("specific_force", "_m_per_s2");
+  d.f_exc_base = vec3("f_exc", "_N");
+  d.f_adm_base = vec3("f_adm", "_N");
+  d.mass_kg = num(i, col("mass_kg"));
+  d.mass_spread_kg = num(i, col("mass_spread_kg"));
+  d.mass_std_kg = num(i, col("mass_std_kg"));
+  d.mass_samples = static_cast<int>(integer(i, col("mass_samples")));
+  d.mass_locked = integer(i, col("mass_locked")) != 0;
+  d.com_batch_m = vec3("com_batch", "_m");
+  d.com_filtered_m = vec3("com_filtered", "_m");
+  d.com_sample_m = vec3("com_sample", "_m");
+  d.com_std_m = vec3("com_std", "_m");
+  for (int k = 0; k < 3; ++k)
+    d.com_singular_values[k] = num(i, col("com_sv" + std::to_string(k) + "_N"));
+  d.com_condition_number = num(i, col("com_condition_number"));
+  d.com_rank = static_cast<int>(integer(i, col("com_rank")));
+  d.com_unobservable_direction = vec3("com_unobservable", "");
+  d.com_samples = static_cast<int>(integer(i, col("com_samples")));
+  d.com_locked = integer(i, col("com_locked")) != 0;
+  d.com_used_m = vec3("com_used", "_m");
+  d.place_cmd_base = vec3("place_cmd", "_m");
+  d.slip_residual_N = num(i, col("slip_residual_N"));
+  d.slip_residual_max_N = num(i, col("slip_residual_max_N"));
+  d.slip_r_z_m = num(i, col("slip_r_z_m"));
+  d.slip_r_z_std_m = num(i, col("slip_r_z_std_m"));
+  d.slip_tilt_deg = num(i, col("slip_tilt_deg"));
+  d.slip_detected_s = num(i, col("slip_detected_s"));
+  return out;
+}
+
+std::optional<TraceTruth> TraceReader::truth(std::size_t i) const {
+  if (table_.rows.at(i).at(col("true_mass_kg")).empty()) return std::nullopt;
+  TraceTruth t;
+  t.payload_mass_kg = num(i, col("true_mass_kg"));
+  for (int k = 0; k < 3; ++k) {
+    t.com_from_tcp_base_m[k] = num(i, col(std::string("true_com_") + kXyz[k] + "_m"));
+    t.payload_com_base_m[k] = num(i, col(std::string("payload_com_") + kXyz[k] + "_m"));
+  }
+  t.slip_rotation_deg = num(i, col("slip_rotation_deg"));
+  t.slip_translation_m = num(i, col("slip_translation_m"));
+  for (int j = 0; j < 6; ++j)
+    t.wrench_sensor[j] = num(i, col(std::string("true_wrench_") + kWrench[j]));
+  t.payload_held = integer(i, col("payload_held")) != 0;
+  return t;
+}
+
+std::optional<RobotStatus> TraceReader::robot(std::size_t i) const {
+  if (table_.rows.at(i).at(col("robot_mode")).empty()) return std::nullopt;
+  RobotStatus r;
+  r.speed_scaling = num(i, col("speed_scaling"));
+  r.robot_mode = static_cast<int>(integer(i, col("robot_mode")));
+  r.safety_mode = static_cast<int>(integer(i, col("safety_mode")));
+  r.echoed_counter = static_cast<int>(integer(i, col("echoed_counter")));
+  r.program_running = integer(i, col("program_running")) != 0;
+  return r;
+}
+
+}  // namespace wabench::trace
