@@ -9,8 +9,8 @@
 namespace wabench::config {
 
 void check_trial_config_sections(const nlohmann::json& config, const std::string& where) {
-  static const char* const kSections[] = {"description", "schema_version", "scene", "controller",
-                                          "sensor",      "trial",          "runner"};
+  static const char* const kSections[] = {"description", "schema_version", "scene",  "controller",
+                                          "sensor",      "trial",          "runner", "twin"};
   if (!config.is_object()) throw ConfigError(where + ": a trial config must be a JSON object");
   for (const auto& item : config.items()) {
     bool known = false;

@@ -2,14 +2,23 @@
 // the same controller library and JSON config as `wabench run`. Exit codes: 0 task done, 1
 // stopped for another reason (safety, fault, signal, connection), 2 bad config or option, 3
 // setup failed (connection, NOT_FOUND / IN_USE, refused START, program upload): nothing commanded.
+//
+// With --out DIR it writes a run folder as it goes: config.json (the config as run: controller
+// and runner sections resolved, the rest as written), manifest.json (kind robot or
+// robot-dry-run, the robot, versions, config hash, start time; the stop once it ended),
+// trace.csv and timings.csv. `wabench metrics DIR` completes it.
 #include <CLI/CLI.hpp>
 #include <csignal>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "robot/config/controller_config.hpp"
 #include "robot/rtde/error.hpp"
 #include "robot/runner/runner.hpp"
+#include "robot/trace/run_files.hpp"
+#include "robot/trace/trace_schema.hpp"
 
 namespace {
 wabench::runner::Ur5eRunner* g_runner = nullptr;
@@ -22,6 +31,78 @@ void resolve_relative(std::string& path, const std::string& config_path) {
   if (path.empty() || std::filesystem::path(path).is_absolute()) return;
   path = (std::filesystem::path(config_path).parent_path() / path).lexically_normal().string();
 }
+
+std::string utc_now() {
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return stamp;
+}
+
+// A robot run folder: created empty (or refused), locked while the run lasts, its manifest
+// rewritten when the run ends.
+class RobotRunFolder {
+ public:
+  RobotRunFolder(const std::string& dir, const nlohmann::json& config, bool dry_run,
+                 const wabench::runner::RunnerParams& runner)
+      : dir_(dir) {
+    namespace fs = std::filesystem;
+    if (fs::exists(dir) && (!fs::is_directory(dir) || !fs::is_empty(dir)))
+      throw std::invalid_argument("--out " + dir +
+                                  " exists and is not an empty folder; a robot run is never "
+                                  "overwritten: choose another --out");
+    fs::create_directories(dir);
+    lock_.emplace(dir);
+    const auto& build = wabench::trace::build_info();
+    wabench::trace::write_json_atomic(dir + "/config.json", config);
+    manifest_ = {{"schema_version", wabench::trace::kResultSchemaVersion},
+                 {"kind", dry_run ? "robot-dry-run" : "robot"},
+                 {"config_hash", wabench::trace::config_hash(config)},
+                 {"runner_version", build.version},
+                 {"program_version", build.version},
+                 {"build_type", build.build_type},
+                 {"compiler", build.compiler},
+                 {"trace_schema_version", wabench::trace::kTraceSchemaVersion},
+                 {"robot_host", runner.robot_host},
+                 {"rtde_port", runner.rtde_port},
+                 {"script_port", runner.script_port},
+                 {"start_time", utc_now()},
+                 {"completed", false}};
+    write();
+  }
+  std::string trace_path() const { return dir_ + "/trace.csv"; }
+  std::string timings_path() const { return dir_ + "/timings.csv"; }
+  void ended(const wabench::runner::RunResult& r) {
+    manifest_["controller_version"] = r.controller_version;
+    manifest_["stop_reason"] = wabench::runner::stop_reason_name(r.reason);
+    manifest_["stop_message"] = r.message;
+    manifest_["cycles"] = r.cycles;
+    manifest_["stop_cycle"] = r.stop_cycle;
+    manifest_["robot_time_s"] = r.robot_time_s;
+    manifest_["missed_periods"] = r.missed_periods;
+    manifest_["resent_commands"] = r.resent_commands;
+    manifest_["arm_still"] = r.arm_still;
+    finish();
+  }
+  void failed(const std::string& stop_reason, const std::string& message) {
+    manifest_["stop_reason"] = stop_reason;
+    manifest_["stop_message"] = message;
+    finish();
+  }
+
+ private:
+  void finish() {
+    manifest_["end_time"] = utc_now();
+    manifest_["completed"] = true;
+    write();
+  }
+  void write() { wabench::trace::write_json_atomic(dir_ + "/manifest.json", manifest_); }
+  std::string dir_;
+  std::optional<wabench::trace::RunFolderLock> lock_;
+  nlohmann::json manifest_;
+};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -37,7 +118,13 @@ int main(int argc, char** argv) {
   app.add_option("--host", host, "robot address (overrides runner.robot_host)");
   app.add_option("--rtde-port", rtde_port, "RTDE port (overrides runner.rtde_port)");
   app.add_option("--script-port", script_port, "script port (overrides runner.script_port)");
-  app.add_option("--trace", options.trace_path, "trace.csv to write as it goes");
+  std::string out_dir;
+  auto* trace_option =
+      app.add_option("--trace", options.trace_path, "trace.csv to write as it goes");
+  app.add_option("--out", out_dir,
+                 "run folder to write (config.json, manifest.json, trace.csv, timings.csv); "
+                 "complete it with `wabench metrics DIR`")
+      ->excludes(trace_option);
   app.add_flag("--dry-run", options.dry_run, "read and compute, but command zero");
   app.add_option("--max-duration", options.max_duration_s, "stop after this robot time [s]");
   app.add_option("--realtime-priority", options.realtime_priority,
@@ -52,6 +139,7 @@ int main(int argc, char** argv) {
 
   wabench::controller::ControllerParams controller;
   wabench::runner::RunnerParams runner;
+  std::optional<RobotRunFolder> folder;
   try {
     const auto j = wabench::config::read_json_file(config_path);
     wabench::config::check_trial_config_sections(j, config_path);
@@ -65,6 +153,15 @@ int main(int argc, char** argv) {
     if (script_port != 0) runner.script_port = script_port;
     runner.validate();
     wabench::runner::check_control_period(runner, controller);
+    if (!out_dir.empty()) {
+      // The config as run: what a replay or a twin needs to repeat it.
+      nlohmann::json as_run = j;
+      as_run["controller"] = wabench::config::to_json(controller);
+      as_run["runner"] = wabench::runner::to_json(runner);
+      folder.emplace(out_dir, as_run, options.dry_run, runner);
+      options.trace_path = folder->trace_path();
+      options.timings_path = folder->timings_path();
+    }
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
@@ -77,6 +174,7 @@ int main(int argc, char** argv) {
     std::signal(SIGTERM, on_signal);
     const auto result = r.run();
     g_runner = nullptr;
+    if (folder) folder->ended(result);
     std::cerr << "ended: " << wabench::runner::stop_reason_name(result.reason) << " ("
               << result.message << ") after " << result.cycles << " cycles, arm "
               << (result.arm_still ? "still" : "NOT confirmed still") << "\n";
@@ -84,11 +182,13 @@ int main(int argc, char** argv) {
   } catch (const wabench::runner::SetupFailure& e) {
     // run() throws SetupFailure only before any command left.
     std::cerr << "error: " << e.what() << "\nsetup failed; nothing was commanded\n";
+    if (folder) folder->failed("setup_failed", e.what());
     return 3;
   } catch (const std::exception& e) {
     // Anything else: a defect; whether the arm moved is unknown, so say so.
     std::cerr << "error: " << e.what()
               << "\nthe runner ended unexpectedly; the robot program's watchdog stops the arm\n";
+    if (folder) folder->failed("internal_error", e.what());
     return 1;
   }
 }

@@ -115,8 +115,9 @@ RunResult Ur5eRunner::run() {
   bool connected = false;
   try {
     if (!options_.trace_path.empty())
-      trace =
-          std::make_unique<trace::TraceRecorder>(options_.trace_path, options_.trace_buffer_rows);
+      trace = std::make_unique<trace::TraceRecorder>(
+          options_.trace_path, options_.trace_buffer_rows, std::chrono::milliseconds(10),
+          options_.timings_path);
     const std::string program = render_robot_program(params_);
     if (const std::string why = set_realtime_priority(options_.realtime_priority); !why.empty())
       log_("warning: " + why + "; the loop runs with normal scheduling");
@@ -173,6 +174,8 @@ RunResult Ur5eRunner::run() {
   bool program_seen_running = false;
   bool stale_reported = false;
   bool command_sent = false;
+  bool row_pending = false;  // process_package() ran; its trace row waits for the send
+  bool trace_refused = false;
   long gap = 1;  // timestamp gap of the last package [periods]
   const auto period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
@@ -310,6 +313,7 @@ RunResult Ur5eRunner::run() {
     // Until the robot program executes commands the controller is held at its first step, so
     // its virtual state does not run ahead of an arm that cannot follow yet.
     if (!program_seen_running) controller.reset();
+    status.program_running = program_seen_running;
     const auto step = controller.step(in, dt, out);
     result.missed_periods = out.diag.missed_periods;
     if (step == controller::StepStatus::kFault)
@@ -322,12 +326,30 @@ RunResult Ur5eRunner::run() {
       begin_stop(StopReason::kDone, "max_duration_s reached", in.timestamp_s);
     safety.clamp(out);
     timing.computed = Clock::now();
-    if (trace && !trace->failed() && !trace->push(in, out, status))
+    row_pending = true;
+  };
+
+  // The cycle's trace row, once its command went out.
+  const auto record_row = [&]() {
+    row_pending = false;
+    if (!trace) return;
+    trace::CycleStamp stamp;
+    stamp.cycle = result.cycles;
+    stamp.timestamp_s = in.timestamp_s;
+    stamp.gap_cycles = gap;
+    stamp.compute_s = std::chrono::duration<double>(timing.computed - timing.arrived).count();
+    stamp.send_s = std::chrono::duration<double>(timing.sent - timing.arrived).count();
+    stamp.counter_sent = counter;
+    stamp.echoed_counter = status.echoed_counter;
+    // After a refused row the trace ends there: a later row would leave a hole in it.
+    if (trace_refused) return;
+    trace_refused = !trace->failed() && !trace->push(in, out, status, stamp);
+    if (trace_refused)
       begin_stop(StopReason::kTrace,
                  "the trace writer fell behind: its ring of " + std::to_string(trace->capacity()) +
                      " rows is full (a slow disk?); stopping rather than dropping rows",
                  in.timestamp_s);
-    if (trace && trace->failed())
+    if (trace->failed())
       begin_stop(StopReason::kTrace, "the trace cannot be written: " + trace->error(),
                  in.timestamp_s);
   };
@@ -376,6 +398,7 @@ RunResult Ur5eRunner::run() {
         resend = command_sent;
       }
       if (stop_requested_.load()) begin_stop(StopReason::kSignal, "SIGINT/SIGTERM", last_timestamp);
+      row_pending = false;
       if (arrived) process_package();
     } catch (const std::exception& e) {
       loop_error(e);
@@ -392,6 +415,7 @@ RunResult Ur5eRunner::run() {
       try {
         client.send(inputs, cmd);
         command_sent = true;
+        timing.sent = Clock::now();
       } catch (const rtde::Error& e) {
         lost_connection(e);
         break;
@@ -403,11 +427,17 @@ RunResult Ur5eRunner::run() {
                    last_timestamp);
         break;
       }
+      if (row_pending) {
+        try {
+          record_row();
+        } catch (const std::exception& e) {
+          loop_error(e);
+        }
+      }
       if (arrived && options_.on_cycle) {
         timing.cycle = result.cycles;
         timing.timestamp_s = in.timestamp_s;
         timing.gap_cycles = gap;
-        timing.sent = Clock::now();
         timing.counter_sent = counter;
         timing.echoed_counter = status.echoed_counter;
         try {

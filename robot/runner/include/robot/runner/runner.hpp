@@ -13,7 +13,9 @@
 /// for the arm to be still (or stop_timeout_s), end the program and return. A broken connection
 /// cannot carry a stop: the robot program's watchdog stops the arm. While packages are overdue
 /// the runner resends its last command (same counter), so the watchdog sees the runner alive and
-/// the missed-package stop stays the runner's.
+/// the missed-package stop stays the runner's. A cycle's trace row goes to the recorder once its
+/// command was sent (so the row carries the send time); a full trace ring stops the run from the
+/// next cycle on.
 
 #include <atomic>
 #include <chrono>
@@ -50,6 +52,8 @@ class SetupFailure : public std::runtime_error {
 struct RunnerOptions {
   bool dry_run = false;    ///< read and compute, command zero (stopl) and leave the gripper
   std::string trace_path;  ///< trace.csv to write as it goes; empty = none
+  /// timings.csv beside the trace (one row per trace row: trace::CycleStamp); empty = none
+  std::string timings_path;
   /// Trace rows the ring between the loop and the trace writer holds (16 s at 500 Hz); a full
   /// ring stops the run (StopReason::kTrace), it never drops a row.
   std::size_t trace_buffer_rows = 8192;
