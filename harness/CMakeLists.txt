@@ -29,12 +29,15 @@ add_subdirectory(trial)
 # Monte Carlo sweeps.
 add_subdirectory(sweep)
 
+# Recorded runs: metrics, replay, the simulated twin.
+add_subdirectory(hardware)
+
 # The virtual UR5e: RTDE server and script port for the hardware runner.
 add_subdirectory(virtual_robot)
 
 # The wabench command line.
 add_executable(wabench apps/wabench.cpp)
-target_link_libraries(wabench PRIVATE trial sweep sensor_noise CLI11::CLI11 wabench_warnings)
+target_link_libraries(wabench PRIVATE trial sweep sensor_noise hardware CLI11::CLI11 wabench_warnings)
 # `wabench serve`: the virtual UR5e over the Bullet simulation.
 target_sources(wabench PRIVATE apps/wabench_serve.cpp)
 target_link_libraries(wabench PRIVATE virtual_robot_bullet)

@@ -1,7 +1,8 @@
 // wabench: runs the controller library against the Bullet simulation - one trial (run), Monte
 // Carlo sweeps on all cores (sweep), shard merging (merge), comparing two runs (compare),
 // throughput at several thread counts (bench), the virtual UR5e over RTDE (serve), the wrist
-// sensor's noise and drift from a still stretch of a trace (sensor-noise).
+// sensor's noise and drift from a still stretch of a trace (sensor-noise), and recorded runs:
+// their metrics (metrics), open-loop replay (replay) and simulated twin (twin).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +17,7 @@
 #include <tuple>
 #include <utility>
 
+#include "harness/hardware/robot_run.hpp"
 #include "harness/noise/sensor_noise.hpp"
 #include "harness/results/stats.hpp"
 #include "harness/sweep/compare.hpp"
@@ -253,6 +255,21 @@ int run_bench(const std::string& config_path, long trials, const std::vector<int
   return 0;
 }
 
+// The metrics of one trial, as a run folder's trials.csv holds them.
+void print_trial(const std::string& label, const hs::TrialResult& r) {
+  const auto& m = r.metrics;
+  const auto mm = [](double v) { return num(1e3 * v); };
+  std::printf(
+      "%s: status %s, mass error %s g, CoM error (%s, %s) mm (std %s, %s), correction command "
+      "error %s mm, execution error %s mm, release CoM to line %s mm, sag %s mm, balanced %s, "
+      "slip detected %s\n",
+      label.c_str(), r.status.c_str(), mm(m.mass_error_kg).c_str(), mm(m.com_error_x_m).c_str(),
+      mm(m.com_error_y_m).c_str(), mm(m.com_std_x_m).c_str(), mm(m.com_std_y_m).c_str(),
+      mm(m.correction_command_error_m).c_str(), mm(m.execution_error_m).c_str(),
+      mm(m.release_com_to_line_m).c_str(), mm(m.transport_sag_m).c_str(), num(m.balanced).c_str(),
+      num(m.slip_detected).c_str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -353,6 +370,42 @@ int main(int argc, char** argv) {
                    "still: TCP angular speed at most this [rad/s] (default 0.001)")
       ->check(positive);
 
+  std::string metrics_source, metrics_config;
+  std::vector<std::string> observed_text;
+  auto* metrics = app.add_subcommand(
+      "metrics",
+      "complete a robot run folder with trials.csv and summary.json, or make a run folder from "
+      "any trace (--config, --out)");
+  metrics->add_option("source", metrics_source, "robot run folder, or a trace CSV")
+      ->required()
+      ->check(CLI::ExistingPath);
+  metrics->add_option("--observed", observed_text,
+                      "LAYER=balanced|toppled: the placement verdict seen on the robot "
+                      "(repeatable; without it balanced stays empty)");
+  metrics->add_option("--config", metrics_config, "with a trace: its trial config")
+      ->check(CLI::ExistingFile);
+  metrics->add_option("--out", out_dir, "with a trace: the run folder to make");
+
+  std::string replay_run;
+  std::vector<std::string> set_text;
+  auto* replay = app.add_subcommand(
+      "replay",
+      "feed a run folder's recorded controller inputs back through the controller library, open "
+      "loop: bit for bit unchanged, or a variant with --set");
+  replay->add_option("run", replay_run, "run folder with trace.csv (robot or wabench run)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  replay->add_option("--set", set_text,
+                     "PATH=VALUE: a controller parameter of the variant, e.g. "
+                     "controller.com.remove_force_drift=false (repeatable)");
+  replay->add_option("--out", out_dir, "run folder of the replay (trace, trials.csv)");
+
+  std::string twin_run;
+  auto* twin = app.add_subcommand(
+      "twin", "simulate the twin of a recorded run and compare them phase by phase");
+  twin->add_option("run", twin_run, "robot run folder")->required()->check(CLI::ExistingDirectory);
+  twin->add_option("--out", out_dir, "twin run folder (default RUN/twin)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -371,6 +424,63 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*bench) return run_bench(config_path, bench_trials, thread_counts, repetitions);
+    if (*metrics) {
+      std::vector<hs::Observation> observed;
+      for (const auto& t : observed_text) observed.push_back(hs::parse_observation(t));
+      if (fs::is_directory(metrics_source)) {
+        if (!metrics_config.empty() || !out_dir.empty())
+          throw wabench::config::ConfigError(
+              "--config and --out go with a trace; a run folder is completed in place");
+        print_trial(metrics_source, hs::complete_run_folder(metrics_source, observed));
+        std::printf("wrote %s/trials.csv and summary.json\n", metrics_source.c_str());
+      } else {
+        if (metrics_config.empty() || out_dir.empty())
+          throw wabench::config::ConfigError(
+              "metrics of a trace file needs --config (its trial config) and --out (the run "
+              "folder to make)");
+        print_trial(out_dir,
+                    hs::run_folder_from_trace(metrics_source, metrics_config, out_dir, observed));
+      }
+      return 0;
+    }
+    if (*replay) {
+      std::vector<hs::ReplaySetting> settings;
+      for (const auto& t : set_text) settings.push_back(hs::parse_replay_setting(t));
+      const auto r = hs::replay_run_folder(replay_run, settings, out_dir);
+      if (!r.variant) {
+        if (r.difference) {
+          const auto& d = *r.difference;
+          std::printf("%s: replay differs at cycle %ld, column %s: recorded '%s', replayed '%s'\n",
+                      replay_run.c_str(), d.cycle, d.column.c_str(), d.recorded.c_str(),
+                      d.replayed.c_str());
+          return 1;
+        }
+        std::printf(
+            "%s: %ld cycles replayed; every recorded command and estimate reproduced bit for "
+            "bit\n",
+            replay_run.c_str(), r.cycles);
+      } else {
+        if (r.difference)
+          std::printf("variant open loop from cycle %ld (first changed command: %s)\n",
+                      r.difference->cycle, r.difference->column.c_str());
+        else
+          std::printf("variant: no command changed in %ld cycles\n", r.cycles);
+      }
+      if (!out_dir.empty()) {
+        print_trial(r.variant ? "variant (open loop)" : "replay", r.metrics);
+        std::printf("wrote %s\n", out_dir.c_str());
+      }
+      return 0;
+    }
+    if (*twin) {
+      if (out_dir.empty()) out_dir = (fs::path(twin_run) / "twin").string();
+      const auto report = hs::twin_run_folder(twin_run, out_dir);
+      std::printf("%s", hs::format_twin_table(report).c_str());
+      print_trial("run ", report.run_metrics);
+      print_trial("twin", report.twin_metrics);
+      std::printf("wrote %s/twin.json\n", out_dir.c_str());
+      return report.passed() ? 0 : 1;
+    }
     if (*compare) return run_compare(compare_dirs, compare_metrics, fail_if, alpha, compare_json);
     if (*merge) {
       hs::merge_sweeps(merge_inputs, out_dir);
@@ -411,6 +521,18 @@ int main(int argc, char** argv) {
       options.trace_file = "trace.csv";
       options.threads = 1;
       effective = spec.base;
+    } else if (hs::is_replay_sweep(config)) {
+      if (trials > 0)
+        throw wabench::config::ConfigError(
+            "--trials: a replay sweep runs each recorded run once per cell (replay_runs)");
+      std::tie(options.shard_index, options.shard_count) = parse_shard(shard);
+      options.threads = threads;
+      options.resume = resume;
+      const auto report = hs::run_replay_sweep(config, base_dir.empty() ? "." : base_dir, options);
+      std::printf("%s: %ld replays run, %ld resumed, %.1f s wall on %d threads\n", out_dir.c_str(),
+                  report.ran, report.resumed, report.wall_s, report.threads);
+      if (!quiet) print_summary(out_dir);
+      return 0;
     } else {
       if (trials > 0) config["trials_per_cell"] = trials;
       spec = hs::parse_sweep(config, base_dir.empty() ? "." : base_dir, trial_sweep_target());

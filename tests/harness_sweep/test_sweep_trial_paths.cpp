@@ -224,9 +224,13 @@ TEST(SweepTrialPaths, EveryResolvedFieldIsSweepable) {
   std::vector<std::pair<std::string, json>> all;
   leaves(hs::resolve_trial_config(base), "", all);
   ASSERT_GT(all.size(), 150u);
-  int checked = 0;
+  int checked = 0, refused = 0;
   for (const auto& [path, value] : all) {
-    if (path == "description") continue;  // refused: a label
+    // Refused: a label, and the twin's tolerances (they change no trial).
+    if (path == "description" || path.rfind("twin.", 0) == 0) {
+      ++refused;
+      continue;
+    }
     json axis = json::object();
     axis["path"] = path;
     axis["values"] = json::array({value});
@@ -241,7 +245,7 @@ TEST(SweepTrialPaths, EveryResolvedFieldIsSweepable) {
       ADD_FAILURE() << path << ": " << e.what();
     }
   }
-  EXPECT_EQ(checked + 1, static_cast<int>(all.size()));
+  EXPECT_EQ(checked + refused, static_cast<int>(all.size()));
 }
 
 // In the run folder the preset axis's column holds the preset's name; config.json the base's

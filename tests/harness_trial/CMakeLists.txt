@@ -8,7 +8,7 @@ foreach(scenario paper_representative paper_nominal paper_stacking compensation_
   add_test(NAME scenario_${scenario}
            COMMAND sh -c "rm -rf '${CMAKE_BINARY_DIR}/scenarios/${scenario}' && '$<TARGET_FILE:wabench>' run '${PROJECT_SOURCE_DIR}/sweeps/${scenario}.json' --out '${CMAKE_BINARY_DIR}/scenarios/${scenario}' && test -s '${CMAKE_BINARY_DIR}/scenarios/${scenario}/trace.csv'")
   set_tests_properties(scenario_${scenario} PROPERTIES LABELS e2e PASS_REGULAR_EXPRESSION "1 trials run"
-                       FIXTURES_SETUP scenario_run_${scenario})
+                       FIXTURES_SETUP "scenario_run_${scenario};scenario_runs")
 endforeach()
 add_test(NAME sweep_quick
          COMMAND sh -c "rm -rf '${CMAKE_BINARY_DIR}/scenarios/quick' && '$<TARGET_FILE:wabench>' sweep '${PROJECT_SOURCE_DIR}/sweeps/quick.json' --out '${CMAKE_BINARY_DIR}/scenarios/quick'")

@@ -27,7 +27,7 @@ target_link_libraries(test_runner_faults PRIVATE virtual_robot_bullet runner Thr
 target_compile_definitions(test_runner_faults PRIVATE WABENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 wabench_add_test(test_runner_e2e test_runner_e2e.cpp LABEL e2e SERIAL)
-target_link_libraries(test_runner_e2e PRIVATE trial virtual_robot runner trace)
+target_link_libraries(test_runner_e2e PRIVATE trial virtual_robot runner trace hardware)
 target_compile_definitions(test_runner_e2e PRIVATE WABENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            WABENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_runner_e2e wabench ur5e_rtde_runner)

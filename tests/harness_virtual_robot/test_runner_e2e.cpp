@@ -12,14 +12,17 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <string>
 #include <vector>
 
 #include "e2e_support.hpp"
+#include "harness/hardware/twin.hpp"
 #include "harness/trial/trial_config.hpp"
 #include "process.hpp"
 #include "robot/trace/csv.hpp"
+#include "robot/trace/run_files.hpp"
 
 namespace wabench::harness {
 namespace {
@@ -225,6 +228,148 @@ TEST(RunnerEndToEnd, ProtectiveStopInjectedByServeStopsTheRunner) {
   EXPECT_NE(serve.err().find("fault protective_stop@1.5 injected"), std::string::npos)
       << serve.err();
   test::expect_intact_trace(dir + "/trace.csv", 1.5, false);
+}
+
+// A robot run folder recorded from `wabench serve` with `serve_config`, the runner given
+// `runner_config` (the config a user writes: its scene is what they measured).
+std::string record_run(const std::string& dir, const json& serve_config,
+                       const json& runner_config) {
+  write_json(dir + "/serve.json", serve_config);
+  write_json(dir + "/runner.json", runner_config);
+  test::Process serve(serve_args(dir + "/serve.json", {"--exit-after-program"}),
+                      dir + "/serve.err");
+  const Ports ports = start_serve(serve);
+  if (ports.rtde.empty()) return "";
+  test::Process runner(runner_args(dir + "/runner.json", ports, {"--out", dir + "/run"}),
+                       dir + "/runner.err");
+  EXPECT_EQ(runner.wait(120s), 0) << runner.err();
+  EXPECT_EQ(serve.wait(30s), 0) << serve.err();
+  return dir + "/run";
+}
+
+// Runs a wabench command; its exit code, stdout in `out`.
+int wabench(const std::string& dir, const std::vector<std::string>& args, std::string& out) {
+  std::vector<std::string> a = {kWabench};
+  a.insert(a.end(), args.begin(), args.end());
+  test::Process p(a, dir + "/wabench.err");
+  const int rc = p.wait(300s);
+  out = p.out() + p.err();
+  return rc;
+}
+
+double trial_value(const std::string& folder, const std::string& column) {
+  const trace::CsvTable t = trace::read_csv(folder + "/trials.csv");
+  const std::string& text = t.rows.at(0)[t.column(column)];
+  return text.empty() ? std::numeric_limits<double>::quiet_NaN() : std::stod(text);
+}
+
+// The hardware workflow on the virtual UR5e standing in for the robot: run folder, metrics,
+// replay, the simulated twin, a replay sweep that compare reads.
+TEST(RobotRun, FolderMetricsReplayTwinAndReplaySweep) {
+  const std::string dir = test::fresh_dir("robot_run");
+  const json config = e2e_config();
+  const std::string run = record_run(dir, config, config);
+  ASSERT_FALSE(run.empty());
+
+  // The folder the runner wrote.
+  const json manifest = config::read_json_file(run + "/manifest.json");
+  EXPECT_EQ(manifest.at("kind"), "robot");
+  EXPECT_EQ(manifest.at("controller_version"), "5.15.0 build 0");
+  EXPECT_FALSE(manifest.at("runner_version").get<std::string>().empty());
+  EXPECT_EQ(manifest.at("robot_host"), "127.0.0.1");
+  EXPECT_EQ(manifest.at("stop_reason"), "done");
+  EXPECT_EQ(manifest.at("completed"), true);
+  EXPECT_TRUE(std::regex_match(manifest.at("start_time").get<std::string>(),
+                               std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")));
+  const json stored = config::read_json_file(run + "/config.json");
+  EXPECT_EQ(manifest.at("config_hash"), trace::config_hash(stored));
+  EXPECT_EQ(stored.at("scene"), config.at("scene"));
+  const trace::CsvTable t = test::expect_intact_trace(run + "/trace.csv", 20.0, false);
+  const trace::CsvTable timings = trace::read_csv(run + "/timings.csv");
+  EXPECT_EQ(timings.rows.size(), t.rows.size());
+  EXPECT_EQ(timings.rows.back()[timings.column("cycle")], std::to_string(t.rows.size()));
+
+  // metrics completes it; the verdict is the one observed.
+  std::string out;
+  ASSERT_EQ(wabench(dir, {"metrics", run, "--observed", "0=balanced"}, out), 0) << out;
+  EXPECT_TRUE(std::filesystem::exists(run + "/summary.json"));
+  EXPECT_EQ(trial_value(run, "balanced"), 1.0);
+  EXPECT_EQ(config::read_json_file(run + "/manifest.json").at("observed").at("0"), "balanced");
+
+  // The replay reproduces every recorded command and estimate.
+  ASSERT_EQ(wabench(dir, {"replay", run}, out), 0) << out;
+  EXPECT_NE(out.find("reproduced bit for bit"), std::string::npos) << out;
+
+  // wabench run of the same seed, the round trip modelled: the metrics agree.
+  json sim = config;
+  sim["trial"]["command_latency_cycles"] = command_latency_from_trace(t);
+  write_json(dir + "/sim.json", sim);
+  ASSERT_EQ(wabench(dir, {"run", dir + "/sim.json", "--out", dir + "/sim"}, out), 0) << out;
+  for (const char* m : {"correction_command_error_m", "com_error_x_m", "com_error_y_m"}) {
+    const double a = trial_value(run, m), b = trial_value(dir + "/sim", m);
+    std::printf("%s: robot run %.4f mm, wabench run %.4f mm\n", m, 1e3 * a, 1e3 * b);
+    // Measured 0.02-0.07 mm: the scene's truth knows the block where it was put, the
+    // simulation's where the closing pads pushed it.
+    EXPECT_NEAR(a, b, 1e-4) << m;
+  }
+  EXPECT_NEAR(trial_value(run, "mass_error_kg"), trial_value(dir + "/sim", "mass_error_kg"), 1e-3);
+
+  // The twin passes every row.
+  const int twin_rc = wabench(dir, {"twin", run}, out);
+  EXPECT_EQ(twin_rc, 0) << out;
+  EXPECT_EQ(config::read_json_file(run + "/twin/twin.json").at("passed"), twin_rc == 0);
+
+  // A variant: the paper's plain least squares on the same recorded data.
+  ASSERT_EQ(wabench(dir,
+                    {"replay", run, "--set", "controller.com.remove_force_drift=false", "--out",
+                     dir + "/variant"},
+                    out),
+            0)
+      << out;
+  EXPECT_NE(out.find("variant open loop from cycle"), std::string::npos) << out;
+  EXPECT_EQ(config::read_json_file(dir + "/variant/manifest.json").at("open_loop"), true);
+  EXPECT_NE(trial_value(dir + "/variant", "com_error_x_m"), trial_value(run, "com_error_x_m"));
+
+  // A replay sweep over that parameter and a simulated sweep over it: compare reads both.
+  const json axes = json::array(
+      {{{"path", "controller.com.remove_force_drift"}, {"values", json::array({true, false})}}});
+  write_json(dir + "/replay_sweep.json", {{"replay_runs", json::array({"run"})}, {"axes", axes}});
+  ASSERT_EQ(wabench(dir, {"sweep", dir + "/replay_sweep.json", "--out", dir + "/replays"}, out), 0)
+      << out;
+  write_json(dir + "/sim_sweep.json", {{"base", config}, {"axes", axes}, {"trials_per_cell", 1}});
+  ASSERT_EQ(wabench(dir, {"sweep", dir + "/sim_sweep.json", "--out", dir + "/sims"}, out), 0)
+      << out;
+  ASSERT_EQ(wabench(dir, {"compare", dir + "/replays", dir + "/sims"}, out), 0) << out;
+  EXPECT_NE(out.find(R"(cell {"controller.com.remove_force_drift":false})"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find(R"(cell {"controller.com.remove_force_drift":true})"), std::string::npos)
+      << out;
+}
+
+// The twin fails, naming the row, when the robot's payload is not the one the config describes.
+TEST(RobotRun, TwinFailsWhenThePayloadDiffersFromTheScene) {
+  struct Case {
+    const char* name;
+    const char* key;
+    json served;
+    const char* failed_row;
+  };
+  for (const Case& c : {Case{"heavier", "mass_kg", 1.2, "mass estimate"},
+                        Case{"com_off", "com_offset_block_m", json::array({-0.065, 0.0, 0.0}),
+                             "CoM estimate r_x"}}) {
+    SCOPED_TRACE(c.name);
+    const std::string dir = test::fresh_dir(std::string("twin_") + c.name);
+    const json config = e2e_config();
+    json served = config;
+    served["scene"]["payload"][c.key] = c.served;
+    const std::string run = record_run(dir, served, config);
+    ASSERT_FALSE(run.empty());
+    std::string out;
+    EXPECT_EQ(wabench(dir, {"twin", run}, out), 1) << out;
+    const std::regex failed(std::string(c.failed_row) + R"( +\S+ +\S+ +\S+ +\S+ +\S+ +FAIL)");
+    EXPECT_TRUE(std::regex_search(out, failed)) << out;
+    EXPECT_EQ(config::read_json_file(run + "/twin/twin.json").at("passed"), false);
+  }
 }
 
 struct SetupFault {

@@ -97,7 +97,9 @@ std::vector<double> layer_metric_values(const std::vector<LayerResult>& results,
     if (n < static_cast<int>(results.size()) && results[static_cast<std::size_t>(n)].released) {
       const LayerResult& r = results[static_cast<std::size_t>(n)];
       values.insert(values.end(), {r.actual_com_x_m, r.estimated_com_x_m, r.implemented_com_x_m,
-                                   r.balanced ? 1.0 : 0.0});
+                                   !r.observed  ? kNaN
+                                   : r.balanced ? 1.0
+                                                : 0.0});
     } else {
       // A layer the trial has but never released failed; one it does not have is empty.
       values.insert(values.end(), 3, kNaN);
@@ -176,6 +178,21 @@ void TrialMetrics::set_outcome(int layer, bool balanced, double placed_com_x_bas
   l.placed_com_to_line_m = balanced ? std::abs(placed_com_x_base_m - line_x_m_) : kNaN;
 }
 
+void TrialMetrics::clear_outcomes() {
+  for (auto& l : layers_) {
+    l.observed = false;
+    l.balanced = false;
+    l.placed_com_to_line_m = kNaN;
+  }
+}
+
+void TrialMetrics::set_observed_outcome(int layer, bool balanced) {
+  auto& l = layers_.at(static_cast<std::size_t>(layer));
+  l.observed = true;
+  l.balanced = balanced;
+  l.placed_com_to_line_m = balanced && l.released ? l.release_com_to_line_m : kNaN;
+}
+
 TrialMetricsRow TrialMetrics::finish() const {
   TrialMetricsRow r{};
   const double nan = kNaN;
@@ -187,9 +204,15 @@ TrialMetricsRow TrialMetrics::finish() const {
   r.slip_detected_s = slip_detected_s_;
   r.slip_tilt_estimate_deg = slip_tilt_estimate_deg_;
   r.slip_residual_max_N = slip_residual_max_N_;
-  bool all_balanced = !layers_.empty();
-  for (const auto& l : layers_) all_balanced = all_balanced && l.released && l.balanced;
-  r.balanced = all_balanced ? 1.0 : 0.0;
+  // 0 if a layer was never released or rests nowhere; 1 if every layer rests on the support;
+  // unknown while a layer has no verdict.
+  bool failed = layers_.empty();
+  bool all_observed = true;
+  for (const auto& l : layers_) {
+    failed = failed || !l.released || (l.observed && !l.balanced);
+    all_observed = all_observed && l.observed;
+  }
+  r.balanced = failed ? 0.0 : all_observed ? 1.0 : nan;
   r.released_on_contact = released_on_contact_ ? 1.0 : 0.0;
   if (!released0_) {
     r.mass_error_kg = r.com_error_x_m = r.com_error_y_m = r.com_error_norm_m = nan;

@@ -24,6 +24,18 @@ void slip_since(const Eigen::Isometry3d& ref, const Eigen::Isometry3d& now, doub
 
 }  // namespace
 
+std::string trial_status(controller::StepStatus last, const controller::ControllerDiagnostics& d) {
+  if (last == ctl::StepStatus::kFault) {
+    if (d.faults & ctl::fault::kPayloadSlipping) return "payload_slipping";
+    if (d.faults & ctl::fault::kPayloadLost) return "payload_dropped";
+    if (d.faults & ctl::fault::kSegmentTimeout) return "timeout";
+    return "fault:" + ctl::describe_faults(d.faults);
+  }
+  if (last != ctl::StepStatus::kDone) return "timeout";
+  if (d.warnings & ctl::warning::kComUnobservable) return "estimate_unobservable";
+  return "ok";
+}
+
 TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) {
   TrialResult result;
   SimulatedUr5e sim(config);
@@ -106,23 +118,7 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
   result.layers = metrics.layers();
   result.sim_time_s = world.time_s();
 
-  if (result.status == "ok") {
-    if (status == ctl::StepStatus::kFault) {
-      if (out.diag.faults & ctl::fault::kPayloadSlipping) {
-        result.status = "payload_slipping";
-      } else if (out.diag.faults & ctl::fault::kPayloadLost) {
-        result.status = "payload_dropped";
-      } else if (out.diag.faults & ctl::fault::kSegmentTimeout) {
-        result.status = "timeout";
-      } else {
-        result.status = "fault:" + ctl::describe_faults(out.diag.faults);
-      }
-    } else if (status != ctl::StepStatus::kDone) {
-      result.status = "timeout";
-    } else if (out.diag.warnings & ctl::warning::kComUnobservable) {
-      result.status = "estimate_unobservable";
-    }
-  }
+  result.status = trial_status(status, out.diag);
   return result;
 }
 

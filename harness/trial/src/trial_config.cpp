@@ -8,6 +8,10 @@ void TrialParams::validate() const {
   fields::validate_fields(*this, "trial");
 }
 
+void TwinTolerances::validate() const {
+  fields::validate_fields(*this, "twin.tolerances");
+}
+
 namespace {
 
 nlohmann::json as_json(double v) {
@@ -75,6 +79,7 @@ TrialConfig trial_config_from_json(const nlohmann::json& j) {
     if (!j.at("runner").is_object()) throw config::ConfigError("runner: expected an object");
     c.runner = j.at("runner");
   }
+  if (j.contains("twin")) c.twin = config::read_section<TwinParams>(j.at("twin"), "twin");
   return c;
 }
 
@@ -90,6 +95,7 @@ nlohmann::json to_json(const TrialConfig& c) {
   j["sensor"] = to_json(c.sensor);
   j["trial"] = config::write_section(c.trial);
   j["runner"] = c.runner;
+  j["twin"] = config::write_section(c.twin);
   return j;
 }
 
@@ -110,6 +116,9 @@ const TrialConfigPaths& trial_config_paths() {
                            "is a label and changes no trial: describe the sweep in its own "
                            "\"description\"");
     p.refused.emplace_back("schema_version", "is the config format's version, not a setting");
+    p.refused.emplace_back("twin",
+                           "compares a recorded run with its simulated twin (wabench twin) and "
+                           "changes no trial");
     p.refused.emplace_back("runner",
                            "is read by ur5e_rtde_runner on the robot, not by a simulated trial, "
                            "so an axis over it would change nothing: sweep the controller's "

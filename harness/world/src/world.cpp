@@ -1036,6 +1036,17 @@ int World::payload_count() const {
   return static_cast<int>(impl_->payloads.size());
 }
 
+Eigen::Vector3d resting_block_centre_base(const WorldParams& params, const PayloadSpec& spec) {
+  // On the bar if its footprint (long side along base x) overlaps it, else on the table.
+  const Eigen::Vector3d half = 0.5 * spec.size_m;
+  const Eigen::Vector3d& p = spec.table_position_base_m;
+  const bool on_bar =
+      params.bar_enabled &&
+      std::abs(p.x() - params.bar_center_xy_base_m.x()) < half.x() + 0.5 * params.bar_width_m &&
+      std::abs(p.y() - params.bar_center_xy_base_m.y()) < half.y() + 0.5 * params.bar_length_m;
+  return {p.x(), p.y(), (on_bar ? params.bar_top_z_m : params.table_top_z_m) + half.z()};
+}
+
 int World::add_payload(const PayloadSpec& spec_in) {
   Impl& m = *impl_;
   PayloadSpec spec = spec_in;
@@ -1076,15 +1087,7 @@ int World::add_payload(const PayloadSpec& spec_in) {
 
   Eigen::Isometry3d T_world_block = Eigen::Isometry3d::Identity();
   if (spec.start == PayloadStart::kOnTable) {
-    // rests on the bar if its footprint (long side along base x) overlaps it, else on the table
-    const Eigen::Vector3d& p = spec.table_position_base_m;
-    const bool on_bar =
-        params_.bar_enabled &&
-        std::abs(p.x() - params_.bar_center_xy_base_m.x()) < half.x() + 0.5 * params_.bar_width_m &&
-        std::abs(p.y() - params_.bar_center_xy_base_m.y()) < half.y() + 0.5 * params_.bar_length_m;
-    T_world_block.translation() = p;
-    T_world_block.translation().z() =
-        (on_bar ? params_.bar_top_z_m : params_.table_top_z_m) + half.z();
+    T_world_block.translation() = resting_block_centre_base(params_, spec);
   } else {
     // block z up, block x along tool x, grasp point at the TCP
     const Eigen::Isometry3d T_world_tcp = m.grip->world_body_pose(m.flange_link) * m.T_flange_tcp;

@@ -16,7 +16,8 @@
 /// - release_com_to_line_m: |x| distance of the object's true CoM from the equilibrium line
 ///   (the bar's centre line) at the moment of release.
 /// - placed_com_to_line_m: the same after settling; NaN unless balanced.
-/// - balanced: 1 if every layer rests on the support after settling (decided by the physics).
+/// - balanced: 1 if every layer rests on the support after settling (decided by the physics, or
+///   observed on the robot; NaN where a layer has no verdict).
 /// - released_on_contact: 1 if a layer was released where the support stopped it short of its
 ///   place point (task.release_on_contact), e.g. a payload sagging without compensation.
 /// - transport_sag_m: largest downward deviation of the TCP below the ideal admittance
@@ -53,6 +54,9 @@ struct LayerResult {
   double placed_com_to_line_m = 0.0;  ///< NaN unless balanced
   bool balanced = false;
   bool released = false;
+  /// A verdict exists (the physics', or one observed on the robot); false: balanced and the
+  /// placed CoM are unknown (empty columns).
+  bool observed = true;
 };
 
 struct TrialMetricsRow {
@@ -107,6 +111,11 @@ class TrialMetrics {
 
   /// After settling: whether layer n rests on the support, and where its CoM ended (base x).
   void set_outcome(int layer, bool balanced, double placed_com_x_base_m);
+  /// A recorded run without a physics verdict: every layer's outcome unknown until observed.
+  void clear_outcomes();
+  /// A verdict observed on the robot: a balanced layer is taken to rest where it was released
+  /// (its placed CoM is its CoM at release).
+  void set_observed_outcome(int layer, bool balanced);
 
   const std::vector<LayerResult>& layers() const { return layers_; }
   TrialMetricsRow finish() const;

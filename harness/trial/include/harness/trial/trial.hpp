@@ -20,6 +20,11 @@ struct TrialResult {
   long control_steps = 0;
 };
 
+/// The status of a trial whose controller's last step returned `last` with diagnostics d:
+/// ok, payload_dropped, payload_slipping, timeout (not done, or a segment timed out),
+/// estimate_unobservable, fault:<names>.
+std::string trial_status(controller::StepStatus last, const controller::ControllerDiagnostics& d);
+
 /// Runs the trial; writes the 500 Hz trace to trace_path unless it is empty. Throws
 /// std::invalid_argument for a config the world cannot build.
 TrialResult run_trial(const TrialConfig& config, const std::string& trace_path = "");

@@ -38,6 +38,32 @@ struct TrialParams {
   void validate() const;
 };
 
+/// What `wabench twin` lets a recorded run and its simulated twin differ by, row by row (per
+/// phase on phase-normalized time; the estimates; the placement metrics).
+struct TwinTolerances {
+  double duration_s = 0.5;      ///< phase duration, or duration_share of the run's, if larger
+  double duration_share = 0.2;  ///< [0, 1]
+  double force_mean_N = 1.2;    ///< mean of a component of the conditioned force f
+  double force_rms_N = 1.5;     ///< rms difference of a component of f
+  /// The same in the phases where the fingers act on a payload touching the table or the
+  /// support (grasp, release): their contact forces follow sub-millimetre height differences.
+  double contact_force_mean_N = 3.0;
+  double contact_force_rms_N = 4.5;
+  double torque_mean_Nm = 0.1;  ///< mean of a component of the torque about the TCP
+  double torque_rms_Nm = 0.2;   ///< rms difference of a component of that torque
+  double tcp_rms_m = 0.008;     ///< rms distance of the TCP paths
+  double mass_kg = 0.05;        ///< locked mass estimate
+  double com_m = 0.005;         ///< CoM estimate handed to eq. 17, per horizontal axis
+  double placement_m = 0.003;   ///< placement metrics (release point errors, sag, CoM to line)
+
+  void validate() const;
+};
+
+struct TwinParams {
+  TwinTolerances tolerances;
+  void validate() const { tolerances.validate(); }
+};
+
 struct TrialConfig {
   std::string description;
   WorldParams scene = WorldParams::defaults();
@@ -45,6 +71,7 @@ struct TrialConfig {
   SensorParams sensor;
   TrialParams trial;
   nlohmann::json runner = nlohmann::json::object();
+  TwinParams twin;
 };
 
 /// Reads a trial config strictly (ConfigError naming the path), validates every part.
@@ -83,6 +110,26 @@ void visit(V& v, TrialParams& p) {
   v("settle_time_s", p.settle_time_s, fields::kNonNegative);
   v("command_latency_cycles", p.command_latency_cycles, fields::range(0, 50, "0-50 cycles"));
   v("objects", p.objects);
+}
+
+template <typename V>
+void visit(V& v, TwinTolerances& p) {
+  v("duration_s", p.duration_s, fields::kNonNegative);
+  v("duration_share", p.duration_share, fields::range(0.0, 1.0, "0-1"));
+  v("force_mean_N", p.force_mean_N, fields::kNonNegative);
+  v("force_rms_N", p.force_rms_N, fields::kNonNegative);
+  v("contact_force_mean_N", p.contact_force_mean_N, fields::kNonNegative);
+  v("contact_force_rms_N", p.contact_force_rms_N, fields::kNonNegative);
+  v("torque_mean_Nm", p.torque_mean_Nm, fields::kNonNegative);
+  v("torque_rms_Nm", p.torque_rms_Nm, fields::kNonNegative);
+  v("tcp_rms_m", p.tcp_rms_m, fields::kNonNegative);
+  v("mass_kg", p.mass_kg, fields::kNonNegative);
+  v("com_m", p.com_m, fields::kNonNegative);
+  v("placement_m", p.placement_m, fields::kNonNegative);
+}
+template <typename V>
+void visit(V& v, TwinParams& p) {
+  v("tolerances", p.tolerances);
 }
 
 }  // namespace wabench::harness

@@ -83,6 +83,10 @@ struct MassPoint {
   Eigen::Vector3d com_base_m = Eigen::Vector3d::Zero();
 };
 
+/// Where a block placed like PayloadStart::kOnTable at spec.table_position_base_m rests: its
+/// geometric centre, base frame (block axes along the base axes).
+Eigen::Vector3d resting_block_centre_base(const WorldParams& params, const PayloadSpec& spec);
+
 class World {
  public:
   explicit World(const WorldParams& params);

@@ -1,0 +1,113 @@
+#include "harness/hardware/replay.hpp"
+
+#include "harness/hardware/trace_metrics.hpp"
+#include "harness/sweep/json_path.hpp"
+#include "harness/trial/trial_config.hpp"
+#include "robot/runner/runner_params.hpp"
+#include "robot/runner/safety.hpp"
+
+namespace wabench::harness {
+namespace {
+
+namespace ctl = controller;
+
+std::vector<std::string> split_fields(const std::string& line) {
+  // Trace rows hold numbers and phase names: no quoting.
+  std::vector<std::string> fields;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = line.find(',', start);
+    fields.push_back(line.substr(start, comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return fields;
+}
+
+}  // namespace
+
+ReplaySetting parse_replay_setting(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw config::ConfigError(
+        "--set '" + text + "': expected PATH=VALUE, e.g. controller.com.remove_force_drift=false");
+  ReplaySetting s;
+  s.path = text.substr(0, eq);
+  const std::string value = text.substr(eq + 1);
+  s.value = nlohmann::json::parse(value, nullptr, false);
+  if (s.value.is_discarded()) s.value = value;
+  if (s.path.rfind("controller.", 0) != 0)
+    throw config::ConfigError("--set " + s.path +
+                              ": a replay changes controller parameters only (controller.*); the "
+                              "recorded inputs fix the robot, the scene and the sensor");
+  return s;
+}
+
+nlohmann::json replay_config(const nlohmann::json& run_config,
+                             const std::vector<ReplaySetting>& settings) {
+  nlohmann::json j = resolve_trial_config(run_config);
+  for (const auto& s : settings) {
+    if (s.path.rfind("controller.", 0) != 0)
+      throw config::ConfigError(s.path + ": a replay changes controller parameters only");
+    json_set(j, s.path, s.value);
+  }
+  return resolve_trial_config(j);
+}
+
+ReplayResult replay_trace(const trace::CsvTable& recorded, const std::string& where,
+                          const nlohmann::json& run_config,
+                          const std::vector<ReplaySetting>& settings, bool keep_trace,
+                          const std::string& runner_stop) {
+  ReplayResult result;
+  result.variant = !settings.empty();
+  result.config = replay_config(run_config, settings);
+  const TrialConfig config = trial_config_from_json(result.config);
+  const trace::TraceReader reader(recorded, where);
+  const bool robot_trace = reader.rows() > 0 && reader.robot(0).has_value();
+  std::optional<runner::SafetySupervisor> safety;
+  if (robot_trace) {
+    const runner::RunnerParams runner = runner::runner_params_from_json(config.runner);
+    safety.emplace(runner.safety);
+  }
+  const double period = config.controller.safety.nominal_period_s;
+  ctl::WrenchAwareController controller(config.controller);
+  ctl::ControllerOutput out;
+  const auto& header = recorded.header;
+  if (keep_trace) result.trace.header = header;
+  std::string line;
+  double last_timestamp = 0.0;
+  for (std::size_t i = 0; i < reader.rows(); ++i) {
+    const ctl::ControllerInput in = reader.input(i);
+    const auto robot = reader.robot(i);
+    const auto truth = reader.truth(i);
+    // As the runner steps: dt from the robot's timestamps, the first at the period.
+    const double dt = robot_trace && i > 0 ? in.timestamp_s - last_timestamp : period;
+    last_timestamp = in.timestamp_s;
+    if (robot && !robot->program_running) controller.reset();
+    controller.step(in, dt, out);
+    if (safety) safety->clamp(out);
+    line.clear();
+    trace::append_trace_row(line,
+                            {&in, &out, truth ? &*truth : nullptr, robot ? &*robot : nullptr});
+    std::vector<std::string> fields = split_fields(line);
+    const auto& rec = reader.fields(i);
+    ++result.cycles;
+    if (!result.difference) {
+      for (std::size_t c = 0; c < header.size(); ++c) {
+        if (fields[c] == rec[c]) continue;
+        if (result.variant && header[c].rfind("cmd_", 0) != 0) continue;
+        result.difference = ReplayDifference{static_cast<long>(i), header[c], rec[c], fields[c]};
+        break;
+      }
+      if (result.difference && !result.variant && !keep_trace) break;
+    }
+    if (keep_trace) result.trace.rows.push_back(std::move(fields));
+  }
+  if (keep_trace) {
+    const trace::TraceReader replayed(result.trace, where + " (replay)");
+    result.metrics = metrics_from_trace(replayed, config, {}, runner_stop);
+  }
+  return result;
+}
+
+}  // namespace wabench::harness

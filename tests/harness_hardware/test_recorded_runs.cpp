@@ -1,0 +1,225 @@
+// Recorded runs on simulated traces (the shipped scenarios' run folders): the metrics of a trace
+// are the trial's, the scene stands in for the truth within the grasp's physics, a replay is bit
+// for bit and names the first cycle a changed input alters, a variant differs, and the twin
+// comparison passes a run against itself and fails a changed one naming the row.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "harness/hardware/robot_run.hpp"
+#include "harness/trial/trial_config.hpp"
+#include "robot/config/json_fields.hpp"
+#include "robot/trace/csv.hpp"
+
+namespace wabench::harness {
+namespace {
+
+const std::string kScenarios = WABENCH_SCENARIOS_DIR;
+
+std::string folder(const std::string& scenario) {
+  return kScenarios + "/" + scenario;
+}
+
+// The outcome columns come from the physics after settling, which a trace does not hold.
+bool outcome_column(const std::string& name) {
+  return name == "balanced" || name == "placed_com_to_line_m" ||
+         (name.rfind("layer", 0) == 0 && name.find("_balanced") != std::string::npos);
+}
+
+class ScenarioRun : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ScenarioRun, MetricsOfTheTraceAreTheTrialsMetrics) {
+  const std::string dir = folder(GetParam());
+  const RecordedRun run = read_recorded_run(dir);
+  const TrialConfig config = trial_config_from_json(run.config);
+  const trace::TraceReader reader(run.trace, dir + "/trace.csv");
+  const TrialResult r = metrics_from_trace(reader, config, {});
+  const trace::CsvTable trials = trace::read_csv(dir + "/trials.csv");
+  ASSERT_EQ(trials.rows.size(), 1u);
+  EXPECT_EQ(r.status, trials.rows[0][trials.column("status")]);
+  std::vector<double> values = metric_values(r.metrics);
+  const auto lv = layer_metric_values(r.layers, config.controller.placement.layers);
+  values.insert(values.end(), lv.begin(), lv.end());
+  std::vector<std::string> names = metric_names();
+  for (auto& n : layer_metric_names(config.controller.placement.layers)) names.push_back(n);
+  ASSERT_EQ(values.size(), names.size());
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    std::string text;
+    trace::append_double(text, values[i]);
+    if (outcome_column(names[i])) {
+      EXPECT_EQ(text, "") << names[i] << ": no verdict without --observed";
+      continue;
+    }
+    EXPECT_EQ(text, trials.rows[0][trials.column(names[i])]) << names[i];
+  }
+}
+
+TEST_P(ScenarioRun, ObservedVerdictFillsTheOutcome) {
+  const std::string dir = folder(GetParam());
+  const RecordedRun run = read_recorded_run(dir);
+  const TrialConfig config = trial_config_from_json(run.config);
+  const trace::TraceReader reader(run.trace, dir + "/trace.csv");
+  std::vector<Observation> observed;
+  for (int n = 0; n < config.controller.placement.layers; ++n) observed.push_back({n, true});
+  const TrialResult all = metrics_from_trace(reader, config, observed);
+  EXPECT_EQ(all.metrics.balanced, 1.0);
+  EXPECT_EQ(all.metrics.placed_com_to_line_m, all.metrics.release_com_to_line_m);
+  observed.back().balanced = false;
+  EXPECT_EQ(metrics_from_trace(reader, config, observed).metrics.balanced, 0.0);
+  EXPECT_THROW(metrics_from_trace(reader, config, {{config.controller.placement.layers, true}}),
+               config::ConfigError);
+}
+
+// The scene's truth (the block where the scene rests it, gripped where the TCP was when the
+// fingers closed) against the simulation's over the CoM window and transport: within 1.5 mm
+// horizontally (measured 0.49 mm representative, 1.27 mm stacking: the closing pads push the
+// block across the table before they hold it), within 0.05 mm vertically (measured 0.010 and
+// 0.007 mm).
+TEST_P(ScenarioRun, SceneTruthAgreesWithTheSimulation) {
+  const std::string dir = folder(GetParam());
+  const RecordedRun run = read_recorded_run(dir);
+  const TrialConfig config = trial_config_from_json(run.config);
+  const trace::TraceReader reader(run.trace, dir + "/trace.csv");
+  double worst_xy = 0.0, worst_z = 0.0;
+  long compared = 0;
+  SceneTruth scene_truth(config);
+  for (std::size_t i = 0; i < reader.rows(); ++i) {
+    const auto out = reader.output(i);
+    const auto in = reader.input(i);
+    const auto scene = scene_truth.next(in, out.diag);
+    const auto phase = out.diag.phase;
+    if (phase != controller::Phase::kComWindow && phase != controller::Phase::kToMeasurement &&
+        phase != controller::Phase::kPrePlace)
+      continue;
+    const auto sim = *reader.truth(i);
+    const Eigen::Vector3d d = scene.com_from_tcp_base_m - sim.com_from_tcp_base_m;
+    worst_xy = std::max(worst_xy, d.head<2>().norm());
+    worst_z = std::max(worst_z, std::abs(d.z()));
+    EXPECT_EQ(scene.payload_mass_kg, sim.payload_mass_kg);
+    EXPECT_TRUE(scene.payload_held);
+    ++compared;
+  }
+  ASSERT_GT(compared, 1000);
+  std::printf("scene truth vs simulation: %.3f mm horizontal, %.3f mm vertical\n", 1e3 * worst_xy,
+              1e3 * worst_z);
+  EXPECT_LE(worst_xy, 1.5e-3);
+  EXPECT_LE(worst_z, 5e-5);
+}
+
+TEST_P(ScenarioRun, ReplayIsBitForBit) {
+  const ReplayResult r = replay_run_folder(folder(GetParam()), {}, "");
+  EXPECT_FALSE(r.variant);
+  EXPECT_FALSE(r.difference.has_value())
+      << "cycle " << r.difference->cycle << " column " << r.difference->column << ": recorded "
+      << r.difference->recorded << ", replayed " << r.difference->replayed;
+  EXPECT_GT(r.cycles, 5000);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, ScenarioRun,
+                         ::testing::Values("paper_representative", "paper_stacking"));
+
+TEST(Replay, NamesTheFirstCycleAChangedInputAlters) {
+  const RecordedRun run = read_recorded_run(folder("paper_representative"));
+  trace::CsvTable changed = run.trace;
+  const std::size_t row = 4000;
+  const std::size_t fz = changed.column("ft_raw_fz_N");
+  std::string text;
+  trace::append_double(text, std::stod(changed.rows[row][fz]) + 0.5);
+  changed.rows[row][fz] = text;
+  const ReplayResult r = replay_trace(changed, "changed", run.config, {}, false);
+  ASSERT_TRUE(r.difference.has_value());
+  EXPECT_EQ(r.difference->cycle, static_cast<long>(row));
+  // In file order the commands come first of what the input reaches.
+  EXPECT_EQ(r.difference->column.rfind("cmd_", 0), 0u) << r.difference->column;
+  EXPECT_EQ(r.cycles, static_cast<long>(row) + 1) << "an unchanged replay stops at the difference";
+}
+
+TEST(Replay, VariantIsOpenLoopFromItsFirstChangedCommand) {
+  const std::string dir = folder("paper_representative");
+  const RecordedRun run = read_recorded_run(dir);
+  const ReplayResult same = replay_trace(run.trace, dir, run.config, {}, true);
+  const ReplayResult plain =
+      replay_trace(run.trace, dir, run.config,
+                   {parse_replay_setting("controller.com.remove_force_drift=false")}, true);
+  EXPECT_TRUE(plain.variant);
+  ASSERT_TRUE(plain.difference.has_value());
+  EXPECT_EQ(plain.difference->column.rfind("cmd_", 0), 0u) << plain.difference->column;
+  EXPECT_EQ(plain.config.at("controller").at("com").at("remove_force_drift"), false);
+  // The paper's plain least squares estimates another CoM from the same recorded wrenches.
+  EXPECT_NE(plain.metrics.metrics.com_error_x_m, same.metrics.metrics.com_error_x_m);
+  EXPECT_EQ(plain.metrics.metrics.mass_error_kg, same.metrics.metrics.mass_error_kg);
+  EXPECT_EQ(plain.trace.rows.size(), run.trace.rows.size());
+}
+
+TEST(Replay, SettingsAreControllerParametersOnly) {
+  EXPECT_THROW(parse_replay_setting("scene.payload.mass_kg=2"), config::ConfigError);
+  EXPECT_THROW(parse_replay_setting("controller.com.remove_force_drift"), config::ConfigError);
+  const auto s = parse_replay_setting("controller.com.window_s=1.5");
+  EXPECT_EQ(s.value, 1.5);
+  const RecordedRun run = read_recorded_run(folder("paper_representative"));
+  EXPECT_THROW(replay_config(run.config, {parse_replay_setting("controller.com.no_such=1")}),
+               config::ConfigError);
+  EXPECT_THROW(replay_config(run.config, {parse_replay_setting("controller.com.window_s=-1")}),
+               config::ConfigError);
+}
+
+TEST(Twin, ARunAgainstItselfPassesEveryRow) {
+  const std::string dir = folder("paper_representative");
+  const RecordedRun run = read_recorded_run(dir);
+  const TrialConfig config = trial_config_from_json(run.config);
+  const trace::TraceReader reader(run.trace, dir);
+  const TrialResult m = metrics_from_trace(reader, config, {});
+  const TwinReport r = compare_with_twin(run.trace, m, run.trace, m, config.twin.tolerances);
+  EXPECT_TRUE(r.passed()) << format_twin_table(r);
+  EXPECT_GT(r.rows.size(), 60u);
+}
+
+// A force added in the carrying phases, beyond twin.tolerances.force_mean_N: the mean rows of
+// exactly those phases fail.
+TEST(Twin, ADifferentForceFailsItsPhasesRows) {
+  const std::string dir = folder("paper_representative");
+  const RecordedRun run = read_recorded_run(dir);
+  const TrialConfig config = trial_config_from_json(run.config);
+  const trace::TraceReader reader(run.trace, dir);
+  const TrialResult m = metrics_from_trace(reader, config, {});
+  trace::CsvTable heavier = run.trace;
+  const std::size_t fz = heavier.column("f_z_N"), phase = heavier.column("phase");
+  const double extra = 1.5 * config.twin.tolerances.force_mean_N;
+  for (auto& row : heavier.rows)
+    if (row[phase] == "transport" || row[phase] == "pre_place" || row[phase] == "to_measurement")
+      row[fz] = std::to_string(std::stod(row[fz]) - extra);
+  const TwinReport r = compare_with_twin(heavier, m, run.trace, m, config.twin.tolerances);
+  EXPECT_FALSE(r.passed());
+  for (const auto& row : r.rows) {
+    const bool changed = row.name.rfind("pre_place@0 force mean", 0) == 0 ||
+                         row.name.rfind("to_measurement@0 force mean", 0) == 0;
+    if (row.name.find("force mean") != std::string::npos) {
+      EXPECT_EQ(row.pass, !changed) << row.name;
+    }
+  }
+}
+
+TEST(Twin, LatencyIsTheMedianRoundTripLessOne) {
+  trace::CsvTable t;
+  t.header = {"phase", "echoed_counter"};
+  // Counter k leaves after row k - 1 and is echoed 3 rows later: a round trip of 3 cycles.
+  for (int j = 0; j < 100; ++j) t.rows.push_back({"approach", std::to_string(std::max(0, j - 2))});
+  EXPECT_EQ(command_latency_from_trace(t), 2);
+  t.header = {"phase", "other"};
+  EXPECT_EQ(command_latency_from_trace(t), -1);
+}
+
+TEST(Observation, ParsesLayerAndVerdict) {
+  EXPECT_EQ(parse_observation("0=balanced").balanced, true);
+  EXPECT_EQ(parse_observation("2=toppled").layer, 2);
+  EXPECT_THROW(parse_observation("0=fell"), config::ConfigError);
+  EXPECT_THROW(parse_observation("x=balanced"), config::ConfigError);
+  EXPECT_THROW(parse_observation("-1=balanced"), config::ConfigError);
+  EXPECT_THROW(parse_observation("balanced"), config::ConfigError);
+}
+
+}  // namespace
+}  // namespace wabench::harness
