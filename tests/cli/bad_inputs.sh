@@ -46,6 +46,15 @@ sed -i '2s/^[0-9]*/x7/' garbage_index/trials.csv
 sed -i 's/"completed": true/"completed": false/' garbage_index/manifest.json
 cp -r done incomplete
 sed -i 's/"completed": true/"completed": false/' incomplete/manifest.json
+# A recorded run folder (wabench run: a trace) for metrics, replay and twin; one posing as a dry run.
+"$wabench" run "$sweeps/quick.json" --trial 0 --out recorded > /dev/null 2>&1 || exit 1
+cp -r recorded dry_run
+sed -i 's/"kind": "sweep"/"kind": "robot-dry-run"/' dry_run/manifest.json
+printf '{"replay_runs": ["recorded"], "axes": [{"path": "sensor.preset", "values": ["ideal"]}]}' \
+  > replay_preset.json
+printf '{"replay_runs": ["recorded"], "trials_per_cell": 3}' > replay_key.json
+printf '{"replay_runs": ["recorded"], "axes": []}' > replay_ok.json
+printf '{"twin": {"tolerances": {"mass_kg": -1}}}' > twin_tolerance.json
 
 fail=0
 rows=0
@@ -102,6 +111,24 @@ check noise_stretch_too_short "--from 0.1 --to 0.3 holds 101 samples; estimating
 check noise_found_too_short "short.csv: the longest still stretch is 0.002-0.2 s (100 samples" "$wabench" sensor-noise short.csv
 check noise_arm_moving "moving.csv: the arm is not still in --from 0.1 --to 1.9: the TCP moves at 0.05 m/s at time_s 1.202 s" "$wabench" sensor-noise moving.csv --from 0.1 --to 1.9
 check noise_still_speed "--still-speed: got 0, expected a number > 0" "$wabench" sensor-noise still.csv --still-speed 0
+check metrics_observed "--observed '0=fell': expected LAYER=balanced or LAYER=toppled" "$wabench" metrics recorded --observed 0=fell
+check metrics_simulated_folder "recorded is a run of kind 'sweep', not a robot run" "$wabench" metrics recorded
+check metrics_not_recorded "done: not a recorded run folder (no trace.csv)" "$wabench" metrics done
+check metrics_trace_needs_config "metrics of a trace file needs --config" "$wabench" metrics recorded/trace.csv
+check metrics_observed_layer "--observed 3=...: the run has 1 layer(s)" "$wabench" metrics recorded/trace.csv --config recorded/config.json --out m1 --observed 3=balanced
+check replay_set_scene "--set scene.payload.mass_kg: a replay changes controller parameters only" "$wabench" replay recorded --set scene.payload.mass_kg=2
+check replay_set_form "--set 'controller.com.window_s': expected PATH=VALUE" "$wabench" replay recorded --set controller.com.window_s
+check replay_set_unknown "unknown path controller.com.nope" "$wabench" replay recorded --set controller.com.nope=1
+check replay_set_value "invalid value at controller.com.window_s: got -1" "$wabench" replay recorded --set controller.com.window_s=-1
+check replay_out_exists "--out done exists and is not an empty folder" "$wabench" replay recorded --out done
+check replay_sweep_axis "replay sweep axis sensor.preset: a replay changes controller parameters only" "$wabench" sweep replay_preset.json --out r1
+check replay_sweep_key "unknown key trials_per_cell in a replay sweep" "$wabench" sweep replay_key.json --out r2
+check replay_sweep_trials "--trials: a replay sweep runs each recorded run once per cell" "$wabench" sweep replay_ok.json --trials 2 --out r3
+check twin_dry_run "dry_run is a dry run: the arm was commanded to stand still" "$wabench" twin dry_run
+check twin_out_exists "--out done exists and is not an empty folder" "$wabench" twin recorded --out done
+check twin_tolerance "invalid value at twin.tolerances.mass_kg: got -1" "$wabench" run twin_tolerance.json --out t1
+check runner_out_not_empty "--out done exists and is not an empty folder; a robot run is never overwritten" "$runner" "$sweeps/virtual_ur5e.json" --out done
+check runner_out_and_trace "--trace excludes --out" "$runner" "$sweeps/virtual_ur5e.json" --out r4 --trace r4.csv
 
 [ "$(cat a_file)" = "not a folder" ] || { echo "FAIL: --out a_file changed the file"; fail=$((fail + 1)); }
 echo "$((rows - fail)) passed, $fail failed"

@@ -35,3 +35,10 @@ add_test(NAME plot_sweep_quick
                  ${CMAKE_CURRENT_BINARY_DIR}/plot_sweep_quick correction_command_error_m
                  controller.placement.correction)
 set_tests_properties(plot_sweep_quick PROPERTIES LABELS e2e FIXTURES_REQUIRED sweep_quick_run)
+
+add_test(NAME plot_twin_representative
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/plot_twin_test.sh ${WABENCH_PYTHON3}
+                 ${PROJECT_SOURCE_DIR}/tools/plot_twin.py $<TARGET_FILE:wabench>
+                 ${scenarios}/paper_representative ${CMAKE_CURRENT_BINARY_DIR}/plot_twin)
+set_tests_properties(plot_twin_representative PROPERTIES LABELS e2e
+                     FIXTURES_REQUIRED scenario_run_paper_representative)

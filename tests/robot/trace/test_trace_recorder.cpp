@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <string>
@@ -46,6 +47,37 @@ TEST(TraceRecorder, WritesEveryPushedRowInOrder) {
   const std::size_t ts = t.column("timestamp_s");
   for (std::size_t k = 0; k < t.rows.size(); ++k)
     ASSERT_EQ(std::stod(t.rows[k][ts]), 0.002 * static_cast<double>(k)) << "row " << k;
+}
+
+// timings.csv beside the trace: one row per trace row, from the row's CycleStamp.
+TEST(TraceRecorder, WritesATimingsRowPerTraceRow) {
+  const std::string path = testing::TempDir() + "recorder_trace.csv";
+  const std::string timings = testing::TempDir() + "recorder_timings.csv";
+  const ctl::ControllerOutput out;
+  const tr::RobotStatus robot;
+  {
+    tr::TraceRecorder recorder(path, 64, std::chrono::milliseconds(1), timings);
+    for (int k = 0; k < 300; ++k) {
+      tr::CycleStamp stamp;
+      stamp.cycle = k + 1;
+      stamp.timestamp_s = 0.002 * k;
+      stamp.gap_cycles = k == 100 ? 3 : 1;
+      stamp.compute_s = 1e-5 * k;
+      stamp.send_s = 2e-5 * k;
+      stamp.counter_sent = k + 1;
+      stamp.echoed_counter = std::max(0, k - 1);
+      while (!recorder.push(at(0.002 * k), out, robot, stamp)) std::this_thread::yield();
+    }
+    recorder.flush();
+  }
+  const tr::CsvTable t = tr::read_csv(timings);
+  EXPECT_EQ(t.header, tr::timings_header());
+  ASSERT_EQ(t.rows.size(), tr::read_csv(path).rows.size());
+  ASSERT_EQ(t.rows.size(), 300u);
+  EXPECT_EQ(t.rows[100][t.column("gap_cycles")], "3");
+  EXPECT_EQ(t.rows[299][t.column("cycle")], "300");
+  EXPECT_EQ(std::stod(t.rows[299][t.column("send_s")]), 2e-5 * 299);
+  EXPECT_EQ(t.rows[299][t.column("echoed_counter")], "298");
 }
 
 TEST(TraceRecorder, AFullRingRefusesTheRowAndKeepsTheRest) {

@@ -2,9 +2,9 @@
 /// A trial's config: the scene (Bullet world), the controller, the sensor model and the trial's
 /// own settings, as one JSON document:
 ///   { "description": "...", "scene": {...}, "controller": {...}, "sensor": {...},
-///     "trial": {...}, "runner": {...} }
+///     "trial": {...}, "runner": {...}, "twin": {...} }
 /// Every key has a default; unknown keys are errors naming their path. "runner" is read by
-/// ur5e_rtde_runner and only checked to be an object here.
+/// ur5e_rtde_runner and only checked to be an object here; "twin" by `wabench twin`.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
