@@ -346,6 +346,30 @@ TEST(RobotRun, FolderMetricsReplayTwinAndReplaySweep) {
       << out;
 }
 
+// A dry run is a folder of its own kind, which the twin refuses (the arm stood still).
+TEST(RobotRun, DryRunFolder) {
+  const std::string dir = test::fresh_dir("robot_dry_run");
+  write_json(dir + "/serve.json", e2e_config());
+  test::Process serve(serve_args(dir + "/serve.json", {}), dir + "/serve.err");
+  const Ports ports = start_serve(serve);
+  ASSERT_FALSE(ports.rtde.empty());
+  test::Process runner(runner_args(dir + "/serve.json", ports,
+                                   {"--dry-run", "--max-duration", "1", "--out", dir + "/dry"}),
+                       dir + "/runner.err");
+  EXPECT_EQ(runner.wait(60s), 0) << runner.err();
+  serve.signal(SIGTERM);
+  EXPECT_EQ(serve.wait(10s), 0) << serve.err();
+  const json manifest = config::read_json_file(dir + "/dry/manifest.json");
+  EXPECT_EQ(manifest.at("kind"), "robot-dry-run");
+  EXPECT_EQ(manifest.at("stop_message"), "max_duration_s reached");
+  test::expect_intact_trace(dir + "/dry/trace.csv", 1.0, false);
+  std::string out;
+  EXPECT_EQ(wabench(dir, {"twin", dir + "/dry"}, out), 2) << out;
+  EXPECT_NE(out.find("is a dry run"), std::string::npos) << out;
+  ASSERT_EQ(wabench(dir, {"metrics", dir + "/dry"}, out), 0) << out;
+  EXPECT_EQ(trace::read_csv(dir + "/dry/trials.csv").rows.at(0).at(4), "timeout") << out;
+}
+
 // The twin fails, naming the row, when the robot's payload is not the one the config describes.
 TEST(RobotRun, TwinFailsWhenThePayloadDiffersFromTheScene) {
   struct Case {
