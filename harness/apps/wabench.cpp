@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -190,14 +191,64 @@ int run_compare(const std::vector<std::string>& dirs, const std::vector<std::str
   return regressions.empty() ? 0 : 1;
 }
 
+// Where a trial's time goes, per task phase: `trials` trials of the config (seeds from master
+// seed 1) one after the other on this thread, each phase's wall time (controller, command,
+// physics) and simulated time summed over them, and the settling after the task.
+int run_phase_profile(const std::string& config_path, long trials) {
+  const json config = wabench::config::read_json_file(config_path);
+  if (is_sweep(config))
+    throw wabench::config::ConfigError(config_path + ": expected a trial config");
+  hs::SweepSpec spec;
+  spec.base = hs::resolve_trial_config(config);
+  spec.trials_per_cell = static_cast<int>(trials);
+  std::array<double, wabench::controller::kPhaseCount> wall{}, sim{};
+  double settle_wall = 0.0, settle_sim = 0.0;
+  for (long k = 0; k < trials; ++k) {
+    const hs::TrialPlan plan = hs::plan_trial(spec, k);
+    hs::TrialConfig c = hs::trial_config_from_json(plan.config);
+    c.trial.seed = plan.seed;
+    const hs::TrialResult r = hs::run_trial(c);
+    for (std::size_t p = 0; p < wall.size(); ++p) {
+      wall[p] += r.phase_wall_s[p];
+      sim[p] += static_cast<double>(r.phase_steps[p]) * c.controller.safety.nominal_period_s;
+    }
+    settle_wall += r.settle_wall_s;
+    settle_sim += c.trial.settle_time_s;
+  }
+  double total = settle_wall, total_sim = settle_sim;
+  for (std::size_t p = 0; p < wall.size(); ++p) {
+    total += wall[p];
+    total_sim += sim[p];
+  }
+  std::printf("%s, %ld trials, one thread: wall time per task phase\n", config_path.c_str(),
+              trials);
+  std::printf("  %-16s %10s %8s %14s %12s\n", "phase", "wall [s]", "share", "simulated [s]",
+              "x realtime");
+  const auto line = [&](const char* name, double w, double s_sim) {
+    std::printf("  %-16s %10.3f %7.1f %% %14.2f %12.1f\n", name, w, 100.0 * w / total, s_sim,
+                w > 0.0 ? s_sim / w : 0.0);
+  };
+  for (std::size_t p = 0; p < wall.size(); ++p)
+    if (sim[p] > 0.0)
+      line(wabench::controller::phase_name(static_cast<wabench::controller::Phase>(p)), wall[p],
+           sim[p]);
+  line("settling", settle_wall, settle_sim);
+  line("total", total, total_sim);
+  return 0;
+}
+
 // Trials per second of one trial config at each thread count: `repetitions` rounds of one run
 // of `trials` trials per thread count (seeds from master seed 1), the order reversed every other
 // round so slow drifts of a shared machine fall on both sides. The speed-up is the median of
 // each round's own ratio to the first thread count. Each run is also split into the mean trial
 // time and the share of the threads' time spent inside trials ("busy"): a speed-up short of the
 // thread count with busy near 100 % is trials running slower side by side, not the runner.
+//
+// With `traced`, every run is followed (in reversed order every other round) by the same run with
+// every trial writing its trace, and the traced run's cost is reported as the median of each
+// round's own ratio of trial times.
 int run_bench(const std::string& config_path, long trials, const std::vector<int>& thread_counts,
-              int repetitions) {
+              int repetitions, bool traced) {
   json config = wabench::config::read_json_file(config_path);
   if (is_sweep(config))
     throw wabench::config::ConfigError(config_path + ": expected a trial config");
@@ -209,24 +260,39 @@ int run_bench(const std::string& config_path, long trials, const std::vector<int
   const fs::path scratch =
       fs::temp_directory_path() / ("wabench_bench_" + std::to_string(::getpid()));
   const std::size_t n = thread_counts.size();
-  std::vector<std::vector<double>> rates(n), trial_s(n), busy(n), speedups(n);
+  std::vector<std::vector<double>> rates(n), trial_s(n), busy(n), speedups(n), trace_cost(n);
   double sim_s_per_trial = 0.0;
+  hs::SweepSpec traced_spec = spec;
+  for (long t = 0; t < trials; ++t) traced_spec.trace_trials.push_back(t);
+  // One run: its report and the mean wall time of a trial in it.
+  const auto one_run = [&](const hs::SweepSpec& s, int threads) {
+    fs::remove_all(scratch);
+    hs::SweepOptions options;
+    options.out_dir = scratch.string();
+    options.threads = threads;
+    const auto report = hs::run_sweep(effective, s, runner.columns, runner.trial, options);
+    double wall_in_trials = 0.0, sim = 0.0;
+    for (const auto& row : wabench::trace::read_csv(scratch.string() + "/timings.csv").rows) {
+      wall_in_trials += std::stod(row.at(1));
+      sim += std::stod(row.at(2));
+    }
+    sim_s_per_trial = sim / static_cast<double>(report.ran);
+    return std::make_pair(report, wall_in_trials / static_cast<double>(report.ran));
+  };
   for (int rep = 0; rep < repetitions; ++rep) {
     std::vector<double> round(n);
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t i = rep % 2 == 0 ? k : n - 1 - k;
-      fs::remove_all(scratch);
-      hs::SweepOptions options;
-      options.out_dir = scratch.string();
-      options.threads = thread_counts[i];
-      const auto report = hs::run_sweep(effective, spec, runner.columns, runner.trial, options);
-      double wall_in_trials = 0.0, sim = 0.0;
-      for (const auto& row : wabench::trace::read_csv(scratch.string() + "/timings.csv").rows) {
-        wall_in_trials += std::stod(row.at(1));
-        sim += std::stod(row.at(2));
+      double traced_trial_s = 0.0;
+      if (traced && rep % 2 == 1) traced_trial_s = one_run(traced_spec, thread_counts[i]).second;
+      const auto [report, mean_trial_s] = one_run(spec, thread_counts[i]);
+      if (traced && rep % 2 == 0) traced_trial_s = one_run(traced_spec, thread_counts[i]).second;
+      if (traced) {
+        trace_cost[i].push_back(traced_trial_s / mean_trial_s);
+        std::printf("rep %d threads %d: traced trial %.3f s (%.2fx the untraced)\n", rep + 1,
+                    thread_counts[i], traced_trial_s, traced_trial_s / mean_trial_s);
       }
-      sim_s_per_trial = sim / static_cast<double>(report.ran);
-      const double mean_trial_s = wall_in_trials / static_cast<double>(report.ran);
+      const double wall_in_trials = mean_trial_s * static_cast<double>(report.ran);
       const double busy_share = wall_in_trials / (thread_counts[i] * report.wall_s);
       round[i] = report.trials_per_s;
       rates[i].push_back(report.trials_per_s);
@@ -251,6 +317,11 @@ int run_bench(const std::string& config_path, long trials, const std::vector<int
         thread_counts[i], median, median * sim_s_per_trial / static_cast<double>(thread_counts[i]),
         hs::summarize(trial_s[i]).median, 100.0 * hs::summarize(busy[i]).median, speedup.median,
         speedup.min, speedup.max, 1000.0 / median);
+    if (traced)
+      std::printf(
+          "    traced: a trial writing its trace takes %.2fx an untraced one [%.2f, %.2f]\n",
+          hs::summarize(trace_cost[i]).median, hs::summarize(trace_cost[i]).min,
+          hs::summarize(trace_cost[i]).max);
   }
   return 0;
 }
@@ -335,6 +406,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000000));
   bench->add_option("--threads", thread_counts, "thread counts (default 1 2)")
       ->check(CLI::Range(1, 4096));
+  bool bench_traced = false, bench_phases = false;
+  bench->add_flag("--phases", bench_phases,
+                  "instead: the wall time per task phase over --trials trials on one thread");
+  bench->add_flag("--traced", bench_traced,
+                  "also time every run with each trial writing its trace (the cost of a trace)");
   bench->add_option("--repetitions", repetitions, "interleaved runs per thread count (default 3)")
       ->check(CLI::Range(1, 10000));
 
@@ -423,7 +499,9 @@ int main(int argc, char** argv) {
       std::printf("%s", hs::format_report(report).c_str());
       return 0;
     }
-    if (*bench) return run_bench(config_path, bench_trials, thread_counts, repetitions);
+    if (*bench && bench_phases) return run_phase_profile(config_path, bench_trials);
+    if (*bench)
+      return run_bench(config_path, bench_trials, thread_counts, repetitions, bench_traced);
     if (*metrics) {
       std::vector<hs::Observation> observed;
       for (const auto& t : observed_text) observed.push_back(hs::parse_observation(t));

@@ -53,3 +53,11 @@ add_test(NAME bench_command_reports
          COMMAND sh -c "'$<TARGET_FILE:wabench>' bench '${PROJECT_SOURCE_DIR}/sweeps/paper_representative.json' --trials 1 --repetitions 1 --threads 1")
 set_tests_properties(bench_command_reports PROPERTIES LABELS e2e
                      PASS_REGULAR_EXPRESSION "threads 1: [0-9.]+ trials/s .*1000 trials in")
+add_test(NAME bench_phases_reports
+         COMMAND sh -c "'$<TARGET_FILE:wabench>' bench '${PROJECT_SOURCE_DIR}/sweeps/paper_representative.json' --phases --trials 1")
+set_tests_properties(bench_phases_reports PROPERTIES LABELS e2e
+                     PASS_REGULAR_EXPRESSION "pre_place .*%.*\n.*settling .*\n  total +[0-9.]+ +100.0 %")
+add_test(NAME bench_traced_reports
+         COMMAND sh -c "'$<TARGET_FILE:wabench>' bench '${PROJECT_SOURCE_DIR}/sweeps/paper_representative.json' --trials 1 --repetitions 1 --threads 1 --traced")
+set_tests_properties(bench_traced_reports PROPERTIES LABELS e2e
+                     PASS_REGULAR_EXPRESSION "traced: a trial writing its trace takes [0-9.]+x an untraced one")

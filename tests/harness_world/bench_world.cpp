@@ -3,7 +3,8 @@
 // 1 ms / 50-iteration baseline and at 2 ms / 40 iterations with articulated warm starting, in
 // both arm modes. Runs are interleaved across configurations (so drift of a shared machine hits
 // all alike) and the median of the runs is printed, with the payload's slip in the pads over the
-// timed transport as a sanity figure.
+// timed transport as a sanity figure. A row per scene uses WorldParams::defaults() unchanged: the
+// shipped configuration, whatever its defaults are.
 //
 // Usage: bench_world [runs (default 5)] [simulated seconds per run (default 2)]
 
@@ -29,6 +30,7 @@ enum class Scene { kArm, kArmGripper, kTransport };
 
 struct Config {
   Scene scene;
+  bool defaults;  // WorldParams::defaults() as shipped; the four fields below unused
   ArmMode mode;
   double dt_s;
   int iterations;
@@ -41,10 +43,12 @@ struct Config {
 
 WorldParams params_for(const Config& c) {
   WorldParams p = WorldParams::defaults();
-  p.arm_mode = c.mode;
-  p.physics_dt_s = c.dt_s;
-  p.solver_iterations = c.iterations;
-  p.articulated_warm_starting = c.warm_starting;
+  if (!c.defaults) {
+    p.arm_mode = c.mode;
+    p.physics_dt_s = c.dt_s;
+    p.solver_iterations = c.iterations;
+    p.articulated_warm_starting = c.warm_starting;
+  }
   p.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.50, 0.25);
   p.gripper_enabled = c.scene != Scene::kArm;
   if (c.scene == Scene::kTransport) {
@@ -118,9 +122,20 @@ int main(int argc, char** argv) {
     const char* name;
   } settings[] = {{0.001, 50, false, "1 ms / 50 it"}, {0.002, 40, true, "2 ms / 40 it + warm"}};
   for (const auto& s : scenes) {
+    configs.push_back({s.scene,
+                       true,
+                       ArmMode::kKinematic,
+                       0.0,
+                       0,
+                       false,
+                       std::string(s.name) + " | WorldParams defaults",
+                       {},
+                       {},
+                       0.0});
     for (const auto& m : modes) {
       for (const auto& st : settings) {
         configs.push_back({s.scene,
+                           false,
                            m.mode,
                            st.dt_s,
                            st.iterations,

@@ -1,5 +1,6 @@
 #include "harness/trial/trial.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <memory>
@@ -46,7 +47,8 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
   std::unique_ptr<trace::CsvFile> trace_file;
   if (!trace_path.empty())
     trace_file = std::make_unique<trace::CsvFile>(trace_path, trace::trace_header());
-  std::string row;
+  // Rows go out in blocks of whole rows: one write per 64 kB instead of one per row.
+  std::string rows;
 
   const double dt = config.controller.safety.nominal_period_s;
   const long steps_per_control = std::lround(dt / sim.scene().physics_dt_s);
@@ -59,6 +61,8 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
   ctl::StepStatus status = ctl::StepStatus::kOk;
   const long max_steps = std::lround(config.trial.max_time_s / dt);
 
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point step_start = Clock::now();
   for (long k = 0; k < max_steps; ++k) {
     // What the robot reports now, through the sensor model.
     sim.sense(in);
@@ -81,9 +85,12 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     was_held = tt.payload_held;
     metrics.add(out, world.tcp_pose_base().translation(), tt);
     if (trace_file) {
-      row.clear();
-      trace::append_trace_row(row, {&in, &out, &tt, nullptr});
-      trace_file->write_row(row);
+      trace::append_trace_row(rows, {&in, &out, &tt, nullptr});
+      rows += '\n';
+      if (rows.size() >= (1u << 16)) {
+        trace_file->write_lines(rows);
+        rows.clear();
+      }
     }
     if (out.diag.layer != layer_seen) {
       // The next object of a stack: a fresh block at the pick location.
@@ -102,15 +109,24 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     }
     world.step_control();
     result.physics_steps += steps_per_control;
+    const Clock::time_point now = Clock::now();
+    result.phase_wall_s[static_cast<std::size_t>(out.diag.phase)] +=
+        std::chrono::duration<double>(now - step_start).count();
+    ++result.phase_steps[static_cast<std::size_t>(out.diag.phase)];
+    step_start = now;
   }
+
+  if (trace_file && !rows.empty()) trace_file->write_lines(rows);
 
   // Let the placed object settle, arm still, then ask the physics.
   world.set_speedl(ctl::Vec6::Zero(), config.controller.safety.speedl_accel_m_per_s2);
   const long settle_steps = std::lround(config.trial.settle_time_s / dt);
+  const Clock::time_point settle_start = Clock::now();
   for (long k = 0; k < settle_steps; ++k) {
     world.step_control();
     result.physics_steps += steps_per_control;
   }
+  result.settle_wall_s = std::chrono::duration<double>(Clock::now() - settle_start).count();
   for (int id = 0; id < world.payload_count(); ++id) {
     metrics.set_outcome(id, world.resting_on_support(id), world.payload_truth(id).com_base_m.x());
   }

@@ -1,6 +1,7 @@
 #include "robot/trace/csv.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -10,19 +11,17 @@ namespace wabench::trace {
 
 void append_double(std::string& line, double v) {
   if (!std::isfinite(v)) return;
+  // The shortest text that reads back exactly: files stay readable and exact, and writing a
+  // trace costs a fraction of the physics.
   char buf[32];
-  // Shortest of %.15g/%.16g/%.17g that reads back exactly keeps files readable and exact.
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-    if (precision == 17 || std::strtod(buf, nullptr) == v) break;
-  }
-  line += buf;
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  line.append(buf, ec == std::errc() ? end : buf);
 }
 
 void append_int(std::string& line, long long v) {
   char buf[24];
-  std::snprintf(buf, sizeof buf, "%lld", v);
-  line += buf;
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  line.append(buf, ec == std::errc() ? end : buf);
 }
 
 void append_text(std::string& line, const std::string& text) {

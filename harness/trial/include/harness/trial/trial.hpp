@@ -3,6 +3,7 @@
 /// control rate (500 Hz), seeing only the sensor model's output; the ground truth goes to the
 /// metrics and the trace only.
 
+#include <array>
 #include <string>
 
 #include "harness/trial/metrics.hpp"
@@ -18,6 +19,11 @@ struct TrialResult {
   double sim_time_s = 0.0;
   long physics_steps = 0;
   long control_steps = 0;
+  /// Wall time per task phase (controller step, command, physics; trace writing included), and
+  /// the settling after the task [s], for profiles.
+  std::array<double, controller::kPhaseCount> phase_wall_s{};
+  std::array<long, controller::kPhaseCount> phase_steps{};  ///< control steps per phase
+  double settle_wall_s = 0.0;
 };
 
 /// The status of a trial whose controller's last step returned `last` with diagnostics d:

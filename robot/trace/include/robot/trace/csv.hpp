@@ -8,8 +8,8 @@
 
 namespace wabench::trace {
 
-/// Appends v so that it reads back bit-identically (17 significant digits, shortest form where
-/// it round-trips); NaN and inf are written as an empty field (a missing value).
+/// Appends v so that it reads back bit-identically: the shortest text that does (std::to_chars,
+/// e.g. 0.1, 1e-05, 1e+05); NaN and inf are written as an empty field (a missing value).
 void append_double(std::string& line, double v);
 
 /// Appends an integer.
