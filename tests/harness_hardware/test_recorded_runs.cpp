@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -135,6 +136,35 @@ TEST(Replay, NamesTheFirstCycleAChangedInputAlters) {
   // In file order the commands come first of what the input reaches.
   EXPECT_EQ(r.difference->column.rfind("cmd_", 0), 0u) << r.difference->column;
   EXPECT_EQ(r.cycles, static_cast<long>(row) + 1) << "an unchanged replay stops at the difference";
+}
+
+// Bit for bit means the same doubles: a trace whose numbers another version wrote in another
+// form (17 digits, fixed notation) still replays, while one changed bit is named.
+TEST(Replay, ComparesNumbersNotTheirText) {
+  const RecordedRun run = read_recorded_run(folder("paper_representative"));
+  trace::CsvTable rewritten = run.trace;
+  const std::size_t vz = rewritten.column("cmd_vz_m_per_s");
+  const std::size_t fz = rewritten.column("ft_raw_fz_N");
+  long changed_text = 0;
+  for (auto& row : rewritten.rows) {
+    for (const std::size_t c : {vz, fz}) {
+      if (row[c].empty()) continue;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.17g", std::stod(row[c]));
+      changed_text += row[c] != buf;
+      row[c] = buf;
+    }
+  }
+  ASSERT_GT(changed_text, 1000);
+  EXPECT_FALSE(replay_trace(rewritten, "rewritten", run.config, {}, false).difference.has_value());
+  const std::size_t row = 3000;
+  std::string text;
+  trace::append_double(text, std::nextafter(std::stod(rewritten.rows[row][vz]), 1.0));
+  rewritten.rows[row][vz] = text;
+  const ReplayResult r = replay_trace(rewritten, "rewritten", run.config, {}, false);
+  ASSERT_TRUE(r.difference.has_value());
+  EXPECT_EQ(r.difference->cycle, static_cast<long>(row));
+  EXPECT_EQ(r.difference->column, "cmd_vz_m_per_s");
 }
 
 TEST(Replay, VariantIsOpenLoopFromItsFirstChangedCommand) {

@@ -1,5 +1,9 @@
 #include "harness/hardware/replay.hpp"
 
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+
 #include "harness/hardware/trace_metrics.hpp"
 #include "harness/sweep/json_path.hpp"
 #include "harness/trial/trial_config.hpp"
@@ -22,6 +26,21 @@ std::vector<std::string> split_fields(const std::string& line) {
     start = comma + 1;
   }
   return fields;
+}
+
+// Two fields hold the same double, bit for bit, however they were written: a trace recorded by
+// a version that formatted numbers otherwise (e.g. 17 digits where 16 read back) still replays.
+bool same_number(const std::string& a, const std::string& b) {
+  if (a.empty() || b.empty()) return false;
+  char* end_a = nullptr;
+  char* end_b = nullptr;
+  const double x = std::strtod(a.c_str(), &end_a);
+  const double y = std::strtod(b.c_str(), &end_b);
+  if (end_a != a.c_str() + a.size() || end_b != b.c_str() + b.size()) return false;
+  std::uint64_t bx = 0, by = 0;
+  std::memcpy(&bx, &x, sizeof x);
+  std::memcpy(&by, &y, sizeof y);
+  return bx == by;
 }
 
 }  // namespace
@@ -94,7 +113,7 @@ ReplayResult replay_trace(const trace::CsvTable& recorded, const std::string& wh
     ++result.cycles;
     if (!result.difference) {
       for (std::size_t c = 0; c < header.size(); ++c) {
-        if (fields[c] == rec[c]) continue;
+        if (fields[c] == rec[c] || same_number(fields[c], rec[c])) continue;
         if (result.variant && header[c].rfind("cmd_", 0) != 0) continue;
         result.difference = ReplayDifference{static_cast<long>(i), header[c], rec[c], fields[c]};
         break;
