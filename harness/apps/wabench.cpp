@@ -37,11 +37,16 @@ namespace {
 
 constexpr int kExitConfigError = 2;
 
-hs::TrialOutcome run_one(const hs::TrialPlan& plan, const std::string& trace_path,
-                         int layer_columns) {
+// A planned trial's config, its seed the plan's.
+hs::TrialConfig planned_config(const hs::TrialPlan& plan) {
   hs::TrialConfig config = hs::trial_config_from_json(plan.config);
   config.trial.seed = plan.seed;
-  const hs::TrialResult r = hs::run_trial(config, trace_path);
+  return config;
+}
+
+hs::TrialOutcome run_one(const hs::TrialPlan& plan, const std::string& trace_path,
+                         int layer_columns) {
+  const hs::TrialResult r = hs::run_trial(planned_config(plan), trace_path);
   hs::TrialOutcome o;
   o.status = r.status;
   o.metrics = hs::metric_values(r.metrics);
@@ -204,9 +209,7 @@ int run_phase_profile(const std::string& config_path, long trials) {
   std::array<double, wabench::controller::kPhaseCount> wall{}, sim{};
   double settle_wall = 0.0, settle_sim = 0.0;
   for (long k = 0; k < trials; ++k) {
-    const hs::TrialPlan plan = hs::plan_trial(spec, k);
-    hs::TrialConfig c = hs::trial_config_from_json(plan.config);
-    c.trial.seed = plan.seed;
+    const hs::TrialConfig c = planned_config(hs::plan_trial(spec, k));
     const hs::TrialResult r = hs::run_trial(c);
     for (std::size_t p = 0; p < wall.size(); ++p) {
       wall[p] += r.phase_wall_s[p];

@@ -15,9 +15,16 @@ namespace fs = std::filesystem;
 using config::ConfigError;
 using nlohmann::json;
 
-json program_fields() {
+// The fields every manifest of a folder made here starts with; completed once it is whole.
+json new_manifest(const char* kind, const json& config) {
   const auto& b = trace::build_info();
-  return {{"program_version", b.version}, {"build_type", b.build_type}, {"compiler", b.compiler}};
+  return {{"schema_version", trace::kResultSchemaVersion},
+          {"kind", kind},
+          {"config_hash", trace::config_hash(config)},
+          {"program_version", b.version},
+          {"build_type", b.build_type},
+          {"compiler", b.compiler},
+          {"completed", false}};
 }
 
 // A new run folder: absent or empty, never overwritten.
@@ -116,14 +123,10 @@ TrialResult run_folder_from_trace(const std::string& trace_path, const std::stri
   create_folder(out_dir, "--out");
   trace::RunFolderLock lock(out_dir);
   trace::write_json_atomic(out_dir + "/config.json", resolved);
-  json manifest = {{"schema_version", trace::kResultSchemaVersion},
-                   {"kind", "trace"},
-                   {"config_hash", trace::config_hash(resolved)},
-                   {"source_trace", fs::absolute(trace_path).lexically_normal().string()},
-                   {"source_trace_sha256", trace::sha256_hex(read_file(trace_path))},
-                   {"observed", observed_json(observed)},
-                   {"completed", false}};
-  manifest.update(program_fields());
+  json manifest = new_manifest("trace", resolved);
+  manifest["source_trace"] = fs::absolute(trace_path).lexically_normal().string();
+  manifest["source_trace_sha256"] = trace::sha256_hex(read_file(trace_path));
+  manifest["observed"] = observed_json(observed);
   trace::write_json_atomic(out_dir + "/manifest.json", manifest);
   fs::copy_file(trace_path, out_dir + "/trace.csv");
   write_trial_files(out_dir, result, config.trial.seed, layer_count(config));
@@ -144,17 +147,13 @@ ReplayResult replay_run_folder(const std::string& dir, const std::vector<ReplayS
   trace::write_json_atomic(out_dir + "/config.json", result.config);
   json set = json::array();
   for (const auto& s : settings) set.push_back({{"path", s.path}, {"value", s.value}});
-  json manifest = {{"schema_version", trace::kResultSchemaVersion},
-                   {"kind", "replay"},
-                   {"config_hash", trace::config_hash(result.config)},
-                   {"source_run", fs::absolute(dir).lexically_normal().string()},
-                   {"source_config_hash", run.manifest.value("config_hash", "")},
-                   {"source_kind", run.kind},
-                   {"settings", set},
-                   {"open_loop", result.variant},
-                   {"cycles", result.cycles},
-                   {"completed", false}};
-  manifest.update(program_fields());
+  json manifest = new_manifest("replay", result.config);
+  manifest["source_run"] = fs::absolute(dir).lexically_normal().string();
+  manifest["source_config_hash"] = run.manifest.value("config_hash", "");
+  manifest["source_kind"] = run.kind;
+  manifest["settings"] = set;
+  manifest["open_loop"] = result.variant;
+  manifest["cycles"] = result.cycles;
   if (result.variant) {
     manifest["bit_for_bit"] = nullptr;
   } else {
@@ -189,14 +188,10 @@ TwinReport twin_run_folder(const std::string& dir, const std::string& out_dir) {
   trace::RunFolderLock lock(out_dir);
   const json twin_config = to_json(config);
   trace::write_json_atomic(out_dir + "/config.json", twin_config);
-  json manifest = {{"schema_version", trace::kResultSchemaVersion},
-                   {"kind", "twin"},
-                   {"config_hash", trace::config_hash(twin_config)},
-                   {"source_run", fs::absolute(dir).lexically_normal().string()},
-                   {"source_config_hash", run.manifest.value("config_hash", "")},
-                   {"command_latency_cycles", config.trial.command_latency_cycles},
-                   {"completed", false}};
-  manifest.update(program_fields());
+  json manifest = new_manifest("twin", twin_config);
+  manifest["source_run"] = fs::absolute(dir).lexically_normal().string();
+  manifest["source_config_hash"] = run.manifest.value("config_hash", "");
+  manifest["command_latency_cycles"] = config.trial.command_latency_cycles;
   trace::write_json_atomic(out_dir + "/manifest.json", manifest);
 
   const TrialResult twin = run_trial(config, out_dir + "/trace.csv");

@@ -332,17 +332,16 @@ RunResult Ur5eRunner::run() {
   // The cycle's trace row, once its command went out.
   const auto record_row = [&]() {
     row_pending = false;
-    if (!trace) return;
+    // After a refused row the trace ends there: a later row would leave a hole in it.
+    if (!trace || trace_refused) return;
     trace::CycleStamp stamp;
-    stamp.cycle = result.cycles;
-    stamp.timestamp_s = in.timestamp_s;
-    stamp.gap_cycles = gap;
+    stamp.cycle = timing.cycle;
+    stamp.timestamp_s = timing.timestamp_s;
+    stamp.gap_cycles = timing.gap_cycles;
     stamp.compute_s = std::chrono::duration<double>(timing.computed - timing.arrived).count();
     stamp.send_s = std::chrono::duration<double>(timing.sent - timing.arrived).count();
-    stamp.counter_sent = counter;
-    stamp.echoed_counter = status.echoed_counter;
-    // After a refused row the trace ends there: a later row would leave a hole in it.
-    if (trace_refused) return;
+    stamp.counter_sent = timing.counter_sent;
+    stamp.echoed_counter = timing.echoed_counter;
     trace_refused = !trace->failed() && !trace->push(in, out, status, stamp);
     if (trace_refused)
       begin_stop(StopReason::kTrace,
@@ -427,6 +426,13 @@ RunResult Ur5eRunner::run() {
                    last_timestamp);
         break;
       }
+      if (arrived) {
+        timing.cycle = result.cycles;
+        timing.timestamp_s = in.timestamp_s;
+        timing.gap_cycles = gap;
+        timing.counter_sent = counter;
+        timing.echoed_counter = status.echoed_counter;
+      }
       if (row_pending) {
         try {
           record_row();
@@ -435,11 +441,6 @@ RunResult Ur5eRunner::run() {
         }
       }
       if (arrived && options_.on_cycle) {
-        timing.cycle = result.cycles;
-        timing.timestamp_s = in.timestamp_s;
-        timing.gap_cycles = gap;
-        timing.counter_sent = counter;
-        timing.echoed_counter = status.echoed_counter;
         try {
           options_.on_cycle(timing);
         } catch (const std::exception& e) {
