@@ -26,7 +26,7 @@ using wabench::harness::Vector6d;
 using wabench::harness::World;
 using wabench::harness::WorldParams;
 
-enum class Scene { kArm, kArmGripper, kTransport };
+enum class Scene { kArm, kArmGripper, kResting, kTransport };
 
 struct Config {
   Scene scene;
@@ -51,6 +51,10 @@ WorldParams params_for(const Config& c) {
   }
   p.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.50, 0.25);
   p.gripper_enabled = c.scene != Scene::kArm;
+  if (c.scene == Scene::kResting) {
+    p.payload.start = PayloadStart::kOnTable;  // the free phases of a trial: a block at rest
+    p.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
+  }
   if (c.scene == Scene::kTransport) {
     p.payload.start = PayloadStart::kInGripper;
     p.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
@@ -110,6 +114,7 @@ int main(int argc, char** argv) {
     const char* name;
   } scenes[] = {{Scene::kArm, "(a) arm"},
                 {Scene::kArmGripper, "(b) arm + gripper"},
+                {Scene::kResting, "(b2) arm + gripper, block resting on the table"},
                 {Scene::kTransport, "(c) gripped payload, transport"}};
   const struct {
     ArmMode mode;

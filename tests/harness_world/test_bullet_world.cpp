@@ -874,6 +874,104 @@ TEST(BulletWorld, StackedBlockRestsOnSupportThroughTheBlockBelow) {
   }
 }
 
+// Sleep of a resting payload: the block waiting on the table sleeps after 1 s, wakes while the
+// closing pads are still clear of it (no contact force yet: the wrench is the gripper's
+// alone), and the grasp, the lift and the wrench then are those of a world that never lets it
+// sleep; the released block sleeps again where it came to rest.
+struct SleepRun {
+  bool asleep_before = false;
+  double wake_s = -1.0;
+  double wrench_error_at_wake_N = 0.0;
+  Eigen::Isometry3d T_pads_block = Eigen::Isometry3d::Identity();
+  Vector6d held_wrench = Vector6d::Zero();
+  bool asleep_after_release = false;
+  double rest_height_m = 0.0;  // block centre above the table after the release
+};
+
+SleepRun grasp_lift_release(bool sleep) {
+  WorldParams p = WorldParams::defaults();
+  p.sleep_resting_payloads = sleep;
+  p.payload.start = PayloadStart::kOnTable;
+  p.payload.com_offset_block_m = Eigen::Vector3d(-0.060, 0.0, 0.0);
+  const Eigen::Vector2d xy(0.0, 0.68);
+  p.payload.table_position_base_m = Eigen::Vector3d(xy.x(), xy.y(), 0.0);
+  const double grasp_z = p.table_top_z_m + 0.5 * p.payload.size_m.z();
+  p.start_tcp_position_base_m = Eigen::Vector3d(xy.x(), xy.y(), grasp_z + 0.100);
+  World world(p);
+  SleepRun r;
+  // the first wake: the time and the force error against the gripper alone
+  auto run = [&](double seconds) {
+    for (int i = 0; i < static_cast<int>(std::lround(seconds / kControlPeriodS)); ++i) {
+      const bool was_asleep = world.payload_asleep(0);
+      world.step_control();
+      if (was_asleep && !world.payload_asleep(0) && r.wake_s < 0.0) {
+        r.wake_s = world.time_s();
+        r.wrench_error_at_wake_N =
+            (world.wrench_sensor() - analytic_static_wrench(world, false)).head<3>().norm();
+      }
+    }
+  };
+  run(1.5);
+  r.asleep_before = world.payload_asleep(0);
+  Vector6d down = Vector6d::Zero();
+  down[2] = -0.05;
+  world.set_speedl(down, 1.0);
+  run(2.0);
+  world.set_speedl(Vector6d::Zero(), 1.0);
+  run(0.3);
+  world.set_gripper(true);
+  run(0.8);
+  Vector6d up = Vector6d::Zero();
+  up[2] = 0.05;
+  world.set_speedl(up, 1.0);
+  run(0.6);
+  world.set_speedl(Vector6d::Zero(), 1.0);
+  run(0.3);
+  r.T_pads_block = world.payload_truth().T_pads_block;
+  r.held_wrench = world.wrench_sensor();
+  // back down onto the table and let go
+  world.set_speedl(-up, 1.0);
+  run(0.6);
+  world.set_speedl(Vector6d::Zero(), 1.0);
+  run(0.3);
+  world.set_gripper(false);
+  run(0.5);
+  world.set_speedl(up, 1.0);
+  run(2.0);
+  world.set_speedl(Vector6d::Zero(), 1.0);
+  run(1.5);
+  r.asleep_after_release = world.payload_asleep(0);
+  r.rest_height_m = world.payload_truth().T_base_block.translation().z() - p.table_top_z_m;
+  return r;
+}
+
+TEST(BulletWorld, RestingPayloadSleepsAndWakesBeforeThePadsTouch) {
+  const SleepRun awake = grasp_lift_release(false);
+  const SleepRun sleep = grasp_lift_release(true);
+  const Eigen::Isometry3d d = awake.T_pads_block.inverse() * sleep.T_pads_block;
+  const double shift_m = d.translation().norm();
+  const double turn_rad = Eigen::AngleAxisd(d.rotation()).angle();
+  const double wrench_diff_N = (sleep.held_wrench - awake.held_wrench).head<3>().norm();
+  std::printf(
+      "sleep: woke at %.3f s (wrench error %.1e N); held block vs never asleep: %.2e mm, %.2e "
+      "deg, wrench %.2e N; after release asleep %d at %.2f mm\n",
+      sleep.wake_s, sleep.wrench_error_at_wake_N, shift_m * 1e3, turn_rad * 180.0 / robot::kPi,
+      wrench_diff_N, sleep.asleep_after_release ? 1 : 0, sleep.rest_height_m * 1e3);
+  EXPECT_FALSE(awake.asleep_before);
+  EXPECT_TRUE(sleep.asleep_before);
+  EXPECT_GT(sleep.wake_s, 1.5);
+  EXPECT_LT(sleep.wrench_error_at_wake_N, 2e-5);  // no pad contact yet
+  // measured: 0.28 um, 0.001 deg, 3.6e-8 N (the wake reorders nothing but the block's contact
+  // rows' warm start); bounds about 3x
+  EXPECT_LT(shift_m, 1e-6);
+  EXPECT_LT(turn_rad, 0.003 * robot::kPi / 180.0);
+  EXPECT_LT(wrench_diff_N, 1e-7);
+  EXPECT_TRUE(sleep.asleep_after_release);
+  EXPECT_FALSE(awake.asleep_after_release);
+  EXPECT_NEAR(sleep.rest_height_m, 0.5 * WorldParams::defaults().payload.size_m.z(), 1e-3);
+  EXPECT_NEAR(sleep.rest_height_m, awake.rest_height_m, 1e-4);
+}
+
 // One world per thread: two worlds stepped concurrently give exactly what they give alone (no
 // process-wide Bullet state leaks between them).
 TEST(BulletWorld, ConcurrentWorldsMatchSequentialRuns) {

@@ -63,6 +63,13 @@ constexpr double kRestRotation = 0.01;
 constexpr double kRestWindow = 0.5;
 constexpr double kRestSpeed = 5e-3;
 constexpr double kRestAngularSpeed = 0.05;
+// Sleep of a resting payload: below these speeds [m/s], [rad/s] for kSleepTime [s] with no
+// movable collider's bounding box within kWakeDistance [m] of its own;
+// it wakes when one comes that close.
+constexpr double kSleepSpeed = 1e-3;
+constexpr double kSleepAngularSpeed = 5e-3;
+constexpr double kSleepTime = 1.0;
+constexpr double kWakeDistance = 0.01;
 // touching within [m]
 constexpr double kTouchDistance = 1e-3;
 // The gear constraint's impulse bound is generous; its drift correction is gentle.
@@ -319,6 +326,9 @@ struct World::Impl {
     Eigen::Isometry3d rest_snapshot_older = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d rest_snapshot_newer = Eigen::Isometry3d::Identity();
     int rest_snapshots = 0;
+    Eigen::Vector3d inertia_diag_kg_m2 = Eigen::Vector3d::Zero();  // principal, about the CoM
+    double still_s = 0.0;  // how long it has been below the sleep speeds
+    bool asleep = false;   // a static object until woken (see sleep_step)
   };
   double next_rest_snapshot_s = kRestWindow;
   std::vector<Payload> payloads;
@@ -849,6 +859,7 @@ void World::step_physics() {
   m.update_kinematics();
   update_wrench(dt);
   grasp_creep_step(dt);
+  sleep_step(dt);
   time_s_ += dt;
 }
 
@@ -1076,6 +1087,7 @@ int World::add_payload(const PayloadSpec& spec_in) {
   principal_axes(I_com, R, diag);
   Impl::Payload payload;
   payload.spec = spec;
+  payload.inertia_diag_kg_m2 = diag;
   payload.T_block_com.linear() = R;
   payload.T_block_com.translation() = c;
 
@@ -1130,12 +1142,18 @@ PayloadTruth World::payload_truth(int id) const {
   t.com_offset_block_m = p.T_block_com.translation();
   const Eigen::Matrix3d R_block_com = p.T_block_com.linear();
   t.inertia_com_block_kg_m2 =
-      R_block_com * to_eigen(p.body->getLocalInertia()).asDiagonal() * R_block_com.transpose();
+      R_block_com * p.inertia_diag_kg_m2.asDiagonal() * R_block_com.transpose();
   return t;
 }
 
 double World::creep_angle_rad() const {
   return impl_->creep_angle_rad;
+}
+
+bool World::payload_asleep(int id) const {
+  const Impl& m = *impl_;
+  return id >= 0 && id < static_cast<int>(m.payloads.size()) &&
+         m.payloads[static_cast<std::size_t>(id)].asleep;
 }
 
 int World::held_payload() const {
@@ -1335,6 +1353,66 @@ void World::grasp_creep_step(double dt_s) {
     }
   }
   m.creep_angle_rad += std::abs(angle);
+}
+
+void World::sleep_step(double dt_s) {
+  Impl& m = *impl_;
+  if (!params_.sleep_resting_payloads) return;
+  // Whether a collider that moves and collides with payloads has its bounding box within
+  // kWakeDistance of the payload's (sleeping payloads, the table and the bar are static and do
+  // not count). The shapes' own boxes, not the broadphase's (grown by 2 cm each).
+  auto box_of = [](const btCollisionObject& object, btVector3& lo, btVector3& hi) {
+    object.getCollisionShape()->getAabb(object.getWorldTransform(), lo, hi);
+  };
+  auto movable_collider_near = [&](const btRigidBody& body) {
+    const btBroadphaseProxy* self = body.getBroadphaseHandle();
+    btVector3 lo, hi;
+    box_of(body, lo, hi);
+    const btVector3 grow(kWakeDistance, kWakeDistance, kWakeDistance);
+    lo -= grow;
+    hi += grow;
+    const btCollisionObjectArray& objects = m.world->getCollisionObjectArray();
+    for (int i = 0; i < objects.size(); ++i) {
+      const btCollisionObject* other = objects[i];
+      if (other == &body || other->isStaticObject()) continue;
+      const btBroadphaseProxy* proxy = other->getBroadphaseHandle();
+      if ((proxy->m_collisionFilterGroup & self->m_collisionFilterMask) == 0 ||
+          (self->m_collisionFilterGroup & proxy->m_collisionFilterMask) == 0) {
+        continue;
+      }
+      btVector3 other_lo, other_hi;
+      box_of(*other, other_lo, other_hi);
+      if (TestAabbAgainstAabb2(lo, hi, other_lo, other_hi)) return true;
+    }
+    return false;
+  };
+  for (Impl::Payload& p : m.payloads) {
+    btRigidBody& body = *p.body;
+    const bool near = movable_collider_near(body);
+    if (p.asleep) {
+      if (!near) continue;
+      // wake: dynamic again, at rest; its contacts kept their points and impulses
+      body.setMassProps(p.spec.mass_kg, to_bt(p.inertia_diag_kg_m2));
+      body.updateInertiaTensor();
+      body.forceActivationState(DISABLE_DEACTIVATION);
+      p.asleep = false;
+      p.still_s = 0.0;
+      continue;
+    }
+    const bool still = body.getLinearVelocity().length() < kSleepSpeed &&
+                       body.getAngularVelocity().length() < kSleepAngularSpeed;
+    p.still_s = still && !near ? p.still_s + dt_s : 0.0;
+    if (p.still_s < kSleepTime) continue;
+    // sleep: only gravity and its supports act on it, so it would stay where it is; as a static
+    // object the solver and the integrator skip it (its contacts with the supports are kept, so
+    // resting_on_support still sees them)
+    body.setLinearVelocity(btVector3(0.0, 0.0, 0.0));
+    body.setAngularVelocity(btVector3(0.0, 0.0, 0.0));
+    body.setMassProps(0.0, btVector3(0.0, 0.0, 0.0));
+    body.updateInertiaTensor();
+    body.forceActivationState(ISLAND_SLEEPING);
+    p.asleep = true;
+  }
 }
 
 std::vector<MassPoint> World::gripper_mass_points() const {

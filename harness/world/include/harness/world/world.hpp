@@ -152,6 +152,8 @@ class World {
   int payload_count() const;
   /// ground truth of payload `id`; zeros for an id out of range
   PayloadTruth payload_truth(int id) const;
+  /// whether payload `id` sleeps (WorldParams::sleep_resting_payloads); false out of range
+  bool payload_asleep(int id) const;
   /// id of the payload that touches both pads with more than 1 N each in the last physics step
   /// (the first such id), or -1
   int held_payload() const;
@@ -176,6 +178,9 @@ class World {
   void servo_step(double dt_s);
   void update_wrench(double dt_s);
   void grasp_creep_step(double dt_s);
+  /// Puts a payload to sleep that rests with nothing movable near it, wakes it when something
+  /// comes near (WorldParams::sleep_resting_payloads).
+  void sleep_step(double dt_s);
 
   WorldParams params_;
   std::unique_ptr<Impl> impl_;

@@ -120,6 +120,12 @@ struct WorldParams {
   double creep_onset_load_ratio = 0.75;
   /// cap of the creep rate [rad/s]
   double creep_max_rate_rad_per_s = 0.5;
+  /// A payload that has rested for 1 s (below 1 mm/s and 5 mrad/s) with no movable collider
+  /// (pad, arm link, awake payload) within 1 cm of its bounding box sleeps: it becomes a static
+  /// object, which the solver and the integrator skip, until one comes that near. Nothing but
+  /// gravity and its supports acts on it then, so it would have stayed where it is. A block
+  /// waiting on the table costs the step about as much as the rest of the scene without it.
+  bool sleep_resting_payloads = true;
   /// object-table and object-bar friction coefficient
   double table_friction = 0.5;
 
@@ -201,6 +207,7 @@ void visit(V& v, WorldParams& p) {
   v("creep_rate_gain_rad_per_s", p.creep_rate_gain_rad_per_s, kNonNegative);
   v("creep_onset_load_ratio", p.creep_onset_load_ratio, fields::from_below(0.0, 1.0, "[0, 1)"));
   v("creep_max_rate_rad_per_s", p.creep_max_rate_rad_per_s, kPositive);
+  v("sleep_resting_payloads", p.sleep_resting_payloads);
   v("table_friction", p.table_friction, fields::range(0.0, 10.0, "0..10"));
   v("joint_speed_max_rad_s", p.joint_speed_max_rad_s, kPositive);
   v("joint_accel_max_rad_s2", p.joint_accel_max_rad_s2, kPositive);
