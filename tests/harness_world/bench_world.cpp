@@ -1,5 +1,6 @@
 // Speed of the Bullet world on one core: physics steps per second and real-time factor for
-// (a) the bare arm, (b) arm and gripper, (c) a gripped off-centre payload in transport, at the
+// (a) the bare arm, (b) arm and gripper, (b2) the same with a block resting on the table (a
+// trial's free phases), (c) a gripped off-centre payload in transport, at the
 // 1 ms / 50-iteration baseline and at 2 ms / 40 iterations with articulated warm starting, in
 // both arm modes. Runs are interleaved across configurations (so drift of a shared machine hits
 // all alike) and the median of the runs is printed, with the payload's slip in the pads over the
@@ -31,6 +32,7 @@ enum class Scene { kArm, kArmGripper, kResting, kTransport };
 struct Config {
   Scene scene;
   bool defaults;  // WorldParams::defaults() as shipped; the four fields below unused
+  bool sleep;     // WorldParams::sleep_resting_payloads
   ArmMode mode;
   double dt_s;
   int iterations;
@@ -49,6 +51,7 @@ WorldParams params_for(const Config& c) {
     p.solver_iterations = c.iterations;
     p.articulated_warm_starting = c.warm_starting;
   }
+  p.sleep_resting_payloads = c.sleep;
   p.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.50, 0.25);
   p.gripper_enabled = c.scene != Scene::kArm;
   if (c.scene == Scene::kResting) {
@@ -92,7 +95,7 @@ void run_once(Config& c, double seconds) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   c.steps_per_s.push_back(static_cast<double>(ticks * steps_per_tick) / wall_s);
   c.real_time_factor.push_back(seconds / wall_s);
-  if (world.has_payload()) {
+  if (c.scene == Scene::kTransport) {  // the block in the pads (b2's rests on the table)
     c.slip_m = std::max(c.slip_m, (world.payload_truth().T_pads_block.translation() - p0).norm());
   }
 }
@@ -114,7 +117,7 @@ int main(int argc, char** argv) {
     const char* name;
   } scenes[] = {{Scene::kArm, "(a) arm"},
                 {Scene::kArmGripper, "(b) arm + gripper"},
-                {Scene::kResting, "(b2) arm + gripper, block resting on the table"},
+                {Scene::kResting, "(b2) arm + gripper, block on the table"},
                 {Scene::kTransport, "(c) gripped payload, transport"}};
   const struct {
     ArmMode mode;
@@ -129,6 +132,7 @@ int main(int argc, char** argv) {
   for (const auto& s : scenes) {
     configs.push_back({s.scene,
                        true,
+                       true,
                        ArmMode::kKinematic,
                        0.0,
                        0,
@@ -137,10 +141,16 @@ int main(int argc, char** argv) {
                        {},
                        {},
                        0.0});
+    if (s.scene == Scene::kResting) {  // the same without the resting block's sleep
+      configs.push_back(configs.back());
+      configs.back().sleep = false;
+      configs.back().label = std::string(s.name) + " | defaults, no sleep";
+    }
     for (const auto& m : modes) {
       for (const auto& st : settings) {
         configs.push_back({s.scene,
                            false,
+                           true,
                            m.mode,
                            st.dt_s,
                            st.iterations,
