@@ -648,9 +648,9 @@ WorldParams no_creep(int iterations) {
 }
 
 // Grasp and slip: the simulated gross-slip threshold (smallest mu that holds an off-centre 1 kg
-// block to < 1 deg over 1 s, creep law off) lies within 20 % of the pad friction model
-// (uniform-pressure pads, elliptic limit surface) at three loads, and moves < 25 % when the solver
-// iterations go from 40 to 200.
+// block to < 1 deg over 1 s, creep law off) lies within 5 % of the pad friction model
+// (uniform-pressure pads, elliptic limit surface) at three loads, and moves < 5 % when the solver
+// iterations go from 40 to 200 (measured: within 3.1 % and -3.1 %).
 TEST(BulletWorld, GraspSlipThresholdMatchesPadFrictionModel) {
   struct Load {
     double lever_m, grip_N;
@@ -661,14 +661,14 @@ TEST(BulletWorld, GraspSlipThresholdMatchesPadFrictionModel) {
         stick_threshold(no_creep(40), load.lever_m, load.grip_N, 0.5 * model, 1.5 * model, 6);
     std::printf("slip threshold %2.0f mm / %3.0f N: sim %.3f, model %.3f (%+.1f %%)\n",
                 load.lever_m * 1e3, load.grip_N, sim, model, 100.0 * (sim / model - 1.0));
-    EXPECT_LT(std::abs(sim / model - 1.0), 0.2);
+    EXPECT_LT(std::abs(sim / model - 1.0), 0.05);
   }
   const double model = model_slip_mu(0.080, 100.0);
   const double sim40 = stick_threshold(no_creep(40), 0.080, 100.0, 0.5 * model, 1.5 * model, 6);
   const double sim200 = stick_threshold(no_creep(200), 0.080, 100.0, 0.5 * model, 1.5 * model, 6);
   std::printf("slip threshold 80 mm / 100 N: %.3f at 40 iterations, %.3f at 200 (%+.1f %%)\n",
               sim40, sim200, 100.0 * (sim200 / sim40 - 1.0));
-  EXPECT_LT(std::abs(sim200 / sim40 - 1.0), 0.25);
+  EXPECT_LT(std::abs(sim200 / sim40 - 1.0), 0.05);
 }
 
 // Creep rate [rad/s] of the 80 mm / 100 N hold at pad friction mu over 2 s (after 0.1 s of
@@ -703,9 +703,9 @@ double creep_rate_rad_per_s(double mu, int iterations, Eigen::Vector2d* wrench_e
 }
 
 // Inside the band between gross slip (model mu_slip) and the creep onset (mu_slip / lambda_0)
-// the measured rotation rate rises monotonically as friction falls, follows the creep law, and
-// changes < 25 % with 5 times the solver iterations (the creep is the model's, not unconverged
-// friction).
+// the measured rotation rate rises monotonically as friction falls, follows the creep law within
+// 6 %, and changes < 5 % with 5 times the solver iterations (the creep is the model's, not
+// unconverged friction; measured: 3.8 % below the law at most, 1.7 % with 200 iterations).
 TEST(BulletWorld, CreepRateRisesAsFrictionFallsAndIgnoresIterations) {
   const WorldParams d = WorldParams::defaults();
   const double mu_slip = model_slip_mu(0.080, 100.0);
@@ -724,8 +724,8 @@ TEST(BulletWorld, CreepRateRisesAsFrictionFallsAndIgnoresIterations) {
         mu, lambda, rate40 * 180.0 / robot::kPi, rate200 * 180.0 / robot::kPi,
         100.0 * (rate200 / rate40 - 1.0), law * 180.0 / robot::kPi);
     EXPECT_GT(rate40, 1.2 * previous) << mu;
-    EXPECT_LT(std::abs(rate200 / rate40 - 1.0), 0.25) << mu;
-    EXPECT_LT(std::abs(rate40 / law - 1.0), 0.3) << mu;
+    EXPECT_LT(std::abs(rate200 / rate40 - 1.0), 0.05) << mu;
+    EXPECT_LT(std::abs(rate40 / law - 1.0), 0.06) << mu;
     // the creeping payload's pose shows in the wrench (contact impulses + Newton-Euler)
     std::printf(
         "  wrench vs static analytic of the creeping pose: |f| err %.2e N, |tau| err %.2e "
@@ -961,15 +961,141 @@ TEST(BulletWorld, RestingPayloadSleepsAndWakesBeforeThePadsTouch) {
   EXPECT_TRUE(sleep.asleep_before);
   EXPECT_GT(sleep.wake_s, 1.5);
   EXPECT_LT(sleep.wrench_error_at_wake_N, 2e-5);  // no pad contact yet
-  // measured: 0.28 um, 0.001 deg, 3.6e-8 N (the wake reorders nothing but the block's contact
-  // rows' warm start); bounds about 3x
-  EXPECT_LT(shift_m, 1e-6);
-  EXPECT_LT(turn_rad, 0.003 * robot::kPi / 180.0);
-  EXPECT_LT(wrench_diff_N, 1e-7);
+  // measured: 0.23 nm, 6.7e-7 deg, 0 N (both carried rigidly by then; the woken block's
+  // contact rows lose their order, not their warm start); bounds about 4x
+  EXPECT_LT(shift_m, 1e-9);
+  EXPECT_LT(turn_rad, 3e-6 * robot::kPi / 180.0);
+  EXPECT_LT(wrench_diff_N, 1e-9);
   EXPECT_TRUE(sleep.asleep_after_release);
   EXPECT_FALSE(awake.asleep_after_release);
   EXPECT_NEAR(sleep.rest_height_m, 0.5 * WorldParams::defaults().payload.size_m.z(), 1e-3);
   EXPECT_NEAR(sleep.rest_height_m, awake.rest_height_m, 1e-4);
+}
+
+// Contact-state switching (WorldParams::grasp_stick_switching): the gripped 85 mm off-centre
+// block carried in legs of speed_m_s along base axis `axis`, ramped at accel_m_s2, turning the
+// direction every 0.5 s, with the rigid carriage and without it.
+struct CarriedRun {
+  std::vector<Vector6d> wrench;  // per control period
+  double turn_rad = 0.0;         // in the pads over the run
+  double rigid_share = 0.0;      // of the control periods
+  int hand_backs = 0;            // rigid -> contacts
+};
+
+CarriedRun carried_transport(bool switching, double mu, int axis, double speed_m_s,
+                             double accel_m_s2, double seconds) {
+  WorldParams p = WorldParams::defaults();
+  p.grasp_stick_switching = switching;
+  p.pad_friction = mu;
+  p.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.50, 0.25);
+  p.payload.start = PayloadStart::kInGripper;
+  p.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
+  World world(p);
+  for (int i = 0; i < 150; ++i) world.step_control();  // close, settle
+  CarriedRun r;
+  const Eigen::Matrix3d R0 = world.payload_truth().T_pads_block.linear();
+  const int ticks = static_cast<int>(std::lround(seconds / kControlPeriodS));
+  int rigid = 0;
+  bool was_rigid = world.grasp_rigid();
+  for (int i = 0; i < ticks; ++i) {
+    Vector6d twist = Vector6d::Zero();
+    twist[axis] = (static_cast<int>(i * kControlPeriodS / 0.5) % 2 == 0) ? speed_m_s : -speed_m_s;
+    world.set_speedl(twist, accel_m_s2);
+    world.step_control();
+    r.wrench.push_back(world.wrench_sensor());
+    rigid += world.grasp_rigid() ? 1 : 0;
+    if (was_rigid && !world.grasp_rigid()) ++r.hand_backs;
+    was_rigid = world.grasp_rigid();
+  }
+  r.rigid_share = static_cast<double>(rigid) / ticks;
+  r.turn_rad =
+      Eigen::AngleAxisd(R0.transpose() * world.payload_truth().T_pads_block.linear()).angle();
+  return r;
+}
+
+// rms over the runs of the difference of force [N] and torque [N m]
+Eigen::Vector2d wrench_rms_difference(const CarriedRun& a, const CarriedRun& b) {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < a.wrench.size(); ++i) {
+    const Vector6d d = a.wrench[i] - b.wrench[i];
+    sum += Eigen::Vector2d(d.head<3>().squaredNorm(), d.tail<3>().squaredNorm());
+  }
+  return (sum / static_cast<double>(a.wrench.size())).cwiseSqrt();
+}
+
+TEST(BulletWorld, StickingGraspCarriedRigidlyGivesTheContactGraspsWrench) {
+  // mu 0.8: lambda about 0.45, rigid from the settle on; mu 0.55: about 0.65 at rest, the
+  // vertical legs' 4 m/s^2 push it past the creep onset, so the contacts take over and back
+  struct Case {
+    const char* name;
+    double mu;
+    int axis;
+    double speed, accel;
+  };
+  for (const Case& c : {Case{"mu 0.8, horizontal", 0.8, 0, 0.2, 2.0},
+                        Case{"mu 0.55, vertical", 0.55, 2, 0.15, 4.0}}) {
+    const CarriedRun contacts = carried_transport(false, c.mu, c.axis, c.speed, c.accel, 3.0);
+    const CarriedRun rigid = carried_transport(true, c.mu, c.axis, c.speed, c.accel, 3.0);
+    const Eigen::Vector2d rms = wrench_rms_difference(contacts, rigid);
+    std::printf(
+        "%s: rigid %.0f %% of the time, %d hand-backs; wrench rms difference %.2e N, %.2e N m; "
+        "turn in the pads %.4f deg (contacts only %.4f deg)\n",
+        c.name, 100.0 * rigid.rigid_share, rigid.hand_backs, rms.x(), rms.y(),
+        rigid.turn_rad * 180.0 / robot::kPi, contacts.turn_rad * 180.0 / robot::kPi);
+    EXPECT_EQ(contacts.rigid_share, 0.0);
+    // measured: 1.2e-3 N, 2.6e-4 N m at mu 0.8; 2.1e-2 N, 3.9e-3 N m at mu 0.55 (of 10-25 N
+    // and 0.8-1.2 N m); bounds about 2.5-3x
+    if (c.mu > 0.7) {
+      EXPECT_GT(rigid.rigid_share, 0.99);
+      EXPECT_LT(rms.x(), 4e-3);
+      EXPECT_LT(rms.y(), 1e-3);
+      EXPECT_LT(rigid.turn_rad, 1e-3 * robot::kPi / 180.0);
+    } else {
+      EXPECT_GT(rigid.rigid_share, 0.5);
+      EXPECT_LT(rigid.rigid_share, 0.99);
+      EXPECT_GE(rigid.hand_backs, 1);
+      EXPECT_LT(rms.x(), 0.05);
+      EXPECT_LT(rms.y(), 0.01);
+      // the creep above the onset happens in the contacts, the same in both (measured 5 %)
+      EXPECT_NEAR(rigid.turn_rad / contacts.turn_rad, 1.0, 0.15);
+    }
+  }
+}
+
+// Carried down onto the table at 5 cm/s, the block is handed back to its pad contacts while its
+// bounding box is still more than 1 mm above the table (the gap grows with the speed), then
+// lands on the table in contacts.
+TEST(BulletWorld, RigidGraspHandsBackBeforeThePayloadTouchesAnything) {
+  WorldParams p = WorldParams::defaults();
+  p.payload.start = PayloadStart::kInGripper;
+  p.payload.com_offset_block_m = Eigen::Vector3d(-0.060, 0.0, 0.0);
+  const double centre_z = p.table_top_z_m + 0.5 * p.payload.size_m.z();
+  p.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.68, centre_z + 0.030);
+  World world(p);
+  for (int i = 0; i < 150; ++i) world.step_control();
+  ASSERT_TRUE(world.grasp_rigid());
+  Vector6d down = Vector6d::Zero();
+  down[2] = -0.05;
+  world.set_speedl(down, 1.0);
+  double last_rigid_gap_m = -1.0;
+  bool touched_while_rigid = false;
+  for (int i = 0; i < 400; ++i) {  // 0.8 s: 30 mm down and 10 mm into the table's way
+    world.step_control();
+    const double gap_m = world.payload_truth().T_base_block.translation().z() -
+                         0.5 * p.payload.size_m.z() - p.table_top_z_m;
+    if (world.grasp_rigid()) {
+      last_rigid_gap_m = gap_m;
+      touched_while_rigid = touched_while_rigid || gap_m < 0.0;
+    }
+  }
+  const double rest_gap_m = world.payload_truth().T_base_block.translation().z() -
+                            0.5 * p.payload.size_m.z() - p.table_top_z_m;
+  std::printf("carried down: last rigid step %.2f mm above the table; after 0.8 s %.2f mm\n",
+              last_rigid_gap_m * 1e3, rest_gap_m * 1e3);
+  EXPECT_FALSE(touched_while_rigid);
+  EXPECT_GT(last_rigid_gap_m, 1e-3);
+  EXPECT_FALSE(world.grasp_rigid());
+  EXPECT_NEAR(rest_gap_m, 0.0, 1e-3);  // on the table: the pads slid on the block
 }
 
 // One world per thread: two worlds stepped concurrently give exactly what they give alone (no

@@ -68,8 +68,24 @@ constexpr double kRestAngularSpeed = 0.05;
 // it wakes when one comes that close.
 constexpr double kSleepSpeed = 1e-3;
 constexpr double kSleepAngularSpeed = 5e-3;
-constexpr double kSleepTime = 1.0;
+constexpr double kSleepTime = 0.5;
+// ... or for kSpawnSleepTime [s] when it has not moved since it was spawned at rest
+constexpr double kSpawnSleepTime = 0.05;
 constexpr double kWakeDistance = 0.01;
+// Sticking grasp: it switches to a rigid attachment once its load ratio has stayed below
+// kStickEnterShare x the creep onset for kStickSettleTime [s], with the pads still (below
+// kPadMovingSpeed), the payload moving with the gripper (below kSleepSpeed, kSleepAngularSpeed
+// relative to it) and no other collider near; contacts resume when the ratio
+// passes the creep onset, something comes near (kStickGap), or the gripper is commanded.
+constexpr double kStickEnterShare = 0.9;
+constexpr double kStickSettleTime = 0.05;
+// The carried payload's bounding box keeps kStickGap [m] plus its corners' way in
+// kStickLookahead [s] from every other collider's (else contacts).
+constexpr double kStickGap = 1e-3;
+constexpr double kStickLookahead = 0.02;
+// A kinematic arm link's collider this near a payload [m] puts the arm back in the Bullet world
+// (at 1 m/s the arm moves 2 mm a step).
+constexpr double kArmWakeGap = 0.05;
 // touching within [m]
 constexpr double kTouchDistance = 1e-3;
 // The gear constraint's impulse bound is generous; its drift correction is gentle.
@@ -90,9 +106,11 @@ btTransform to_bt(const Eigen::Isometry3d& T) {
   return btTransform(to_bt_quat(T.linear()), to_bt(T.translation()));
 }
 Eigen::Isometry3d to_eigen(const btTransform& T) {
-  const btQuaternion q = T.getRotation();
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  const btMatrix3x3& B = T.getBasis();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out.linear()(r, c) = B[r][c];
+  }
   out.translation() = to_eigen(T.getOrigin());
   return out;
 }
@@ -138,6 +156,23 @@ void require(bool ok, const std::string& field, double value, const std::string&
 }
 
 // One rigid body of the world as seen by the wrench computation.
+// The dispatcher skips the narrowphase of the stuck payload's pad pairs: their manifolds keep the
+// points and impulses they had when the grasp stuck (the payload does not move in the pads
+// meanwhile), and the contacts resume from them.
+class GraspDispatcher : public btCollisionDispatcher {
+ public:
+  using btCollisionDispatcher::btCollisionDispatcher;
+  const btCollisionObject* stuck = nullptr;
+  std::array<const btCollisionObject*, 2> pads{{nullptr, nullptr}};
+  bool needsCollision(const btCollisionObject* a, const btCollisionObject* b) override {
+    if (stuck && ((a == stuck && (b == pads[0] || b == pads[1])) ||
+                  (b == stuck && (a == pads[0] || a == pads[1])))) {
+      return false;
+    }
+    return btCollisionDispatcher::needsCollision(a, b);
+  }
+};
+
 struct BodyState {
   Eigen::Vector3d com_m = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_world_com = Eigen::Matrix3d::Identity();
@@ -216,7 +251,11 @@ struct MultiBodyView {
   }
   // CoM frame of a link in world, from the last update().
   Eigen::Isometry3d world_com_pose(int link) const {
-    return to_eigen(btTransform(world_to_local[link + 1].inverse(), local_origin[link + 1]));
+    const btQuaternion& q = world_to_local[link + 1];
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(q.w(), -q.x(), -q.y(), -q.z()).normalized().toRotationMatrix();
+    T.translation() = to_eigen(local_origin[link + 1]);
+    return T;
   }
   Eigen::Isometry3d world_body_pose(int link) const {
     return world_com_pose(link) *
@@ -305,13 +344,19 @@ struct World::Impl {
   double stroke_m = 0.0;  // pad face gap at q = 0
 
   std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
-  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<GraspDispatcher> dispatcher;
   std::unique_ptr<btBroadphaseInterface> broadphase;
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::vector<std::unique_ptr<btMultiBody>> multibodies;  // added to the world
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  // Kinematic arm: its colliders that payloads can touch, and whether the arm multibody is in
+  // the Bullet world. Out of it, Bullet spends nothing on it (articulated-body pass, integration,
+  // collider update); we pose its colliders. It is in whenever a payload is near one of them,
+  // so every contact with it is solved with a multibody Bullet has just stepped.
+  std::vector<btMultiBodyLinkCollider*> arm_colliders;
+  bool arm_in_world = true;
   std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
   std::array<btMultiBodyJointMotor*, robot::kNumJoints> arm_motors{};
   std::array<btMultiBodyJointMotor*, 2> pad_motors{};
@@ -328,6 +373,7 @@ struct World::Impl {
     int rest_snapshots = 0;
     Eigen::Vector3d inertia_diag_kg_m2 = Eigen::Vector3d::Zero();  // principal, about the CoM
     double still_s = 0.0;  // how long it has been below the sleep speeds
+    bool moved = false;    // ever above them, or near a movable collider, since it was spawned
     bool asleep = false;   // a static object until woken (see sleep_step)
   };
   double next_rest_snapshot_s = kRestWindow;
@@ -338,6 +384,26 @@ struct World::Impl {
   double pad_mean_radius_m = 0.0;  // rho_bar of the real (URDF) pad face
   int held_payload = -1;           // last physics step
   double creep_angle_rad = 0.0;    // total turned by the creep law
+
+  // Sticking grasp held as a rigid attachment (WorldParams::grasp_stick_switching): the payload
+  // is a static, non-responding object we move with the gripper base; its pad contacts keep
+  // their points and impulses (the warm start when they resume).
+  struct Stick {
+    bool active = false;
+    int payload = -1;
+    double settle_s = 0.0;                                     // below the entry ratio so far
+    Eigen::Isometry3d T_base_com = Eigen::Isometry3d::Identity();  // payload CoM in the base's
+    std::array<double, 2> pad_hold_m{{0.0, 0.0}};              // pad joint positions held
+    int flags = 0;                                             // the payload's collision flags
+    BodyState prev;                                            // payload before the step
+    Eigen::Vector3d force_N = Eigen::Vector3d::Zero();   // pads on the payload, last step
+    Eigen::Vector3d torque_com_Nm = Eigen::Vector3d::Zero();  // about its CoM
+    Eigen::Vector3d com_m = Eigen::Vector3d::Zero();          // its CoM at the step's start
+  } stick;
+  // the split gripper's base after place_split_gripper: CoM pose, velocity, angular velocity
+  Eigen::Isometry3d grip_base_pose = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d grip_base_v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d grip_base_omega = Eigen::Vector3d::Zero();
 
   MultiBodyView arm;
   MultiBodyView grip_own;
@@ -368,8 +434,33 @@ struct World::Impl {
   }
 
   void update_kinematics() {
-    arm.update();
+    if (arm_in_world) arm.update();
     if (split) grip->update();
+  }
+
+  // Kinematic arm: out of the Bullet world unless a payload is within kArmWakeGap of one of its
+  // colliders (called after the arm's pose for the step is set).
+  void update_arm_membership() {
+    bool near = false;
+    const btVector3 grow(kArmWakeGap, kArmWakeGap, kArmWakeGap);
+    for (const Payload& p : payloads) {
+      btVector3 lo, hi;
+      p.body->getCollisionShape()->getAabb(p.body->getWorldTransform(), lo, hi);
+      lo -= grow;
+      hi += grow;
+      for (const btMultiBodyLinkCollider* c : arm_colliders) {
+        btVector3 c_lo, c_hi;
+        c->getCollisionShape()->getAabb(c->getWorldTransform(), c_lo, c_hi);
+        near = near || TestAabbAgainstAabb2(lo, hi, c_lo, c_hi);
+      }
+    }
+    if (near == arm_in_world) return;
+    if (near) {
+      world->addMultiBody(arm.mb);
+    } else {
+      world->removeMultiBody(arm.mb);
+    }
+    arm_in_world = near;
   }
 
   // Split kinematic gripper: its base follows wrist 3 (pose and velocity), from arm's kinematics.
@@ -380,10 +471,116 @@ struct World::Impl {
     T_w3.translation() = w3.com_m;
     const Eigen::Isometry3d T_g = T_w3 * T_w3com_gripcom;
     btMultiBody& g = *grip->mb;
+    grip_base_pose = T_g;
+    grip_base_omega = w3.omega_rad_per_s;
+    grip_base_v = w3.v_m_per_s + w3.omega_rad_per_s.cross(T_g.translation() - w3.com_m);
     g.setBaseWorldTransform(to_bt(T_g));
-    g.setBaseOmega(to_bt(w3.omega_rad_per_s));
-    g.setBaseVel(to_bt(w3.v_m_per_s + w3.omega_rad_per_s.cross(T_g.translation() - w3.com_m)));
+    g.setBaseOmega(to_bt(grip_base_omega));
+    g.setBaseVel(to_bt(grip_base_v));
+    if (stick.active) place_stuck_payload();
   }
+
+  // The stuck payload where the gripper base carries it, moving with it.
+  void place_stuck_payload() {
+    btRigidBody& body = *payloads[static_cast<std::size_t>(stick.payload)].body;
+    const Eigen::Isometry3d T = grip_base_pose * stick.T_base_com;
+    const btTransform T_bt = to_bt(T);
+    body.setWorldTransform(T_bt);
+    body.setInterpolationWorldTransform(T_bt);
+    body.setCenterOfMassTransform(T_bt);
+    body.setLinearVelocity(
+        to_bt(grip_base_v + grip_base_omega.cross(T.translation() - grip_base_pose.translation())));
+    body.setAngularVelocity(to_bt(grip_base_omega));
+  }
+
+  BodyState payload_state(const btRigidBody& body) const {
+    BodyState s;
+    const Eigen::Isometry3d T = to_eigen(body.getWorldTransform());
+    s.com_m = T.translation();
+    s.R_world_com = T.linear();
+    s.v_m_per_s = to_eigen(body.getLinearVelocity());
+    s.omega_rad_per_s = to_eigen(body.getAngularVelocity());
+    return s;
+  }
+
+  // The gap a carried payload keeps to everything but the pads while its grasp is held rigidly:
+  // kStickGap plus the way its corners can go in kStickLookahead at its speed (other objects
+  // near a carried payload are at rest: the table, the bar, blocks waiting).
+  double stick_gap_m(const btRigidBody& body) const {
+    btVector3 lo, hi;
+    body.getCollisionShape()->getAabb(body.getWorldTransform(), lo, hi);
+    const double reach = 0.5 * (hi - lo).length();
+    const double speed = body.getLinearVelocity().length() + body.getAngularVelocity().length() * reach;
+    return kStickGap + speed * kStickLookahead;
+  }
+
+  // Whether a collider other than `body` itself (and, unless movable_only, the gripper's), that
+  // collides with payloads, has its bounding box within `gap_m` of the body's; movable_only:
+  // static ones (table, bar, sleeping payloads) do not count, the stuck payload does.
+  bool collider_near(const btRigidBody& body, bool movable_only, double gap_m) const {
+    auto box_of = [](const btCollisionObject& object, btVector3& lo, btVector3& hi) {
+      object.getCollisionShape()->getAabb(object.getWorldTransform(), lo, hi);
+    };
+    const btBroadphaseProxy* self = body.getBroadphaseHandle();
+    btVector3 lo, hi;
+    box_of(body, lo, hi);
+    const btVector3 grow(gap_m, gap_m, gap_m);
+    lo -= grow;
+    hi += grow;
+    const btCollisionObject* stuck =
+        stick.active ? payloads[static_cast<std::size_t>(stick.payload)].body.get() : nullptr;
+    const btCollisionObjectArray& objects = world->getCollisionObjectArray();
+    for (int i = 0; i < objects.size(); ++i) {
+      const btCollisionObject* other = objects[i];
+      if (other == &body) continue;
+      if (movable_only && other->isStaticObject() && other != stuck) continue;
+      if (!movable_only &&
+          std::find(gripper_objects.begin(), gripper_objects.end(), other) != gripper_objects.end()) {
+        continue;
+      }
+      const btBroadphaseProxy* proxy = other->getBroadphaseHandle();
+      if ((proxy->m_collisionFilterGroup & self->m_collisionFilterMask) == 0 ||
+          (self->m_collisionFilterGroup & proxy->m_collisionFilterMask) == 0) {
+        continue;
+      }
+      btVector3 other_lo, other_hi;
+      box_of(*other, other_lo, other_hi);
+      if (TestAabbAgainstAabb2(lo, hi, other_lo, other_hi)) return true;
+    }
+    return false;
+  }
+
+  // Rigid attachment of payload h: static (the solver skips it) and not responding (its pad
+  // contacts are tracked, not solved).
+  void stick_payload(int h) {
+    btRigidBody& body = *payloads[static_cast<std::size_t>(h)].body;
+    stick.active = true;
+    stick.payload = h;
+    const btMultiBody& g = *grip->mb;
+    grip_base_pose = to_eigen(g.getBaseWorldTransform());
+    stick.T_base_com = grip_base_pose.inverse() * to_eigen(body.getWorldTransform());
+    for (std::size_t p = 0; p < 2; ++p) stick.pad_hold_m[p] = g.getJointPos(pad_links[p]);
+    stick.prev = payload_state(body);
+    stick.flags = body.getCollisionFlags();
+    body.setMassProps(0.0, btVector3(0.0, 0.0, 0.0));
+    body.updateInertiaTensor();
+    body.setCollisionFlags(body.getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+    dispatcher->stuck = &body;
+    dispatcher->pads = {gripper_objects[1], gripper_objects[2]};
+  }
+
+  // Back to a dynamic payload in its pad contacts, moving as it moved with the gripper.
+  void release_stick() {
+    if (!stick.active) return;
+    Payload& p = payloads[static_cast<std::size_t>(stick.payload)];
+    p.body->setMassProps(p.spec.mass_kg, to_bt(p.inertia_diag_kg_m2));
+    p.body->updateInertiaTensor();
+    p.body->setCollisionFlags(stick.flags);
+    dispatcher->stuck = nullptr;
+    stick.active = false;
+    stick.settle_s = 0.0;
+  }
+
 };
 
 World::World(const WorldParams& params) : params_(params), impl_(std::make_unique<Impl>()) {
@@ -458,8 +655,13 @@ World::World(const WorldParams& params) : params_(params), impl_(std::make_uniqu
   const int arm_last_body = m.split ? gripper_body - 1 : n_bodies - 1;
 
   // Bullet world.
-  m.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
-  m.dispatcher = std::make_unique<btCollisionDispatcher>(m.collision_config.get());
+  // Pools sized for this scene (a dozen colliders); the defaults (4096 manifolds and
+  // algorithms) cost a trial several megabytes of zeroed memory. Bullet allocates beyond them.
+  btDefaultCollisionConstructionInfo pools;
+  pools.m_defaultMaxPersistentManifoldPoolSize = 64;
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = 64;
+  m.collision_config = std::make_unique<btDefaultCollisionConfiguration>(pools);
+  m.dispatcher = std::make_unique<GraspDispatcher>(m.collision_config.get());
   m.broadphase = std::make_unique<btDbvtBroadphase>();
   m.solver = std::make_unique<btMultiBodyConstraintSolver>();
   m.world = std::make_unique<btMultiBodyDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
@@ -468,6 +670,9 @@ World::World(const WorldParams& params) : params_(params), impl_(std::make_uniqu
   btContactSolverInfo& info = m.world->getSolverInfo();
   info.m_numIterations = params_.solver_iterations;
   if (params_.articulated_warm_starting) info.m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
+  // Bullet stops iterating when the largest squared impulse change of an iteration is below this
+  info.m_leastSquaresResidualThreshold =
+      params_.solver_tolerance_N_s * params_.solver_tolerance_N_s;
 
   // The arm multibody, world frame = UR base frame.
   const Eigen::Isometry3d T_world_root = m.tree.body_link_pose(kBaseLink).inverse();
@@ -645,6 +850,9 @@ World::World(const WorldParams& params) : params_(params), impl_(std::make_uniqu
       }
       if (link < 0 && !kinematic_body) mask = 0;  // the fixed base sits on the table
       m.world->addCollisionObject(collider.get(), kGroupArm, mask);
+      if (kinematic_body && &mb == m.arm.mb && (mask & kGroupPayload) != 0) {
+        m.arm_colliders.push_back(collider.get());
+      }
     }
     if (link < 0) {
       mb.setBaseCollider(collider.get());
@@ -770,6 +978,7 @@ void World::set_speedl(const Vector6d& twist_base, double accel_m_per_s2) {
 void World::set_gripper(bool close) {
   Impl& m = *impl_;
   if (!m.has_gripper || close == m.gripper_closing) return;
+  m.release_stick();
   m.gripper_closing = close;
   // Restart from where the pads are, so an opening gripper lets go at once.
   const btMultiBody& g = *m.grip->mb;
@@ -779,7 +988,9 @@ void World::set_gripper(bool close) {
 void World::set_gripper(bool close, double grip_force_N) {
   Impl& m = *impl_;
   if (m.has_gripper && std::isfinite(grip_force_N)) {
-    params_.grip_force_N = std::clamp(grip_force_N, 10.0, 125.0);
+    const double force = std::clamp(grip_force_N, 10.0, 125.0);
+    if (force != params_.grip_force_N) m.release_stick();
+    params_.grip_force_N = force;
     for (btMultiBodyJointMotor* motor : m.pad_motors) {
       motor->setMaxAppliedImpulse(params_.grip_force_N * params_.physics_dt_s);
     }
@@ -831,10 +1042,12 @@ void World::servo_step(double dt_s) {
       arm_mb.setJointPos(m.arm_links[j], q_setpoint_rad_[i]);
       arm_mb.setJointVel(m.arm_links[j], qd[i]);
     }
-    if (m.split) {
-      m.arm.update();
-      m.place_split_gripper();
+    m.arm.update();
+    if (!m.arm_in_world) {
+      arm_mb.updateCollisionObjectWorldTransforms(m.arm.world_to_local, m.arm.local_origin);
     }
+    if (m.split) m.place_split_gripper();
+    m.update_arm_membership();
   }
 
   if (!m.has_gripper) return;
@@ -845,8 +1058,13 @@ void World::servo_step(double dt_s) {
                                  params_.finger_speed_m_per_s * dt_s);
   m.pad_setpoint_speed_m_per_s = step / dt_s;
   for (std::size_t p = 0; p < 2; ++p) {
-    m.pad_motors[p]->setPositionTarget(m.pad_setpoint_m, 1.0);
-    m.pad_motors[p]->setVelocityTarget(m.pad_setpoint_speed_m_per_s, 1.0);
+    if (m.stick.active) {  // blocked by the payload: the pads stay where they stopped
+      m.pad_motors[p]->setPositionTarget(m.stick.pad_hold_m[p], 1.0);
+      m.pad_motors[p]->setVelocityTarget(0.0, 1.0);
+    } else {
+      m.pad_motors[p]->setPositionTarget(m.pad_setpoint_m, 1.0);
+      m.pad_motors[p]->setVelocityTarget(m.pad_setpoint_speed_m_per_s, 1.0);
+    }
   }
   m.pad_setpoint_m += step;
 }
@@ -929,11 +1147,40 @@ void World::update_wrench(double dt_s) {
     tau_on_gripper += tau_com + (before.com_m - origin).cross(f);
   }
   pad_normal_force_N_ = {0.0, 0.0};
+  const btCollisionObject* stuck = nullptr;
+  if (m.stick.active) {
+    // The stuck payload moves with the gripper: the pads' force on it is its rate of momentum
+    // change minus its weight (its pad contacts are not solved); it pushes back on the gripper.
+    const Impl::Payload& p = m.payloads[static_cast<std::size_t>(m.stick.payload)];
+    stuck = p.body.get();
+    const BodyState& before = m.stick.prev;
+    const BodyState now = m.payload_state(*p.body);
+    const double mass = p.spec.mass_kg;
+    const Eigen::Vector3d f = mass * ((now.v_m_per_s - before.v_m_per_s) / dt_s - g);
+    const Eigen::Matrix3d I_world =
+        before.R_world_com * p.inertia_diag_kg_m2.asDiagonal() * before.R_world_com.transpose();
+    const Eigen::Vector3d w = before.omega_rad_per_s;
+    const Eigen::Vector3d tau_com =
+        I_world * (now.omega_rad_per_s - w) / dt_s + w.cross(I_world * w);
+    f_on_gripper += f;  // the payload's wrench on the gripper is -(f, tau)
+    tau_on_gripper += tau_com + (before.com_m - origin).cross(f);
+    m.stick.force_N = f;
+    m.stick.torque_com_Nm = tau_com;
+    m.stick.com_m = before.com_m;
+    m.stick.prev = now;
+    // the pads squeeze with the grip force each, plus half the load along the closing axis
+    const Eigen::Vector3d axis = (m.grip->world_com_pose(m.pad_links[1]).translation() -
+                                  m.grip->world_com_pose(m.pad_links[0]).translation())
+                                     .normalized();
+    const double along = f.dot(axis);
+    pad_normal_force_N_ = {params_.grip_force_N + 0.5 * along, params_.grip_force_N - 0.5 * along};
+  }
   const int manifolds = m.dispatcher->getNumManifolds();
   for (int k = 0; k < manifolds; ++k) {
     const btPersistentManifold* manifold = m.dispatcher->getManifoldByIndexInternal(k);
     const btCollisionObject* a = manifold->getBody0();
     const btCollisionObject* b = manifold->getBody1();
+    if (stuck && (a == stuck || b == stuck)) continue;  // tracked, not solved
     const bool on_a =
         std::find(m.gripper_objects.begin(), m.gripper_objects.end(), a) != m.gripper_objects.end();
     const bool on_b =
@@ -1150,6 +1397,10 @@ double World::creep_angle_rad() const {
   return impl_->creep_angle_rad;
 }
 
+bool World::grasp_rigid() const {
+  return impl_->stick.active;
+}
+
 bool World::payload_asleep(int id) const {
   const Impl& m = *impl_;
   return id >= 0 && id < static_cast<int>(m.payloads.size()) &&
@@ -1248,6 +1499,33 @@ void World::grasp_creep_step(double dt_s) {
   if (axis.norm() < 1e-9) return;
   axis.normalize();  // closing axis, left to right
   const Eigen::Vector3d centre = 0.5 * (pad_c[0] + pad_c[1]);
+  // Load ratio of the grasp (the two pads' elliptic limit surface of the real pad,
+  // grasp_friction.hpp), from the summed loads, so how the solver shares them between the pads
+  // does not matter: lambda = sqrt((f / (mu N))^2 + (tau / (mu N rho_bar))^2), N = N_1 + N_2;
+  // -1 without a capacity.
+  const double mu = params_.pad_friction;
+  const double rho = m.pad_mean_radius_m;
+  const double lambda0 = params_.creep_onset_load_ratio;
+  auto load_ratio = [&](double n_sum, const Eigen::Vector3d& f, double tau) {
+    const double cap = mu * n_sum;
+    if (cap <= 0.0 || rho <= 0.0) return -1.0;
+    const double g_tau = tau / (cap * rho);
+    return std::sqrt(g_tau * g_tau + (f / cap).squaredNorm());
+  };
+  if (m.stick.active) {
+    // Rigidly carried: the pads' load from the payload's motion, the normal force the motors'
+    // squeeze. Below the creep onset the creep law is still, so nothing turns; above it, or with
+    // anything near, the contacts take over again.
+    m.held_payload = m.stick.payload;
+    const Eigen::Vector3d F = m.stick.force_N;
+    const double tau = (m.stick.torque_com_Nm + (m.stick.com_m - centre).cross(F)).dot(axis);
+    const double lambda = load_ratio(2.0 * params_.grip_force_N, F - F.dot(axis) * axis, tau);
+    const btRigidBody& body = *m.payloads[static_cast<std::size_t>(m.stick.payload)].body;
+    if (lambda < 0.0 || lambda > lambda0 || m.collider_near(body, false, m.stick_gap_m(body))) {
+      m.release_stick();
+    }
+    return;
+  }
   // Loads each pad puts on each payload: normal force, tangential force, torque about the
   // closing axis through the pads' midpoint; a payload touching both pads is held.
   const std::size_t n = m.payloads.size();
@@ -1298,21 +1576,39 @@ void World::grasp_creep_step(double dt_s) {
       break;
     }
   }
-  if (m.held_payload < 0 || params_.creep_rate_gain_rad_per_s <= 0.0) return;
+  if (m.held_payload < 0) {
+    m.stick.settle_s = 0.0;
+    return;
+  }
   const std::size_t h = static_cast<std::size_t>(m.held_payload);
-  // Load ratio of the grasp (the two pads' elliptic limit surface of the real pad,
-  // grasp_friction.hpp), from the summed loads, so how the solver shares them between the pads
-  // does not matter: lambda = sqrt((f / (mu N))^2 + (tau / (mu N rho_bar))^2), N = N_1 + N_2.
-  const double mu = params_.pad_friction;
-  const double rho = m.pad_mean_radius_m;
   const double n_sum = loads[h][0].N + loads[h][1].N;
   const double cap = mu * n_sum;
-  if (cap <= 0.0 || rho <= 0.0) return;
+  const double lambda =
+      load_ratio(n_sum, loads[h][0].f + loads[h][1].f, loads[h][0].tau + loads[h][1].tau);
+  if (lambda < 0.0) return;
+  if (params_.grasp_stick_switching && m.split) {
+    // A grasp that sticks with margin, settled: carried rigidly from here (Impl::Stick).
+    const btMultiBody& g = *m.grip->mb;
+    const btRigidBody& body = *m.payloads[h].body;
+    const Eigen::Vector3d c = to_eigen(body.getCenterOfMassPosition());
+    const Eigen::Vector3d v_rigid =
+        m.grip_base_v + m.grip_base_omega.cross(c - m.grip_base_pose.translation());
+    const bool settled =
+        m.gripper_closing && std::abs(g.getJointVel(m.pad_links[0])) < kPadMovingSpeed &&
+        std::abs(g.getJointVel(m.pad_links[1])) < kPadMovingSpeed &&
+        lambda < kStickEnterShare * lambda0 &&
+        (to_eigen(body.getLinearVelocity()) - v_rigid).norm() < kSleepSpeed &&
+        (to_eigen(body.getAngularVelocity()) - m.grip_base_omega).norm() < kSleepAngularSpeed &&
+        !m.collider_near(body, false, m.stick_gap_m(body));
+    m.stick.settle_s = settled ? m.stick.settle_s + dt_s : 0.0;
+    if (m.stick.settle_s >= kStickSettleTime) {
+      m.stick_payload(m.held_payload);
+      return;
+    }
+  }
+  if (params_.creep_rate_gain_rad_per_s <= 0.0 || lambda <= lambda0) return;
   const Eigen::Vector3d g_f = (loads[h][0].f + loads[h][1].f) / cap;
   const double g_tau = (loads[h][0].tau + loads[h][1].tau) / (cap * rho);
-  const double lambda = std::sqrt(g_tau * g_tau + g_f.squaredNorm());
-  const double lambda0 = params_.creep_onset_load_ratio;
-  if (lambda <= lambda0) return;
   const double rate = std::min(
       params_.creep_max_rate_rad_per_s,
       params_.creep_rate_gain_rad_per_s * (lambda - lambda0) / std::max(kCreepEps, 1.0 - lambda));
@@ -1358,37 +1654,13 @@ void World::grasp_creep_step(double dt_s) {
 void World::sleep_step(double dt_s) {
   Impl& m = *impl_;
   if (!params_.sleep_resting_payloads) return;
-  // Whether a collider that moves and collides with payloads has its bounding box within
-  // kWakeDistance of the payload's (sleeping payloads, the table and the bar are static and do
-  // not count). The shapes' own boxes, not the broadphase's (grown by 2 cm each).
-  auto box_of = [](const btCollisionObject& object, btVector3& lo, btVector3& hi) {
-    object.getCollisionShape()->getAabb(object.getWorldTransform(), lo, hi);
-  };
-  auto movable_collider_near = [&](const btRigidBody& body) {
-    const btBroadphaseProxy* self = body.getBroadphaseHandle();
-    btVector3 lo, hi;
-    box_of(body, lo, hi);
-    const btVector3 grow(kWakeDistance, kWakeDistance, kWakeDistance);
-    lo -= grow;
-    hi += grow;
-    const btCollisionObjectArray& objects = m.world->getCollisionObjectArray();
-    for (int i = 0; i < objects.size(); ++i) {
-      const btCollisionObject* other = objects[i];
-      if (other == &body || other->isStaticObject()) continue;
-      const btBroadphaseProxy* proxy = other->getBroadphaseHandle();
-      if ((proxy->m_collisionFilterGroup & self->m_collisionFilterMask) == 0 ||
-          (self->m_collisionFilterGroup & proxy->m_collisionFilterMask) == 0) {
-        continue;
-      }
-      btVector3 other_lo, other_hi;
-      box_of(*other, other_lo, other_hi);
-      if (TestAabbAgainstAabb2(lo, hi, other_lo, other_hi)) return true;
-    }
-    return false;
-  };
   for (Impl::Payload& p : m.payloads) {
     btRigidBody& body = *p.body;
-    const bool near = movable_collider_near(body);
+    if (m.stick.active && &body == m.payloads[static_cast<std::size_t>(m.stick.payload)].body.get()) {
+      p.still_s = 0.0;
+      continue;
+    }
+    const bool near = m.collider_near(body, true, kWakeDistance);
     if (p.asleep) {
       if (!near) continue;
       // wake: dynamic again, at rest; its contacts kept their points and impulses
@@ -1402,7 +1674,8 @@ void World::sleep_step(double dt_s) {
     const bool still = body.getLinearVelocity().length() < kSleepSpeed &&
                        body.getAngularVelocity().length() < kSleepAngularSpeed;
     p.still_s = still && !near ? p.still_s + dt_s : 0.0;
-    if (p.still_s < kSleepTime) continue;
+    if (p.still_s == 0.0) p.moved = true;
+    if (p.still_s < (p.moved ? kSleepTime : kSpawnSleepTime)) continue;
     // sleep: only gravity and its supports act on it, so it would stay where it is; as a static
     // object the solver and the integrator skip it (its contacts with the supports are kept, so
     // resting_on_support still sees them)

@@ -152,6 +152,9 @@ class World {
   int payload_count() const;
   /// ground truth of payload `id`; zeros for an id out of range
   PayloadTruth payload_truth(int id) const;
+  /// whether the held payload is carried rigidly, its grasp sticking with margin
+  /// (WorldParams::grasp_stick_switching)
+  bool grasp_rigid() const;
   /// whether payload `id` sleeps (WorldParams::sleep_resting_payloads); false out of range
   bool payload_asleep(int id) const;
   /// id of the payload that touches both pads with more than 1 N each in the last physics step

@@ -72,6 +72,9 @@ struct WorldParams {
   double control_period_s = 0.002;
   /// constraint-solver iterations per physics step
   int solver_iterations = 40;
+  /// the solver stops iterating early when no row's impulse changed by more than this in an
+  /// iteration (converged: 1e-8 N s is 5 uN at 2 ms); 0 runs all solver_iterations [N s]
+  double solver_tolerance_N_s = 1e-8;
   /// SOLVER_USE_ARTICULATED_WARMSTARTING: warm-starts multibody contact and motor rows
   bool articulated_warm_starting = true;
   /// gravitational acceleration [m/s^2], along -z of base
@@ -120,8 +123,19 @@ struct WorldParams {
   double creep_onset_load_ratio = 0.75;
   /// cap of the creep rate [rad/s]
   double creep_max_rate_rad_per_s = 0.5;
-  /// A payload that has rested for 1 s (below 1 mm/s and 5 mrad/s) with no movable collider
-  /// (pad, arm link, awake payload) within 1 cm of its bounding box sleeps: it becomes a static
+  /// Contact-state switching of a sticking grasp (kinematic arm only): once the held payload's
+  /// load ratio (the creep law's lambda) has stayed below 0.9 x creep_onset_load_ratio for 50 ms,
+  /// the pads still and the payload moving with them, and nothing but the pads within 1 cm of
+  /// it, the payload is carried rigidly by the gripper (its pad contacts tracked but not solved;
+  /// the pads hold where they stopped). Each step its load on the pads follows from its motion
+  /// (Newton-Euler) and gives lambda with the normal force the motors' squeeze, 2 grip_force_N;
+  /// the contacts resume, warm-started with their last impulses, when lambda passes the creep
+  /// onset, anything comes within 1 cm, or the gripper is commanded. Below the onset the creep
+  /// law turns nothing, so the grasp is the same; the solver's rows for eight pad contacts go.
+  bool grasp_stick_switching = true;
+  /// A payload that has rested for 0.5 s (below 1 mm/s and 5 mrad/s; 50 ms if it has not moved
+  /// since it was spawned at rest) with no movable collider (pad, arm link, awake payload)
+  /// within 1 cm of its bounding box sleeps: it becomes a static
   /// object, which the solver and the integrator skip, until one comes that near. Nothing but
   /// gravity and its supports acts on it then, so it would have stayed where it is. A block
   /// waiting on the table costs the step about as much as the rest of the scene without it.
@@ -198,6 +212,7 @@ void visit(V& v, WorldParams& p) {
   v("arm_mode", p.arm_mode);
   v("physics_dt_s", p.physics_dt_s, fields::above_up_to(0.0, 0.01, "a step in (0, 0.01] s"));
   v("solver_iterations", p.solver_iterations, fields::range(1, 10000, "1..10000"));
+  v("solver_tolerance_N_s", p.solver_tolerance_N_s, kNonNegative);
   v("articulated_warm_starting", p.articulated_warm_starting);
   v("gravity_m_per_s2", p.gravity_m_per_s2, kNonNegative);
   v("pad_contact_stiffness_N_per_m", p.pad_contact_stiffness_N_per_m, kPositive);
@@ -207,6 +222,7 @@ void visit(V& v, WorldParams& p) {
   v("creep_rate_gain_rad_per_s", p.creep_rate_gain_rad_per_s, kNonNegative);
   v("creep_onset_load_ratio", p.creep_onset_load_ratio, fields::from_below(0.0, 1.0, "[0, 1)"));
   v("creep_max_rate_rad_per_s", p.creep_max_rate_rad_per_s, kPositive);
+  v("grasp_stick_switching", p.grasp_stick_switching);
   v("sleep_resting_payloads", p.sleep_resting_payloads);
   v("table_friction", p.table_friction, fields::range(0.0, 10.0, "0..10"));
   v("joint_speed_max_rad_s", p.joint_speed_max_rad_s, kPositive);
