@@ -391,14 +391,14 @@ struct World::Impl {
   struct Stick {
     bool active = false;
     int payload = -1;
-    double settle_s = 0.0;                                     // below the entry ratio so far
+    double settle_s = 0.0;                                         // below the entry ratio so far
     Eigen::Isometry3d T_base_com = Eigen::Isometry3d::Identity();  // payload CoM in the base's
-    std::array<double, 2> pad_hold_m{{0.0, 0.0}};              // pad joint positions held
-    int flags = 0;                                             // the payload's collision flags
-    BodyState prev;                                            // payload before the step
-    Eigen::Vector3d force_N = Eigen::Vector3d::Zero();   // pads on the payload, last step
-    Eigen::Vector3d torque_com_Nm = Eigen::Vector3d::Zero();  // about its CoM
-    Eigen::Vector3d com_m = Eigen::Vector3d::Zero();          // its CoM at the step's start
+    std::array<double, 2> pad_hold_m{{0.0, 0.0}};                  // pad joint positions held
+    int flags = 0;                                                 // the payload's collision flags
+    BodyState prev;                                                // payload before the step
+    Eigen::Vector3d force_N = Eigen::Vector3d::Zero();             // pads on the payload, last step
+    Eigen::Vector3d torque_com_Nm = Eigen::Vector3d::Zero();       // about its CoM
+    Eigen::Vector3d com_m = Eigen::Vector3d::Zero();               // its CoM at the step's start
   } stick;
   // the split gripper's base after place_split_gripper: CoM pose, velocity, angular velocity
   Eigen::Isometry3d grip_base_pose = Eigen::Isometry3d::Identity();
@@ -510,7 +510,8 @@ struct World::Impl {
     btVector3 lo, hi;
     body.getCollisionShape()->getAabb(body.getWorldTransform(), lo, hi);
     const double reach = 0.5 * (hi - lo).length();
-    const double speed = body.getLinearVelocity().length() + body.getAngularVelocity().length() * reach;
+    const double speed =
+        body.getLinearVelocity().length() + body.getAngularVelocity().length() * reach;
     return kStickGap + speed * kStickLookahead;
   }
 
@@ -534,8 +535,8 @@ struct World::Impl {
       const btCollisionObject* other = objects[i];
       if (other == &body) continue;
       if (movable_only && other->isStaticObject() && other != stuck) continue;
-      if (!movable_only &&
-          std::find(gripper_objects.begin(), gripper_objects.end(), other) != gripper_objects.end()) {
+      if (!movable_only && std::find(gripper_objects.begin(), gripper_objects.end(), other) !=
+                               gripper_objects.end()) {
         continue;
       }
       const btBroadphaseProxy* proxy = other->getBroadphaseHandle();
@@ -580,7 +581,6 @@ struct World::Impl {
     stick.active = false;
     stick.settle_s = 0.0;
   }
-
 };
 
 World::World(const WorldParams& params) : params_(params), impl_(std::make_unique<Impl>()) {
@@ -1656,7 +1656,8 @@ void World::sleep_step(double dt_s) {
   if (!params_.sleep_resting_payloads) return;
   for (Impl::Payload& p : m.payloads) {
     btRigidBody& body = *p.body;
-    if (m.stick.active && &body == m.payloads[static_cast<std::size_t>(m.stick.payload)].body.get()) {
+    if (m.stick.active &&
+        &body == m.payloads[static_cast<std::size_t>(m.stick.payload)].body.get()) {
       p.still_s = 0.0;
       continue;
     }

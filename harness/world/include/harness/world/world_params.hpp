@@ -92,9 +92,9 @@ struct WorldParams {
   /// mu 0.21 where the real pad (grasp_friction.hpp, elliptic limit surface) needs 0.338.
   /// Calibrated: 0.62, fitted by scanning the scale (0.58 / 0.62 / 0.66 / 0.70) and pad friction
   /// (steps of 0.01-0.04) for the smallest mu that turns the block < 1 deg in a 1 s hold with the
-  /// creep law off, default physics. At 0.62 the simulated gross-slip threshold is 0.34-0.35 (model
-  /// 0.338) for 80 mm / 100 N, 0.21 (model 0.215) for 50 mm / 100 N, 0.54-0.58 (model 0.564)
-  /// for 80 mm / 60 N, and 0.33 with 200 solver iterations (tests/harness_world). The geometric
+  /// creep law off, default physics. At 0.62 the simulated gross-slip threshold is 0.338 (model
+  /// 0.338) for 80 mm / 100 N, 0.208 (model 0.215) for 50 mm / 100 N, 0.564 (model 0.564) for
+  /// 80 mm / 60 N, and 0.328 with 200 solver iterations (tests/harness_world). The geometric
   /// guess 1 / 1.86 = 0.534 overshoots (0.38-0.42).
   double pad_footprint_scale = 0.62;
   /// pad-object friction coefficient
