@@ -49,6 +49,7 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     trace_file = std::make_unique<trace::CsvFile>(trace_path, trace::trace_header());
   // Rows go out in blocks of whole rows: one write per 64 kB instead of one per row.
   std::string rows;
+  trace::TraceRowWriter row_writer;  // one per trace: fields that repeat are not formatted again
 
   const double dt = config.controller.safety.nominal_period_s;
   const long steps_per_control = std::lround(dt / sim.scene().physics_dt_s);
@@ -85,7 +86,7 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     was_held = tt.payload_held;
     metrics.add(out, world.tcp_pose_base().translation(), tt);
     if (trace_file) {
-      trace::append_trace_row(rows, {&in, &out, &tt, nullptr});
+      row_writer.append(rows, {&in, &out, &tt, nullptr});
       rows += '\n';
       if (rows.size() >= (1u << 16)) {
         trace_file->write_lines(rows);

@@ -89,7 +89,7 @@ bool TraceRecorder::drain() {
     // Blocks of up to 256 rows: large writes, and the ring frees up as they go out.
     for (int n = 0; n < 256 && tail != head; ++n, ++tail) {
       const TraceRecord& r = slots_[tail & mask_];
-      append_trace_row(block_, {&r.input, &r.output, nullptr, &r.robot});
+      row_writer_.append(block_, {&r.input, &r.output, nullptr, &r.robot});
       block_ += '\n';
       if (timings_) append_timings_row(timings_block_, r.stamp);
     }

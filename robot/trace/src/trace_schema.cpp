@@ -1,5 +1,7 @@
 #include "robot/trace/trace_schema.hpp"
 
+#include <cstring>
+
 #include "robot/trace/csv.hpp"
 
 namespace wabench::trace {
@@ -20,44 +22,53 @@ const char* const kTwist[] = {"vx_m_per_s",   "vy_m_per_s",   "vz_m_per_s",
                               "wx_rad_per_s", "wy_rad_per_s", "wz_rad_per_s"};
 const char* const kWrench[] = {"fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"};
 
-void number(Columns& c, std::string name, std::string description,
-            std::function<double(const Sample&)> get) {
+// The getters are the lambdas themselves (templates, not std::function), so a field costs one
+// indirect call: a trace formats about 1.8 million of them per trial.
+template <typename Get>
+void number(Columns& c, std::string name, std::string description, Get get) {
   c.push_back({std::move(name), std::move(description),
-               [get = std::move(get)](std::string& line, const Sample& s) {
-                 append_double(line, get(s));
+               [get](std::string& line, const Sample& s) { append_double(line, get(s)); },
+               [get](const Sample& s, double& v) {
+                 v = get(s);
+                 return true;
                }});
 }
 
 void integer(Columns& c, std::string name, std::string description,
              std::function<long long(const Sample&)> get) {
   c.push_back(
-      {std::move(name), std::move(description),
-       [get = std::move(get)](std::string& line, const Sample& s) { append_int(line, get(s)); }});
+      {std::move(name),
+       std::move(description),
+       [get = std::move(get)](std::string& line, const Sample& s) { append_int(line, get(s)); },
+       {}});
 }
 
 // A column present only when `present` holds; empty otherwise.
-void optional_number(Columns& c, std::string name, std::string description,
-                     std::function<bool(const Sample&)> present,
-                     std::function<double(const Sample&)> get) {
-  c.push_back(
-      {std::move(name), std::move(description),
-       [present = std::move(present), get = std::move(get)](std::string& line, const Sample& s) {
-         if (present(s)) append_double(line, get(s));
-       }});
+template <typename Present, typename Get>
+void optional_number(Columns& c, std::string name, std::string description, Present present,
+                     Get get) {
+  c.push_back({std::move(name), std::move(description),
+               [present, get](std::string& line, const Sample& s) {
+                 if (present(s)) append_double(line, get(s));
+               },
+               [present, get](const Sample& s, double& v) {
+                 if (!present(s)) return false;
+                 v = get(s);
+                 return true;
+               }});
 }
 
-template <int N>
+template <typename Get>
 void vector_of(Columns& c, const std::string& prefix, const char* const (&suffixes)[6],
-               const std::string& description,
-               std::function<Eigen::Matrix<double, N, 1>(const Sample&)> get) {
-  static_assert(N == 6, "six-component vectors");
-  for (int i = 0; i < N; ++i)
+               const std::string& description, Get get) {
+  for (int i = 0; i < 6; ++i)
     number(c, prefix + "_" + suffixes[i], description + " (" + suffixes[i] + ")",
            [get, i](const Sample& s) { return get(s)[i]; });
 }
 
+template <typename Get>
 void vec3(Columns& c, const std::string& prefix, const std::string& unit,
-          const std::string& description, std::function<Vec3(const Sample&)> get) {
+          const std::string& description, Get get) {
   for (int i = 0; i < 3; ++i)
     number(c, prefix + "_" + kXyz[i] + unit, description + " (" + kXyz[i] + ")",
            [get, i](const Sample& s) { return get(s)[i]; });
@@ -74,8 +85,10 @@ Columns build() {
   number(c, "timestamp_s", "robot timestamp of the input package [s]",
          [](const Sample& s) { return s.input->timestamp_s; });
   c.push_back(
-      {"phase", "task phase name (controller::phase_name)",
-       [](std::string& line, const Sample& s) { line += controller::phase_name(diag(s).phase); }});
+      {"phase",
+       "task phase name (controller::phase_name)",
+       [](std::string& line, const Sample& s) { line += controller::phase_name(diag(s).phase); },
+       {}});
   integer(c, "phase_id", "task phase number (controller::Phase)",
           [](const Sample& s) { return static_cast<long long>(diag(s).phase); });
   integer(c, "layer", "stacking layer n of eq. 18", [](const Sample& s) { return diag(s).layer; });
@@ -89,12 +102,12 @@ Columns build() {
     number(c, "qd" + std::to_string(j) + "_rad_per_s", "actual_qd joint " + std::to_string(j),
            [j](const Sample& s) { return s.input->qd_rad_per_s[j]; });
   }
-  vector_of<6>(c, "tcp", kPose, "actual_TCP_pose, base frame, rotation vector",
-               [](const Sample& s) { return s.input->tcp_pose_base; });
-  vector_of<6>(c, "tcp_speed", kTwist, "actual_TCP_speed, base frame",
-               [](const Sample& s) { return s.input->tcp_speed_base; });
-  vector_of<6>(c, "ft_raw", kWrench, "ft_raw_wrench as received, about the sensor origin",
-               [](const Sample& s) { return s.input->ft_raw_wrench; });
+  vector_of(c, "tcp", kPose, "actual_TCP_pose, base frame, rotation vector",
+            [](const Sample& s) { return s.input->tcp_pose_base; });
+  vector_of(c, "tcp_speed", kTwist, "actual_TCP_speed, base frame",
+            [](const Sample& s) { return s.input->tcp_speed_base; });
+  vector_of(c, "ft_raw", kWrench, "ft_raw_wrench as received, about the sensor origin",
+            [](const Sample& s) { return s.input->ft_raw_wrench; });
   vec3(c, "accel", "_m_per_s2", "tool accelerometer, specific force, sensor frame",
        [](const Sample& s) { return s.input->tool_accelerometer_m_per_s2; });
   number(c, "gripper_width_m", "finger opening [m]",
@@ -105,8 +118,8 @@ Columns build() {
           [](const Sample& s) { return s.input->gripper.object_detected ? 1 : 0; });
 
   // Controller output.
-  vector_of<6>(c, "cmd", kTwist, "speedl twist commanded, base frame",
-               [](const Sample& s) { return s.output->twist_base; });
+  vector_of(c, "cmd", kTwist, "speedl twist commanded, base frame",
+            [](const Sample& s) { return s.output->twist_base; });
   number(c, "cmd_accel_m_per_s2", "speedl acceleration argument",
          [](const Sample& s) { return s.output->accel_m_per_s2; });
   integer(c, "cmd_gripper_close", "gripper commanded closed (0/1)",
@@ -254,6 +267,31 @@ void append_trace_row(std::string& line, const TraceSample& sample) {
   for (std::size_t i = 0; i < columns.size(); ++i) {
     if (i > 0) line += ',';
     columns[i].append(line, sample);
+  }
+}
+
+void TraceRowWriter::append(std::string& line, const TraceSample& sample) {
+  const auto& columns = trace_columns();
+  fields_.resize(columns.size());
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i > 0) line += ',';
+    const TraceColumn& column = columns[i];
+    if (!column.number) {
+      column.append(line, sample);
+      continue;
+    }
+    double v = 0.0;
+    if (!column.number(sample, v)) continue;  // empty field
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &v, sizeof bits);
+    Field& f = fields_[i];
+    if (!f.valid || f.bits != bits) {
+      f.text.clear();
+      append_double(f.text, v);
+      f.bits = bits;
+      f.valid = true;
+    }
+    line += f.text;
   }
 }
 

@@ -117,6 +117,29 @@ TEST(TraceSchema, NamesAreUniqueAndRowsMatchTheHeader) {
   EXPECT_EQ(sim_fields[col("speed_scaling")], "0.5");
 }
 
+// The writer that keeps the last value's text gives the same bytes as append_trace_row, row by
+// row, while values change, repeat, return, switch sign at zero and columns come and go.
+TEST(TraceSchema, RowWriterWritesTheSameBytesAsAppendTraceRow) {
+  ctl::ControllerInput in;
+  ctl::ControllerOutput out;
+  tr::TraceTruth truth;
+  tr::RobotStatus robot;
+  tr::TraceRowWriter writer;
+  for (int k = 0; k < 8; ++k) {
+    in.timestamp_s = 0.002 * k;                          // changes every row
+    in.tcp_pose_base[0] = k < 4 ? 0.1 : 0.2;             // repeats, then changes
+    in.tcp_pose_base[1] = k % 2 == 0 ? 0.0 : -0.0;       // equal values, other text
+    out.diag.com_batch_m.x() = k == 5 ? 1e100 : -0.085;  // leaves and comes back
+    truth.payload_mass_kg = 1.0 + (k > 2 ? 0.5 : 0.0);
+    const bool sim = k % 3 != 1;  // truth columns present or empty
+    const tr::TraceSample sample{&in, &out, sim ? &truth : nullptr, k > 4 ? &robot : nullptr};
+    std::string expected, written;
+    tr::append_trace_row(expected, sample);
+    writer.append(written, sample);
+    EXPECT_EQ(written, expected) << "row " << k;
+  }
+}
+
 TEST(TraceSchema, EveryColumnIsDocumentedInResultsReadme) {
   std::ifstream in(WABENCH_RESULTS_DIR "/README.md");
   ASSERT_TRUE(in) << "results/README.md missing";

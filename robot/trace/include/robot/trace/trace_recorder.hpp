@@ -94,7 +94,8 @@ class TraceRecorder {
   bool stop_ = false;
   bool flush_requested_ = false;
   std::string error_;
-  std::string block_;  // writer thread only
+  std::string block_;          // writer thread only
+  TraceRowWriter row_writer_;  // writer thread only
   std::string timings_block_;
   std::thread writer_;
 };

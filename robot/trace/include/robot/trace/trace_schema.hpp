@@ -4,6 +4,7 @@
 /// Simulation-only ground truth and hardware-only robot status are columns too, left empty where
 /// a source has no value.
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -48,6 +49,8 @@ struct TraceColumn {
   std::string name;         ///< CSV header, unit as suffix
   std::string description;  ///< one line for results/README.md
   std::function<void(std::string&, const TraceSample&)> append;
+  /// numeric columns: their value, false where the field stays empty; unset for the others
+  std::function<bool(const TraceSample&, double&)> number;
 };
 
 /// Every column, in file order.
@@ -58,5 +61,21 @@ std::vector<std::string> trace_header();
 
 /// Appends one row (no newline) for sample.
 void append_trace_row(std::string& line, const TraceSample& sample);
+
+/// Appends rows as append_trace_row does, byte for byte, keeping each numeric field's last value
+/// and text: a value equal (bit for bit) to the row before's is not formatted again. About half
+/// of a trial's fields repeat from row to row. One writer per trace.
+class TraceRowWriter {
+ public:
+  void append(std::string& line, const TraceSample& sample);
+
+ private:
+  struct Field {
+    std::uint64_t bits = 0;
+    bool valid = false;
+    std::string text;
+  };
+  std::vector<Field> fields_;
+};
 
 }  // namespace wabench::trace
