@@ -3,14 +3,17 @@
 // throughput at several thread counts (bench), the virtual UR5e over RTDE (serve), the wrist
 // sensor's noise and drift from a still stretch of a trace (sensor-noise), and recorded runs:
 // their metrics (metrics), open-loop replay (replay) and simulated twin (twin).
+#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -36,6 +39,38 @@ using nlohmann::json;
 namespace {
 
 constexpr int kExitConfigError = 2;
+
+// SIGTERM (what SLURM sends on preemption, requeue and time limit) and SIGINT stop a sweep
+// between trials: the running trials finish and are written, the folder resumes with --resume,
+// and wabench exits with 128 + the signal (143, 130), as a shell reports a process it ended.
+std::atomic<bool> g_stop_requested{false};
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void request_stop(int signal_number) {
+  g_stop_signal = signal_number;
+  g_stop_requested.store(true);
+}
+
+void stop_on_signals() {
+  struct sigaction action {};
+  action.sa_handler = request_stop;
+  sigemptyset(&action.sa_mask);
+  for (const int signal_number : {SIGTERM, SIGINT}) sigaction(signal_number, &action, nullptr);
+}
+
+// After a stopped sweep: what happened and how to go on; the exit code.
+int report_stopped(const std::string& config_path, const std::string& out_dir,
+                   const std::string& shard, int trials, long ran, long pending) {
+  const int signal_number = g_stop_signal;
+  std::string same = shard == "1/1" ? "" : " --shard " + shard;
+  if (trials > 0) same += " --trials " + std::to_string(trials);
+  std::fprintf(stderr,
+               "wabench sweep: stopped by %s after %ld of the %ld trials left; every finished "
+               "trial is in %s. Continue with: wabench sweep %s --out %s --resume%s\n",
+               signal_number == SIGINT ? "SIGINT" : "SIGTERM", ran, pending, out_dir.c_str(),
+               config_path.c_str(), out_dir.c_str(), same.c_str());
+  return 128 + (signal_number == SIGINT ? SIGINT : SIGTERM);
+}
 
 // A planned trial's config, its seed the plan's.
 hs::TrialConfig planned_config(const hs::TrialPlan& plan) {
@@ -575,6 +610,8 @@ int main(int argc, char** argv) {
     hs::SweepOptions options;
     options.out_dir = out_dir;
     options.progress = true;
+    options.stop = &g_stop_requested;
+    stop_on_signals();
 
     hs::SweepSpec spec;
     json effective;
@@ -610,6 +647,10 @@ int main(int argc, char** argv) {
       options.threads = threads;
       options.resume = resume;
       const auto report = hs::run_replay_sweep(config, base_dir.empty() ? "." : base_dir, options);
+      if (report.stopped) {
+        return report_stopped(config_path, out_dir, shard, trials, report.ran,
+                              report.shard_trials - report.resumed);
+      }
       std::printf("%s: %ld replays run, %ld resumed, %.1f s wall on %d threads\n", out_dir.c_str(),
                   report.ran, report.resumed, report.wall_s, report.threads);
       if (!quiet) print_summary(out_dir);
@@ -627,6 +668,10 @@ int main(int argc, char** argv) {
     }
     const TrialRunner runner = trial_runner(spec);
     const auto report = hs::run_sweep(effective, spec, runner.columns, runner.trial, options);
+    if (report.stopped) {
+      return report_stopped(config_path, out_dir, shard, trials, report.ran,
+                            report.shard_trials - report.resumed);
+    }
     std::printf("%s: %ld trials run, %ld resumed, %.1f s wall, %.3f trials/s on %d threads\n",
                 out_dir.c_str(), report.ran, report.resumed, report.wall_s, report.trials_per_s,
                 report.threads);

@@ -8,6 +8,12 @@ add_test(NAME sweep_sigkill_resume
                  ${PROJECT_SOURCE_DIR}/sweeps/quick.json ${CMAKE_BINARY_DIR}/sigkill_resume)
 set_tests_properties(sweep_sigkill_resume PROPERTIES LABELS e2e RUN_SERIAL TRUE)
 
+# SIGTERM / SIGINT stop a sweep between trials with 143 / 130, whole rows kept, and it resumes.
+add_test(NAME sweep_sigterm_resume
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sigterm_resume.sh $<TARGET_FILE:wabench>
+                 ${PROJECT_SOURCE_DIR}/sweeps/quick.json ${CMAKE_BINARY_DIR}/sigterm_resume)
+set_tests_properties(sweep_sigterm_resume PROPERTIES LABELS e2e RUN_SERIAL TRUE)
+
 # One writer per run folder: a --resume while the sweep still runs is refused naming its pid.
 add_test(NAME sweep_two_writers_one_folder
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/two_writers.sh $<TARGET_FILE:wabench>

@@ -247,6 +247,7 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
       const std::lock_guard<std::mutex> lock(mutex);
       if (failure) continue;
     }
+    if (options.stop != nullptr && options.stop->load()) continue;  // no new trial
     try {
       const TrialPlan plan = plan_trial(spec, pending[i]);
       std::string trace_path;
@@ -289,6 +290,13 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
   report.threads = threads;
   report.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   report.trials_per_s = report.wall_s > 0.0 ? static_cast<double>(report.ran) / report.wall_s : 0.0;
+  if (finished < static_cast<long>(pending.size())) {
+    // stopped: every finished trial is on disk; the folder stays incomplete, for --resume
+    report.stopped = true;
+    report.ran = finished;
+    report.trials_per_s = report.wall_s > 0.0 ? static_cast<double>(finished) / report.wall_s : 0.0;
+    return report;
+  }
 
   // Complete: sort the files by index and write the summary.
   write_sorted(trials_path, header, trace::read_csv(trials_path).rows);

@@ -8,6 +8,7 @@
 /// sorted by index once the run completes), timings.csv (index, trial_wall_s, sim_time_s,
 /// physics_steps), summary.json, and trace_<index>.csv for the trials the config names.
 
+#include <atomic>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -39,6 +40,10 @@ struct SweepOptions {
   bool progress = false;  ///< done/total, trials/s, ETA on stderr
   /// File name of a trial's trace in the folder; "{index}" is replaced by the trial index.
   std::string trace_file = "trace_{index}.csv";
+  /// Set (by a signal handler) to stop early: no trial starts once it is set, the running ones
+  /// finish and are written, and run_sweep returns with SweepReport::stopped, the folder left
+  /// as a killed run leaves it (--resume continues it).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct SweepReport {
@@ -48,6 +53,7 @@ struct SweepReport {
   double wall_s = 0.0;
   double trials_per_s = 0.0;
   int threads = 1;
+  bool stopped = false;  ///< SweepOptions::stop ended the run before every trial ran
 };
 
 /// Runs (or resumes) the sweep. `config` is the effective sweep JSON (stored as config.json
