@@ -54,11 +54,11 @@ munged --force --socket="$work/munge/munge.sock" --key-file="$work/munge/munge.k
   --pid-file="$work/munge/munged.pid" --log-file="$work/munge/munged.log" \
   --seed-file="$work/munge/munged.seed" || fail "munged did not start"
 
-node=$(hostname -s)
+node=$(hostname -s)  # slurmd finds its node by this name; they talk over loopback
 port=$((17000 + RANDOM % 2000))
 cat > slurm.conf <<CONF
 ClusterName=wabenchtest
-SlurmctldHost=$node
+SlurmctldHost=$node(127.0.0.1)
 SlurmctldPort=$port
 SlurmdPort=$((port + 1))
 SlurmUser=root
@@ -82,7 +82,7 @@ JobCompType=jobcomp/none
 MpiDefault=none
 ReturnToService=2
 MinJobAge=600
-NodeName=$node CPUs=$(nproc) State=UNKNOWN
+NodeName=$node NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
 PartitionName=test Nodes=$node Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF=$work/slurm.conf
