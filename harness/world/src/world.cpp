@@ -155,7 +155,6 @@ void require(bool ok, const std::string& field, double value, const std::string&
   if (!ok) fields::reject("scene." + field, value, expected);
 }
 
-// One rigid body of the world as seen by the wrench computation.
 // The dispatcher skips the narrowphase of the stuck payload's pad pairs: their manifolds keep the
 // points and impulses they had when the grasp stuck (the payload does not move in the pads
 // meanwhile), and the contacts resume from them.
@@ -173,12 +172,28 @@ class GraspDispatcher : public btCollisionDispatcher {
   }
 };
 
+// One rigid body of the world as seen by the wrench computation.
 struct BodyState {
   Eigen::Vector3d com_m = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_world_com = Eigen::Matrix3d::Identity();
   Eigen::Vector3d v_m_per_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d omega_rad_per_s = Eigen::Vector3d::Zero();
 };
+
+// What acts on a body besides gravity g over a step from `before` to `now` (rate of momentum
+// change): force, and torque about its CoM with the inertia (principal, CoM axes) at `before`.
+struct NetLoad {
+  Eigen::Vector3d force_N;
+  Eigen::Vector3d torque_com_Nm;
+};
+NetLoad net_load(const BodyState& before, const BodyState& now, double mass_kg,
+                 const Eigen::Vector3d& inertia_diag, const Eigen::Vector3d& g, double dt_s) {
+  const Eigen::Matrix3d I_world =
+      before.R_world_com * inertia_diag.asDiagonal() * before.R_world_com.transpose();
+  const Eigen::Vector3d w = before.omega_rad_per_s;
+  return {mass_kg * ((now.v_m_per_s - before.v_m_per_s) / dt_s - g),
+          I_world * (now.omega_rad_per_s - w) / dt_s + w.cross(I_world * w)};
+}
 
 }  // namespace
 
@@ -482,7 +497,7 @@ struct World::Impl {
 
   // The stuck payload where the gripper base carries it, moving with it.
   void place_stuck_payload() {
-    btRigidBody& body = *payloads[static_cast<std::size_t>(stick.payload)].body;
+    btRigidBody& body = *stuck_body();
     const Eigen::Isometry3d T = grip_base_pose * stick.T_base_com;
     const btTransform T_bt = to_bt(T);
     body.setWorldTransform(T_bt);
@@ -491,6 +506,21 @@ struct World::Impl {
     body.setLinearVelocity(
         to_bt(grip_base_v + grip_base_omega.cross(T.translation() - grip_base_pose.translation())));
     body.setAngularVelocity(to_bt(grip_base_omega));
+  }
+
+  // the rigidly carried payload's body, or null
+  btRigidBody* stuck_body() const {
+    return stick.active ? payloads[static_cast<std::size_t>(stick.payload)].body.get() : nullptr;
+  }
+
+  // A payload as a static object (the solver and the integrator skip it), or dynamic again.
+  static void make_static(btRigidBody& body) {
+    body.setMassProps(0.0, btVector3(0.0, 0.0, 0.0));
+    body.updateInertiaTensor();
+  }
+  static void make_dynamic(Payload& p) {
+    p.body->setMassProps(p.spec.mass_kg, to_bt(p.inertia_diag_kg_m2));
+    p.body->updateInertiaTensor();
   }
 
   BodyState payload_state(const btRigidBody& body) const {
@@ -528,8 +558,7 @@ struct World::Impl {
     const btVector3 grow(gap_m, gap_m, gap_m);
     lo -= grow;
     hi += grow;
-    const btCollisionObject* stuck =
-        stick.active ? payloads[static_cast<std::size_t>(stick.payload)].body.get() : nullptr;
+    const btCollisionObject* stuck = stuck_body();
     const btCollisionObjectArray& objects = world->getCollisionObjectArray();
     for (int i = 0; i < objects.size(); ++i) {
       const btCollisionObject* other = objects[i];
@@ -563,8 +592,7 @@ struct World::Impl {
     for (std::size_t p = 0; p < 2; ++p) stick.pad_hold_m[p] = g.getJointPos(pad_links[p]);
     stick.prev = payload_state(body);
     stick.flags = body.getCollisionFlags();
-    body.setMassProps(0.0, btVector3(0.0, 0.0, 0.0));
-    body.updateInertiaTensor();
+    make_static(body);
     body.setCollisionFlags(body.getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
     dispatcher->stuck = &body;
     dispatcher->pads = {gripper_objects[1], gripper_objects[2]};
@@ -574,8 +602,7 @@ struct World::Impl {
   void release_stick() {
     if (!stick.active) return;
     Payload& p = payloads[static_cast<std::size_t>(stick.payload)];
-    p.body->setMassProps(p.spec.mass_kg, to_bt(p.inertia_diag_kg_m2));
-    p.body->updateInertiaTensor();
+    make_dynamic(p);
     p.body->setCollisionFlags(stick.flags);
     dispatcher->stuck = nullptr;
     stick.active = false;
@@ -1136,15 +1163,9 @@ void World::update_wrench(double dt_s) {
     m.wrench_now[i] = view.body_state(link);
     const BodyState& before = m.wrench_prev[i];
     const BodyState& now = m.wrench_now[i];
-    const double mass = view.mass(link);
-    const Eigen::Vector3d f = mass * ((now.v_m_per_s - before.v_m_per_s) / dt_s - g);
-    const Eigen::Matrix3d I_world =
-        before.R_world_com * view.inertia(link).asDiagonal() * before.R_world_com.transpose();
-    const Eigen::Vector3d w = before.omega_rad_per_s;
-    const Eigen::Vector3d tau_com =
-        I_world * (now.omega_rad_per_s - w) / dt_s + w.cross(I_world * w);
-    f_on_gripper += f;
-    tau_on_gripper += tau_com + (before.com_m - origin).cross(f);
+    const NetLoad load = net_load(before, now, view.mass(link), view.inertia(link), g, dt_s);
+    f_on_gripper += load.force_N;
+    tau_on_gripper += load.torque_com_Nm + (before.com_m - origin).cross(load.force_N);
   }
   pad_normal_force_N_ = {0.0, 0.0};
   const btCollisionObject* stuck = nullptr;
@@ -1155,17 +1176,12 @@ void World::update_wrench(double dt_s) {
     stuck = p.body.get();
     const BodyState& before = m.stick.prev;
     const BodyState now = m.payload_state(*p.body);
-    const double mass = p.spec.mass_kg;
-    const Eigen::Vector3d f = mass * ((now.v_m_per_s - before.v_m_per_s) / dt_s - g);
-    const Eigen::Matrix3d I_world =
-        before.R_world_com * p.inertia_diag_kg_m2.asDiagonal() * before.R_world_com.transpose();
-    const Eigen::Vector3d w = before.omega_rad_per_s;
-    const Eigen::Vector3d tau_com =
-        I_world * (now.omega_rad_per_s - w) / dt_s + w.cross(I_world * w);
+    const NetLoad load = net_load(before, now, p.spec.mass_kg, p.inertia_diag_kg_m2, g, dt_s);
+    const Eigen::Vector3d& f = load.force_N;
     f_on_gripper += f;  // the payload's wrench on the gripper is -(f, tau)
-    tau_on_gripper += tau_com + (before.com_m - origin).cross(f);
+    tau_on_gripper += load.torque_com_Nm + (before.com_m - origin).cross(f);
     m.stick.force_N = f;
-    m.stick.torque_com_Nm = tau_com;
+    m.stick.torque_com_Nm = load.torque_com_Nm;
     m.stick.com_m = before.com_m;
     m.stick.prev = now;
     // the pads squeeze with the grip force each, plus half the load along the closing axis
@@ -1520,7 +1536,7 @@ void World::grasp_creep_step(double dt_s) {
     const Eigen::Vector3d F = m.stick.force_N;
     const double tau = (m.stick.torque_com_Nm + (m.stick.com_m - centre).cross(F)).dot(axis);
     const double lambda = load_ratio(2.0 * params_.grip_force_N, F - F.dot(axis) * axis, tau);
-    const btRigidBody& body = *m.payloads[static_cast<std::size_t>(m.stick.payload)].body;
+    const btRigidBody& body = *m.stuck_body();
     if (lambda < 0.0 || lambda > lambda0 || m.collider_near(body, false, m.stick_gap_m(body))) {
       m.release_stick();
     }
@@ -1656,8 +1672,7 @@ void World::sleep_step(double dt_s) {
   if (!params_.sleep_resting_payloads) return;
   for (Impl::Payload& p : m.payloads) {
     btRigidBody& body = *p.body;
-    if (m.stick.active &&
-        &body == m.payloads[static_cast<std::size_t>(m.stick.payload)].body.get()) {
+    if (&body == m.stuck_body()) {
       p.still_s = 0.0;
       continue;
     }
@@ -1665,8 +1680,7 @@ void World::sleep_step(double dt_s) {
     if (p.asleep) {
       if (!near) continue;
       // wake: dynamic again, at rest; its contacts kept their points and impulses
-      body.setMassProps(p.spec.mass_kg, to_bt(p.inertia_diag_kg_m2));
-      body.updateInertiaTensor();
+      Impl::make_dynamic(p);
       body.forceActivationState(DISABLE_DEACTIVATION);
       p.asleep = false;
       p.still_s = 0.0;
@@ -1682,8 +1696,7 @@ void World::sleep_step(double dt_s) {
     // resting_on_support still sees them)
     body.setLinearVelocity(btVector3(0.0, 0.0, 0.0));
     body.setAngularVelocity(btVector3(0.0, 0.0, 0.0));
-    body.setMassProps(0.0, btVector3(0.0, 0.0, 0.0));
-    body.updateInertiaTensor();
+    Impl::make_static(body);
     body.forceActivationState(ISLAND_SLEEPING);
     p.asleep = true;
   }
