@@ -8,6 +8,15 @@ namespace wabench::harness {
 using controller::rotation_from_rotvec;
 using controller::rotvec_from_rotation;
 
+RigidPlantParams noisy_plant_for(controller::ControllerParams& params) {
+  RigidPlantParams plant;
+  plant.force_noise_std_N = 0.1;
+  plant.torque_noise_std_Nm = 0.005;
+  plant.start_tcp_base_m = params.task.waypoints.start_m;
+  params.tool.mass_kg = plant.tool_mass_kg;
+  return plant;
+}
+
 RigidPlant::RigidPlant(const RigidPlantParams& params)
     : params_(params),
       p_(params.start_tcp_base_m),

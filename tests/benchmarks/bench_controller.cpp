@@ -21,11 +21,7 @@ constexpr double kDt = 0.002;
 const std::vector<ctl::ControllerInput>& recorded_task() {
   static const std::vector<ctl::ControllerInput> inputs = [] {
     ctl::ControllerParams params;
-    wabench::harness::RigidPlantParams plant;
-    plant.force_noise_std_N = 0.1;
-    plant.torque_noise_std_Nm = 0.005;
-    plant.start_tcp_base_m = params.task.waypoints.start_m;
-    params.tool.mass_kg = plant.tool_mass_kg;
+    const auto plant = wabench::harness::noisy_plant_for(params);
     ctl::WrenchAwareController controller(params);
     wabench::harness::RigidPlant world(plant);
     ctl::ControllerOutput out;

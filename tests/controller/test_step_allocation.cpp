@@ -13,11 +13,7 @@ using wabench::test::CountAllocations;
 TEST(ControllerStep, AllocatesNothingThroughTheWholeTask) {
   ctl::ControllerParams params;
   params.placement.layers = 2;
-  wabench::harness::RigidPlantParams plant;
-  plant.force_noise_std_N = 0.1;
-  plant.torque_noise_std_Nm = 0.005;
-  plant.start_tcp_base_m = params.task.waypoints.start_m;
-  params.tool.mass_kg = plant.tool_mass_kg;
+  const auto plant = wabench::harness::noisy_plant_for(params);
   ctl::WrenchAwareController controller(params);
   wabench::harness::RigidPlant world(plant);
   ctl::ControllerOutput out;

@@ -31,12 +31,8 @@ json resolve(const json& j) {
 // A real controller trial against the physics-free rigid plant: enough to exercise the engine.
 hs::TrialOutcome rigid_trial(const hs::TrialPlan& plan, const std::string&) {
   ctl::ControllerParams params = cfg::controller_params_from_json(plan.config.at("controller"));
-  hs::RigidPlantParams plant;
+  hs::RigidPlantParams plant = hs::noisy_plant_for(params);
   plant.seed = plan.seed;
-  plant.force_noise_std_N = 0.1;
-  plant.torque_noise_std_Nm = 0.005;
-  plant.start_tcp_base_m = params.task.waypoints.start_m;
-  params.tool.mass_kg = plant.tool_mass_kg;
   ctl::WrenchAwareController controller(params);
   hs::RigidPlant world(plant);
   hs::TrialMetrics metrics(params, params.task.waypoints.place_m.x());
@@ -261,5 +257,5 @@ TEST(SweepRunner, ShardsMergeIntoTheUnshardedRun) {
   EXPECT_EQ(slurp(merged + "/trials.csv"), slurp(full + "/trials.csv"));
   EXPECT_EQ(slurp(merged + "/summary.json"), slurp(full + "/summary.json"));
   EXPECT_THROW(hs::merge_sweeps({a, b}, fresh_dir("partial")), cfg::ConfigError);
-  EXPECT_THROW(hs::merge_sweeps({a, a, b, c}, fresh_dir("dup")), cfg::ConfigError);
+  EXPECT_THROW(hs::merge_sweeps({a, a, b, c}, fresh_dir("merged_twice")), cfg::ConfigError);
 }

@@ -47,6 +47,10 @@ struct RigidPlantParams {
   std::uint64_t seed = 1;
 };
 
+/// A plant for whole-task runs of `params`' controller: a wrist sensor's typical noise (0.1 N,
+/// 0.005 N m), starting at the task's start; sets params' tool mass to the plant's.
+RigidPlantParams noisy_plant_for(controller::ControllerParams& params);
+
 class RigidPlant {
  public:
   explicit RigidPlant(const RigidPlantParams& params);
