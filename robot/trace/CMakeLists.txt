@@ -20,4 +20,4 @@ add_library(trace STATIC src/csv.cpp src/trace_schema.cpp src/trace_recorder.cpp
 target_include_directories(trace PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(trace PUBLIC controller nlohmann_json::nlohmann_json Threads::Threads
-                      PRIVATE OpenSSL::Crypto wabench_warnings)
+                      PRIVATE OpenSSL::Crypto fmt::fmt wabench_warnings)

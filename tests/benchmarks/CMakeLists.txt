@@ -7,3 +7,7 @@ add_executable(bench_rtde_loop bench_rtde_loop.cpp)
 target_link_libraries(bench_rtde_loop PRIVATE virtual_robot_bullet runner CLI11::CLI11
                       wabench_warnings)
 target_compile_definitions(bench_rtde_loop PRIVATE WABENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_trace bench_trace.cpp)
+target_link_libraries(bench_trace PRIVATE controller rigid_plant trace benchmark::benchmark
+                      wabench_warnings)

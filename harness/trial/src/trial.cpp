@@ -48,7 +48,6 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
   if (!trace_path.empty())
     trace_file = std::make_unique<trace::CsvFile>(trace_path, trace::trace_header());
   // Rows go out in blocks of whole rows: one write per 64 kB instead of one per row.
-  std::string rows;
   trace::TraceRowWriter row_writer;  // one per trace: fields that repeat are not formatted again
 
   const double dt = config.controller.safety.nominal_period_s;
@@ -86,11 +85,10 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     was_held = tt.payload_held;
     metrics.add(out, world.tcp_pose_base().translation(), tt);
     if (trace_file) {
-      row_writer.append(rows, {&in, &out, &tt, nullptr});
-      rows += '\n';
-      if (rows.size() >= (1u << 16)) {
-        trace_file->write_lines(rows);
-        rows.clear();
+      row_writer.append_row({&in, &out, &tt, nullptr});
+      if (row_writer.block().size() >= (1u << 16)) {
+        trace_file->write_lines(row_writer.block());
+        row_writer.clear_block();
       }
     }
     if (out.diag.layer != layer_seen) {
@@ -117,7 +115,7 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     step_start = now;
   }
 
-  if (trace_file && !rows.empty()) trace_file->write_lines(rows);
+  if (trace_file && !row_writer.block().empty()) trace_file->write_lines(row_writer.block());
 
   // Let the placed object settle, arm still, then ask the physics.
   world.set_speedl(ctl::Vec6::Zero(), config.controller.safety.speedl_accel_m_per_s2);

@@ -1,21 +1,142 @@
 #include "robot/trace/csv.hpp"
 
+#include <fmt/format.h>
+
+#include <array>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
 namespace wabench::trace {
 
+namespace {
+
+// "00" "01" ... "99": two digits per lookup.
+constexpr std::array<char, 200> kDigitPairs = [] {
+  std::array<char, 200> pairs{};
+  for (std::size_t i = 0; i < 100; ++i) {
+    pairs[2 * i] = static_cast<char>('0' + i / 10);
+    pairs[2 * i + 1] = static_cast<char>('0' + i % 10);
+  }
+  return pairs;
+}();
+
+constexpr std::uint64_t kPow10[] = {1,
+                                    10,
+                                    100,
+                                    1000,
+                                    10000,
+                                    100000,
+                                    1000000,
+                                    10000000,
+                                    100000000,
+                                    1000000000,
+                                    10000000000,
+                                    100000000000,
+                                    1000000000000,
+                                    10000000000000,
+                                    100000000000000,
+                                    1000000000000000,
+                                    10000000000000000,
+                                    100000000000000000};
+
+// Writes x < 10^8 as exactly eight digits.
+void write_eight_digits(char* out, std::uint32_t x) {
+  const std::uint32_t hi = x / 10000, lo = x % 10000;
+  std::memcpy(out, &kDigitPairs[2 * (hi / 100)], 2);
+  std::memcpy(out + 2, &kDigitPairs[2 * (hi % 100)], 2);
+  std::memcpy(out + 4, &kDigitPairs[2 * (lo / 100)], 2);
+  std::memcpy(out + 6, &kDigitPairs[2 * (lo % 100)], 2);
+}
+
+// Decimal digits of a significand below 10^17 (a double's shortest one): the digits of x are
+// written as seventeen, zero-padded, at out; returns how many are significant (the last ones).
+int write_significand(char* out, std::uint64_t x) {
+  out[0] = static_cast<char>('0' + x / 10000000000000000);
+  const std::uint64_t rest = x % 10000000000000000;
+  write_eight_digits(out + 1, static_cast<std::uint32_t>(rest / 100000000));
+  write_eight_digits(out + 9, static_cast<std::uint32_t>(rest % 100000000));
+  // floor(log10(x)) from the bit length, corrected by one comparison.
+  const int guess = ((64 - __builtin_clzll(x)) * 1233) >> 12;
+  return guess + (x >= kPow10[guess] ? 1 : 0);
+}
+
+}  // namespace
+
+namespace {
+
+// The layout of format_double at out, which has room for kDoubleScratchChars (the copies are of
+// fixed size and run past the text's end).
+char* write_double(char* out, double v) {
+  if (std::signbit(v)) *out++ = '-';
+  if (v == 0.0) {
+    *out++ = '0';
+    return out;
+  }
+  const auto decimal = fmt::detail::dragonbox::to_decimal(std::fabs(v));
+  char padded[24];
+  const int n = write_significand(padded, decimal.significand);
+  const char* digits = padded + 17 - n;
+  const int e = decimal.exponent;  // |v| = digits x 10^e
+  const int sci_exponent = e + n - 1;
+  const int sci_length = n + (n > 1 ? 1 : 0) + 2 + (std::abs(sci_exponent) >= 100 ? 3 : 2);
+  const int fixed_length = e >= 0 ? n + e : (n + e > 0 ? n + 1 : 2 - e);
+  if (fixed_length <= sci_length) {
+    if (e > 0 && std::fabs(v) >= 0x1p53) {
+      // std::to_chars writes an integer of 2^53 and above with all its exact digits (the
+      // shortest ones and zeros read back the same); such values are rare in a trace.
+      return std::to_chars(out, out + kMaxDoubleChars, std::fabs(v)).ptr;
+    }
+    if (e >= 0) {  // digits and up to five zeros
+      std::memcpy(out, digits, 17);
+      std::memset(out + n, '0', 8);
+      return out + n + e;
+    }
+    if (n + e > 0) {  // the point among the digits
+      const int before = n + e;
+      std::memcpy(out, digits, 17);
+      out[before] = '.';
+      std::memcpy(out + before + 1, digits + before, 17);
+      return out + n + 1;
+    }
+    // 0.000ddd: at most three zeros after the point
+    std::memcpy(out, "0.000", 5);
+    std::memcpy(out + 2 - (n + e), digits, 17);
+    return out + 2 - e;
+  }
+  out[0] = digits[0];
+  out[1] = '.';
+  std::memcpy(out + 2, digits + 1, 16);
+  out += n > 1 ? n + 1 : 1;
+  *out++ = 'e';
+  *out++ = sci_exponent < 0 ? '-' : '+';
+  const auto magnitude = static_cast<unsigned>(std::abs(sci_exponent));
+  if (magnitude >= 100) *out++ = static_cast<char>('0' + magnitude / 100);
+  std::memcpy(out, &kDigitPairs[2 * (magnitude % 100)], 2);
+  return out + 2;
+}
+
+}  // namespace
+
+char* format_double(char* first, char* last, double v) {
+  // The shortest text that reads back exactly, laid out as std::to_chars(first, last, v) lays it
+  // out (fixed or scientific, whichever is shorter; fixed on a tie): files stay readable and
+  // exact. The digits come from fmt's Dragonbox and are laid out by fixed-size copies.
+  if (!std::isfinite(v) || last - first < kMaxDoubleChars) return first;
+  if (last - first >= kDoubleScratchChars) return write_double(first, v);
+  char text[kDoubleScratchChars];
+  const char* end = write_double(text, v);
+  std::memcpy(first, text, kMaxDoubleChars);
+  return first + (end - text);
+}
+
 void append_double(std::string& line, double v) {
-  if (!std::isfinite(v)) return;
-  // The shortest text that reads back exactly: files stay readable and exact, and writing a
-  // trace costs a fraction of the physics.
   char buf[32];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  line.append(buf, ec == std::errc() ? end : buf);
+  line.append(buf, format_double(buf, buf + sizeof buf, v));
 }
 
 void append_int(std::string& line, long long v) {
@@ -57,7 +178,7 @@ void CsvFile::write_row(const std::string& row) {
   write_lines(row + '\n');
 }
 
-void CsvFile::write_lines(const std::string& lines) {
+void CsvFile::write_lines(std::string_view lines) {
   if (std::fwrite(lines.data(), 1, lines.size(), file_) != lines.size() || std::fflush(file_) != 0)
     throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
 }

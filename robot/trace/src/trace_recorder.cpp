@@ -49,7 +49,6 @@ TraceRecorder::TraceRecorder(const std::string& path, std::size_t capacity,
       slots_(power_of_two_at_least(std::max<std::size_t>(capacity, 2))),
       mask_(slots_.size() - 1),
       drain_period_(drain_period) {
-  block_.reserve(1 << 20);
   if (timings_) timings_block_.reserve(1 << 16);
   writer_ = std::thread([this] { write_loop(); });
 }
@@ -84,17 +83,16 @@ bool TraceRecorder::drain() {
   const std::size_t head = head_.load(std::memory_order_acquire);
   std::size_t tail = tail_.load(std::memory_order_relaxed);
   while (tail != head) {
-    block_.clear();
+    row_writer_.clear_block();
     timings_block_.clear();
     // Blocks of up to 256 rows: large writes, and the ring frees up as they go out.
     for (int n = 0; n < 256 && tail != head; ++n, ++tail) {
       const TraceRecord& r = slots_[tail & mask_];
-      row_writer_.append(block_, {&r.input, &r.output, nullptr, &r.robot});
-      block_ += '\n';
+      row_writer_.append_row({&r.input, &r.output, nullptr, &r.robot});
       if (timings_) append_timings_row(timings_block_, r.stamp);
     }
     try {
-      file_.write_lines(block_);
+      file_.write_lines(row_writer_.block());
       if (timings_) timings_->write_lines(timings_block_);
     } catch (const std::exception& e) {
       const std::lock_guard<std::mutex> lock(mutex_);

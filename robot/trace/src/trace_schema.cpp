@@ -1,5 +1,7 @@
 #include "robot/trace/trace_schema.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <cstring>
 
 #include "robot/trace/csv.hpp"
@@ -26,28 +28,31 @@ const char* const kWrench[] = {"fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"
 // indirect call: a trace formats about 1.8 million of them per trial.
 template <typename Get>
 void number(Columns& c, std::string name, std::string description, Get get) {
-  c.push_back({std::move(name), std::move(description),
+  c.push_back({std::move(name),
+               std::move(description),
                [get](std::string& line, const Sample& s) { append_double(line, get(s)); },
                [get](const Sample& s, double& v) {
                  v = get(s);
                  return true;
-               }});
+               },
+               {}});
 }
 
-void integer(Columns& c, std::string name, std::string description,
-             std::function<long long(const Sample&)> get) {
-  c.push_back(
-      {std::move(name),
-       std::move(description),
-       [get = std::move(get)](std::string& line, const Sample& s) { append_int(line, get(s)); },
-       {}});
+template <typename Get>
+void integer(Columns& c, std::string name, std::string description, Get get) {
+  c.push_back({std::move(name),
+               std::move(description),
+               [get](std::string& line, const Sample& s) { append_int(line, get(s)); },
+               {},
+               [get](const Sample& s) { return static_cast<long long>(get(s)); }});
 }
 
 // A column present only when `present` holds; empty otherwise.
 template <typename Present, typename Get>
 void optional_number(Columns& c, std::string name, std::string description, Present present,
                      Get get) {
-  c.push_back({std::move(name), std::move(description),
+  c.push_back({std::move(name),
+               std::move(description),
                [present, get](std::string& line, const Sample& s) {
                  if (present(s)) append_double(line, get(s));
                },
@@ -55,7 +60,8 @@ void optional_number(Columns& c, std::string name, std::string description, Pres
                  if (!present(s)) return false;
                  v = get(s);
                  return true;
-               }});
+               },
+               {}});
 }
 
 template <typename Get>
@@ -88,6 +94,7 @@ Columns build() {
       {"phase",
        "task phase name (controller::phase_name)",
        [](std::string& line, const Sample& s) { line += controller::phase_name(diag(s).phase); },
+       {},
        {}});
   integer(c, "phase_id", "task phase number (controller::Phase)",
           [](const Sample& s) { return static_cast<long long>(diag(s).phase); });
@@ -270,29 +277,59 @@ void append_trace_row(std::string& line, const TraceSample& sample) {
   }
 }
 
-void TraceRowWriter::append(std::string& line, const TraceSample& sample) {
+char* TraceRowWriter::reserve(char* out, std::size_t bytes) {
+  const std::size_t at = static_cast<std::size_t>(out - buffer_.data());
+  if (buffer_.size() - at < bytes) buffer_.resize(std::max(2 * buffer_.size(), at + bytes));
+  return buffer_.data() + at;
+}
+
+void TraceRowWriter::append_row(const TraceSample& sample) {
   const auto& columns = trace_columns();
   fields_.resize(columns.size());
+  // A field is written in place with room for kDoubleScratchChars, and a repeated one copied as
+  // a whole kMaxDoubleChars block: fixed-size copies, the end moved by the text's length.
+  constexpr std::size_t kRoom = kDoubleScratchChars + 1;
+  char* out = reserve(buffer_.data() + used_, columns.size() * kRoom + 1);
+  changed_.clear();
   for (std::size_t i = 0; i < columns.size(); ++i) {
-    if (i > 0) line += ',';
+    if (i > 0) *out++ = ',';
     const TraceColumn& column = columns[i];
-    if (!column.number) {
-      column.append(line, sample);
+    Field& f = fields_[i];
+    double number = 0.0;
+    long long integer = 0;
+    std::uint64_t bits = 0;
+    if (column.number) {
+      if (!column.number(sample, number)) continue;  // empty field
+      std::memcpy(&bits, &number, sizeof bits);
+    } else if (column.integer) {
+      integer = column.integer(sample);
+      bits = static_cast<std::uint64_t>(integer);
+    } else {
+      scratch_.clear();
+      column.append(scratch_, sample);
+      out = reserve(out, scratch_.size() + (columns.size() - i) * kRoom + 1);
+      out = std::copy(scratch_.begin(), scratch_.end(), out);
       continue;
     }
-    double v = 0.0;
-    if (!column.number(sample, v)) continue;  // empty field
-    std::uint64_t bits = 0;
-    std::memcpy(&bits, &v, sizeof bits);
-    Field& f = fields_[i];
-    if (!f.valid || f.bits != bits) {
-      f.text.clear();
-      append_double(f.text, v);
-      f.bits = bits;
-      f.valid = true;
+    if (f.valid && f.bits == bits) {
+      std::memcpy(out, f.text, kMaxDoubleChars);
+      out += f.size;
+      continue;
     }
-    line += f.text;
+    char* end = column.number ? format_double(out, out + kDoubleScratchChars, number)
+                              : std::to_chars(out, out + kMaxDoubleChars, integer).ptr;
+    f.size = static_cast<unsigned char>(end - out);
+    f.bits = bits;
+    f.valid = true;
+    changed_.push_back({i, static_cast<std::size_t>(out - buffer_.data())});
+    out = end;
   }
+  *out++ = '\n';
+  used_ = static_cast<std::size_t>(out - buffer_.data());
+  // The new texts are kept from the block once the row is written, not as each is formatted
+  // (reading back bytes just stored stalls the copy).
+  for (const auto& [column, at] : changed_)
+    std::memcpy(fields_[column].text, buffer_.data() + at, kMaxDoubleChars);
 }
 
 }  // namespace wabench::trace

@@ -1,9 +1,11 @@
 // CSV primitives and the shared trace schema.
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <set>
 #include <sstream>
@@ -46,6 +48,53 @@ TEST(Csv, DoublesReadBackBitIdentically) {
   std::string s;
   tr::append_double(s, 0.1);
   EXPECT_EQ(s, "0.1");  // shortest form when it round-trips
+}
+
+// The fast formatter writes what std::to_chars writes, byte for byte: random bit patterns (every
+// exponent), trace-like values, integers, powers of ten and their neighbours, the extremes.
+TEST(Csv, DoublesAreWrittenAsStdToCharsWritesThem) {
+  std::vector<double> values = {0.0,
+                                -0.0,
+                                std::numeric_limits<double>::min(),
+                                std::numeric_limits<double>::max(),
+                                std::numeric_limits<double>::lowest(),
+                                std::numeric_limits<double>::denorm_min(),
+                                -std::numeric_limits<double>::denorm_min(),
+                                std::numeric_limits<double>::epsilon()};
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 400000; ++i) {
+    const std::uint64_t bits = rng();
+    double v = 0.0;
+    std::memcpy(&v, &bits, sizeof v);
+    if (std::isfinite(v)) values.push_back(v);
+  }
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int i = 0; i < 200000; ++i) values.push_back(unit(rng) * std::pow(10.0, i % 9 - 4));
+  double t = 0.0;
+  for (int i = 0; i < 20000; ++i) values.push_back(t += 0.002);  // a controller clock
+  for (long i = -2000; i <= 2000; ++i) values.push_back(static_cast<double>(i * i * i));
+  for (int p = -323; p <= 308; ++p) {
+    const double v = std::pow(10.0, p);
+    for (const double x : {v, std::nextafter(v, 0.0), std::nextafter(v, HUGE_VAL), 1.5 * v})
+      values.push_back(x);
+  }
+  std::size_t mismatches = 0;
+  std::string first_mismatch;
+  for (const double v : values) {
+    char expected[64];
+    const auto end = std::to_chars(expected, expected + sizeof expected, v).ptr;
+    const std::string want(expected, end);
+    char tight[tr::kMaxDoubleChars];      // through a copy
+    char roomy[tr::kDoubleScratchChars];  // in place
+    for (const std::string& wrote :
+         {std::string(tight, tr::format_double(tight, tight + sizeof tight, v)),
+          std::string(roomy, tr::format_double(roomy, roomy + sizeof roomy, v))}) {
+      if (want != wrote && mismatches++ == 0) first_mismatch = want + " vs " + wrote;
+    }
+  }
+  EXPECT_EQ(mismatches, 0u) << "first: " << first_mismatch << " of " << values.size();
+  char small[tr::kMaxDoubleChars - 1];
+  EXPECT_EQ(tr::format_double(small, small + sizeof small, 1.0), small);  // too little room
 }
 
 TEST(Csv, NonFiniteIsAnEmptyField) {
@@ -133,10 +182,12 @@ TEST(TraceSchema, RowWriterWritesTheSameBytesAsAppendTraceRow) {
     truth.payload_mass_kg = 1.0 + (k > 2 ? 0.5 : 0.0);
     const bool sim = k % 3 != 1;  // truth columns present or empty
     const tr::TraceSample sample{&in, &out, sim ? &truth : nullptr, k > 4 ? &robot : nullptr};
-    std::string expected, written;
+    std::string expected;
     tr::append_trace_row(expected, sample);
-    writer.append(written, sample);
-    EXPECT_EQ(written, expected) << "row " << k;
+    expected += '\n';
+    writer.append_row(sample);
+    EXPECT_EQ(std::string(writer.block()), expected) << "row " << k;
+    writer.clear_block();
   }
 }
 

@@ -4,13 +4,22 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace wabench::trace {
 
-/// Appends v so that it reads back bit-identically: the shortest text that does (std::to_chars,
-/// e.g. 0.1, 1e-05, 1e+05); NaN and inf are written as an empty field (a missing value).
+/// Appends v so that it reads back bit-identically: the shortest text that does, as std::to_chars
+/// writes it (e.g. 0.1, 1e-05, 1e+05); NaN and inf are written as an empty field (a missing value).
 void append_double(std::string& line, double v);
+/// Characters of the longest such text (-2.2250738585072014e-308).
+inline constexpr int kMaxDoubleChars = 24;
+/// Room with which format_double writes in place (it copies in fixed-size blocks).
+inline constexpr int kDoubleScratchChars = 48;
+/// The same text written to [first, last), which has room for kMaxDoubleChars; returns its end
+/// (first for NaN, inf, or too little room). With kDoubleScratchChars of room it writes there
+/// directly (bytes past the returned end are clobbered), else through a copy.
+char* format_double(char* first, char* last, double v);
 
 /// Appends an integer.
 void append_int(std::string& line, long long v);
@@ -32,7 +41,7 @@ class CsvFile {
   /// Writes one row (without its newline) and flushes it.
   void write_row(const std::string& row);
   /// Writes whole rows, each ending in a newline, in one write, and flushes them.
-  void write_lines(const std::string& lines);
+  void write_lines(std::string_view lines);
 
   const std::string& path() const { return path_; }
 

@@ -94,8 +94,7 @@ class TraceRecorder {
   bool stop_ = false;
   bool flush_requested_ = false;
   std::string error_;
-  std::string block_;          // writer thread only
-  TraceRowWriter row_writer_;  // writer thread only
+  TraceRowWriter row_writer_;  // writer thread only: the rows of one write
   std::string timings_block_;
   std::thread writer_;
 };

@@ -7,9 +7,12 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "controller/controller.hpp"
+#include "robot/trace/csv.hpp"
 
 namespace wabench::trace {
 
@@ -51,6 +54,8 @@ struct TraceColumn {
   std::function<void(std::string&, const TraceSample&)> append;
   /// numeric columns: their value, false where the field stays empty; unset for the others
   std::function<bool(const TraceSample&, double&)> number;
+  /// integer columns: their value; unset for the others
+  std::function<long long(const TraceSample&)> integer;
 };
 
 /// Every column, in file order.
@@ -62,20 +67,30 @@ std::vector<std::string> trace_header();
 /// Appends one row (no newline) for sample.
 void append_trace_row(std::string& line, const TraceSample& sample);
 
-/// Appends rows as append_trace_row does, byte for byte, keeping each numeric field's last value
-/// and text: a value equal (bit for bit) to the row before's is not formatted again. About half
-/// of a trial's fields repeat from row to row. One writer per trace.
+/// Writes rows as append_trace_row does, byte for byte, into a block of whole rows, keeping each
+/// numeric field's last value and text: a value equal (bit for bit) to the row before's is not
+/// formatted again (about 40 % of a trial's fields). One writer per trace.
 class TraceRowWriter {
  public:
-  void append(std::string& line, const TraceSample& sample);
+  /// Appends one row and its newline to the block.
+  void append_row(const TraceSample& sample);
+  /// The rows appended since the last clear_block().
+  std::string_view block() const { return {buffer_.data(), used_}; }
+  void clear_block() { used_ = 0; }
 
  private:
   struct Field {
     std::uint64_t bits = 0;
     bool valid = false;
-    std::string text;
+    unsigned char size = 0;
+    char text[kMaxDoubleChars];
   };
+  char* reserve(char* out, std::size_t bytes);
   std::vector<Field> fields_;
+  std::vector<std::pair<std::size_t, std::size_t>> changed_;  // column, its text's offset
+  std::vector<char> buffer_;  // the block; only its first used_ bytes are rows
+  std::size_t used_ = 0;
+  std::string scratch_;  // a text column's field
 };
 
 }  // namespace wabench::trace
