@@ -78,7 +78,7 @@ char* write_double(char* out, double v) {
     return out;
   }
   const auto decimal = fmt::detail::dragonbox::to_decimal(std::fabs(v));
-  char padded[24];
+  char padded[40];  // 17 digits, and room for the 17-byte copies that start among them
   const int n = write_significand(padded, decimal.significand);
   const char* digits = padded + 17 - n;
   const int e = decimal.exponent;  // |v| = digits x 10^e
