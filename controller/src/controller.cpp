@@ -210,7 +210,7 @@ void WrenchAwareController::enter(Phase phase) {
   const PhaseTraits& traits = phase_traits(phase);
   if (traits.removes_tracked_drift && free_drift_primed_ &&
       params_.conditioning.drift_tracking_time_constant_s > 0.0) {
-    conditioner_.add_force_bias(free_drift_);
+    remove_force_bias(free_drift_);
   }
   free_drift_primed_ = false;
   const auto& w = params_.task.waypoints;
@@ -249,6 +249,12 @@ void WrenchAwareController::enter(Phase phase) {
       break;
   }
   settle_anchor_ = admittance_.position();
+}
+
+void WrenchAwareController::remove_force_bias(const Vec3& bias_base) {
+  conditioner_.add_force_bias(bias_base);
+  // The gross-slip residual's filters hold f + m_hat s as it was: they move with the force.
+  newton_residual_.shift(-bias_base);
 }
 
 void WrenchAwareController::track_free_drift(const Vec3& residual_base, double dt) {
@@ -325,7 +331,7 @@ void WrenchAwareController::lock_com() {
   com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift), com_noise_model(),
                    cp.max_std_m);
   com_locked_ = true;
-  if (cp.remove_force_drift) conditioner_.add_force_bias(com_accumulator_.force_bias());
+  if (cp.remove_force_drift) remove_force_bias(com_accumulator_.force_bias());
   const bool horizontal_blind =
       com_.rank <= 1 ||
       (com_.rank == 2 && com_.unobservable_direction.head<2>().norm() > kHorizontalUnobservable);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <random>
@@ -405,6 +406,41 @@ TEST(ControllerTask, CreepVerdictLevelsByTheTiltTheGraspedHeightImplies) {
   EXPECT_TRUE(std::isnan(unknown.last.diag.slip_tilt_deg));
   EXPECT_NEAR(unknown.last.diag.slip_r_z_m, -0.010, 0.002);
   EXPECT_NEAR(unknown.last.diag.com_used_m.x(), -0.085, 5e-4);
+}
+
+// The force drift the CoM fit removes at its lock steps the conditioned force; the gross-slip
+// residual moves with it instead of reading the step as slip. The drift here (0.15 N/s in x and
+// y; a 0.4 kg payload, so the verdict's limit is its 0.3 N floor) gave payload_slipping at the
+// start of to_measurement before.
+TEST(ControllerTask, ForceBiasRemovedAtTheComLockIsNotSlip) {
+  wabench::harness::RigidPlantParams plant;
+  plant.payload_mass_kg = 0.4;
+  plant.wrench_drift_per_s << 0.15, 0.15, 0.0, 0.0, 0.0, 0.0;
+  ctl::ControllerParams params;
+  params.tool.mass_kg = plant.tool_mass_kg;
+  params.tool.com_sensor_m = plant.tool_com_sensor_m;
+  params.tool.tcp_offset_m = plant.tcp_offset_m;
+  plant.start_tcp_base_m = params.task.waypoints.start_m;
+  ctl::WrenchAwareController controller(params);
+  wabench::harness::RigidPlant world(plant);
+  ctl::ControllerOutput out;
+  ctl::StepStatus status = ctl::StepStatus::kOk;
+  double before_lock = NAN, after_lock = 0.0;  // the last in the CoM window, the largest after
+  int after_samples = 0;
+  for (int k = 0; k < 100000 && status == ctl::StepStatus::kOk; ++k) {
+    status = controller.step(world.sense(), 0.002, out);
+    if (out.diag.phase == Phase::kComWindow) before_lock = out.diag.slip_residual_N;
+    if (out.diag.phase == Phase::kToMeasurement) {
+      after_lock = std::max(after_lock, out.diag.slip_residual_N);
+      ++after_samples;
+    }
+    world.apply(out, 0.002);
+  }
+  ASSERT_EQ(status, ctl::StepStatus::kDone) << ctl::describe_faults(out.diag.faults);
+  std::printf("slip residual before the lock %.3f N, after it at most %.3f N (%d samples)\n",
+              before_lock, after_lock, after_samples);
+  ASSERT_GT(after_samples, 5);
+  EXPECT_LT(after_lock, before_lock + 0.03);
 }
 
 // A payload falling out of the grasp in transport is payload_lost, not gross slip: its force

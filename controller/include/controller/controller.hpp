@@ -168,6 +168,8 @@ class WrenchAwareController {
   void raise(std::uint32_t fault_bits);
   void lock_com();
   void track_free_drift(const Vec3& residual_base, double dt);
+  /// Removes a force bias [N, base] from the conditioned force from now on.
+  void remove_force_bias(const Vec3& bias_base);
   void reset_slip();
   void check_lift(const Vec3& force_residual);
   void check_creep();

@@ -25,6 +25,12 @@ class NewtonResidual {
   double update(const Vec3& residual, double dt, double fast_time_constant_s,
                 double slow_time_constant_s, bool follow_drift);
   double deviation() const { return (fast_ - slow_).norm(); }
+  /// Moves both filters by delta [N]: a bias removed from the force steps every later sample
+  /// by -bias, which is bookkeeping, not motion, and must not read as a deviation.
+  void shift(const Vec3& delta) {
+    fast_ += delta;
+    slow_ += delta;
+  }
 
  private:
   Vec3 fast_ = Vec3::Zero();
