@@ -1,7 +1,7 @@
 // Writing a trace: one row of a recorded whole task (rigid plant, sensor noise) with the writer
 // that skips repeated fields (BM_TraceRow) and without (BM_TraceRowUncached), and one number of
-// those rows written by format_double (BM_FormatDouble) against std::to_chars (BM_StdToChars),
-// which it matches byte for byte.
+// those rows written by format_double (BM_Number/FormatDouble) against std::to_chars
+// (BM_Number/StdToChars), which it matches byte for byte.
 #include <benchmark/benchmark.h>
 
 #include <charconv>
@@ -87,29 +87,26 @@ void BM_TraceRowUncached(benchmark::State& state) {
 }
 BENCHMARK(BM_TraceRowUncached);
 
-void BM_FormatDouble(benchmark::State& state) {
-  const auto& numbers = recorded_numbers();
-  char text[tr::kDoubleScratchChars];
-  std::size_t i = 0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(tr::format_double(text, text + sizeof text, numbers[i]));
-    benchmark::ClobberMemory();
-    if (++i == numbers.size()) i = 0;
-  }
+char* through_format_double(char* first, char* last, double v) {
+  return tr::format_double(first, last, v);
 }
-BENCHMARK(BM_FormatDouble);
 
-void BM_StdToChars(benchmark::State& state) {
+char* through_std_to_chars(char* first, char* last, double v) {
+  return std::to_chars(first, last, v).ptr;
+}
+
+void BM_Number(benchmark::State& state, char* (*format)(char*, char*, double)) {
   const auto& numbers = recorded_numbers();
   char text[tr::kDoubleScratchChars];
   std::size_t i = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(std::to_chars(text, text + sizeof text, numbers[i]).ptr);
+    benchmark::DoNotOptimize(format(text, text + sizeof text, numbers[i]));
     benchmark::ClobberMemory();
     if (++i == numbers.size()) i = 0;
   }
 }
-BENCHMARK(BM_StdToChars);
+BENCHMARK_CAPTURE(BM_Number, FormatDouble, through_format_double);
+BENCHMARK_CAPTURE(BM_Number, StdToChars, through_std_to_chars);
 
 }  // namespace
 

@@ -28,8 +28,10 @@ struct RunResult {
   double duration_s = 0.0;
 };
 
+// Runs the whole task; on_step sees every step's output.
 RunResult run_task(ctl::ControllerParams params, wabench::harness::RigidPlantParams plant,
-                   double max_time_s = 200.0) {
+                   double max_time_s = 200.0,
+                   const std::function<void(const ctl::ControllerOutput&)>& on_step = {}) {
   params.tool.mass_kg = plant.tool_mass_kg;
   params.tool.com_sensor_m = plant.tool_com_sensor_m;
   params.tool.tcp_offset_m = plant.tcp_offset_m;
@@ -40,6 +42,7 @@ RunResult run_task(ctl::ControllerParams params, wabench::harness::RigidPlantPar
   const double dt = params.safety.nominal_period_s;
   for (double t = 0.0; t < max_time_s; t += dt) {
     result.status = controller.step(world.sense(), dt, result.last);
+    if (on_step) on_step(result.last);
     if (result.phases.empty() || result.phases.back() != result.last.diag.phase) {
       result.phases.push_back(result.last.diag.phase);
       result.layers.push_back(result.last.diag.layer);
@@ -416,27 +419,17 @@ TEST(ControllerTask, ForceBiasRemovedAtTheComLockIsNotSlip) {
   wabench::harness::RigidPlantParams plant;
   plant.payload_mass_kg = 0.4;
   plant.wrench_drift_per_s << 0.15, 0.15, 0.0, 0.0, 0.0, 0.0;
-  ctl::ControllerParams params;
-  params.tool.mass_kg = plant.tool_mass_kg;
-  params.tool.com_sensor_m = plant.tool_com_sensor_m;
-  params.tool.tcp_offset_m = plant.tcp_offset_m;
-  plant.start_tcp_base_m = params.task.waypoints.start_m;
-  ctl::WrenchAwareController controller(params);
-  wabench::harness::RigidPlant world(plant);
-  ctl::ControllerOutput out;
-  ctl::StepStatus status = ctl::StepStatus::kOk;
   double before_lock = NAN, after_lock = 0.0;  // the last in the CoM window, the largest after
   int after_samples = 0;
-  for (int k = 0; k < 100000 && status == ctl::StepStatus::kOk; ++k) {
-    status = controller.step(world.sense(), 0.002, out);
-    if (out.diag.phase == Phase::kComWindow) before_lock = out.diag.slip_residual_N;
-    if (out.diag.phase == Phase::kToMeasurement) {
-      after_lock = std::max(after_lock, out.diag.slip_residual_N);
-      ++after_samples;
-    }
-    world.apply(out, 0.002);
-  }
-  ASSERT_EQ(status, ctl::StepStatus::kDone) << ctl::describe_faults(out.diag.faults);
+  const auto r =
+      run_task(ctl::ControllerParams{}, plant, 200.0, [&](const ctl::ControllerOutput& out) {
+        if (out.diag.phase == Phase::kComWindow) before_lock = out.diag.slip_residual_N;
+        if (out.diag.phase == Phase::kToMeasurement) {
+          after_lock = std::max(after_lock, out.diag.slip_residual_N);
+          ++after_samples;
+        }
+      });
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
   std::printf("slip residual before the lock %.3f N, after it at most %.3f N (%d samples)\n",
               before_lock, after_lock, after_samples);
   ASSERT_GT(after_samples, 5);
