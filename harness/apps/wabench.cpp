@@ -43,10 +43,21 @@ constexpr int kExitConfigError = 2;
 // SIGTERM (what SLURM sends on preemption, requeue and time limit) and SIGINT stop a sweep
 // between trials: the running trials finish and are written, the folder resumes with --resume,
 // and wabench exits with 128 + the signal (143, 130), as a shell reports a process it ended.
+// A second one ends it at once (a second Ctrl-C), like a kill: the rows written so far stay.
 std::atomic<bool> g_stop_requested{false};
 volatile std::sig_atomic_t g_stop_signal = 0;
 
 extern "C" void request_stop(int signal_number) {
+  if (g_stop_requested.load()) {
+    constexpr char kMessage[] =
+        "wabench sweep: a second stop signal, ending now; the rows written so far are kept, "
+        "continue with --resume\n";
+    // Only async-signal-safe calls here: write, signal, raise.
+    [[maybe_unused]] const auto written = write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+    std::signal(signal_number, SIG_DFL);
+    std::raise(signal_number);
+    return;
+  }
   g_stop_signal = signal_number;
   g_stop_requested.store(true);
 }

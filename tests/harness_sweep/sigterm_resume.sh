@@ -2,7 +2,8 @@
 # A sweep that receives SIGTERM (SLURM's preemption, requeue and time-limit signal) or SIGINT
 # once rows are on disk stops between trials: exit 143 / 130, a message naming the signal and the
 # --resume command, only whole rows in trials.csv, the manifest not completed; the resume ends
-# with a trials.csv and summary.json identical to an uninterrupted run's.
+# with a trials.csv and summary.json identical to an uninterrupted run's. A second stop signal
+# ends the sweep at once (like a kill); its resume is identical too.
 # Usage: sigterm_resume.sh WABENCH CONFIG WORKDIR
 set -u
 wabench=$1
@@ -45,4 +46,29 @@ for sig in TERM INT; do
   cmp -s "$work/full/summary.json" "$out/summary.json" || { echo "SIG$sig: resumed summary.json differs"; exit 1; }
   echo "SIG$sig: exit $status with $rows of $total rows; $(head -1 "$out.resume.log")"
 done
-echo "stopped and resumed identically on SIGTERM and SIGINT"
+# Two stop signals: both made pending while the process is stopped, so the second arrives while
+# the first's stop is under way whatever the timing; the second ends it by that signal.
+out="$work/stopped_twice"
+"$wabench" sweep "$config" --out "$out" $args > "$out.log" 2>&1 &
+pid=$!
+waited=0
+while [ "$(cat "$out/trials.csv" 2> /dev/null | wc -l)" -lt 3 ]; do
+  sleep 0.05
+  waited=$((waited + 1))
+  [ "$waited" -lt 1200 ] || { echo "no rows after 60 s"; kill -KILL "$pid"; exit 1; }
+done
+kill -STOP "$pid" && kill -INT "$pid" && kill -TERM "$pid" && kill -CONT "$pid"
+wait "$pid"
+status=$?
+[ "$status" -eq 130 ] || [ "$status" -eq 143 ] || { echo "twice: exit $status, expected death by SIGINT or SIGTERM"; cat "$out.log"; exit 1; }
+grep -q "a second stop signal, ending now" "$out.log" || { echo "twice: no message"; cat "$out.log"; exit 1; }
+if grep -q "stopped by" "$out.log"; then echo "twice: waited for the running trials"; cat "$out.log"; exit 1; fi
+rows=$(($(wc -l < "$out/trials.csv") - 1))
+"$wabench" sweep "$config" --out "$out" $args --resume > "$out.resume.log" 2>&1 || {
+  cat "$out.resume.log"
+  exit 1
+}
+cmp -s "$work/full/trials.csv" "$out/trials.csv" || { echo "twice: resumed trials.csv differs"; exit 1; }
+cmp -s "$work/full/summary.json" "$out/summary.json" || { echo "twice: resumed summary.json differs"; exit 1; }
+echo "twice: exit $status at once with $rows of $total rows; $(head -1 "$out.resume.log")"
+echo "stopped and resumed identically on SIGTERM, SIGINT and two signals"
