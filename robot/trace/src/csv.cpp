@@ -65,10 +65,6 @@ int write_significand(char* out, std::uint64_t x) {
   return guess + (x >= kPow10[guess] ? 1 : 0);
 }
 
-}  // namespace
-
-namespace {
-
 // The layout of format_double at out, which has room for kDoubleScratchChars (the copies are of
 // fixed size and run past the text's end).
 char* write_double(char* out, double v) {
@@ -135,7 +131,7 @@ char* format_double(char* first, char* last, double v) {
 }
 
 void append_double(std::string& line, double v) {
-  char buf[32];
+  char buf[kDoubleScratchChars];  // room to be written in place
   line.append(buf, format_double(buf, buf + sizeof buf, v));
 }
 

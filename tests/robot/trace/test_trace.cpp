@@ -167,7 +167,8 @@ TEST(TraceSchema, NamesAreUniqueAndRowsMatchTheHeader) {
 }
 
 // The writer that keeps the last value's text gives the same bytes as append_trace_row, row by
-// row, while values change, repeat, return, switch sign at zero and columns come and go.
+// row, while values (numbers and integers) change, repeat, return, switch sign at zero and columns
+// come and go.
 TEST(TraceSchema, RowWriterWritesTheSameBytesAsAppendTraceRow) {
   ctl::ControllerInput in;
   ctl::ControllerOutput out;
@@ -180,6 +181,7 @@ TEST(TraceSchema, RowWriterWritesTheSameBytesAsAppendTraceRow) {
     in.tcp_pose_base[1] = k % 2 == 0 ? 0.0 : -0.0;       // equal values, other text
     out.diag.com_batch_m.x() = k == 5 ? 1e100 : -0.085;  // leaves and comes back
     truth.payload_mass_kg = 1.0 + (k > 2 ? 0.5 : 0.0);
+    out.diag.layer = k / 3;       // an integer column that repeats, then changes
     const bool sim = k % 3 != 1;  // truth columns present or empty
     const tr::TraceSample sample{&in, &out, sim ? &truth : nullptr, k > 4 ? &robot : nullptr};
     std::string expected;
