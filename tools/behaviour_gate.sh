@@ -16,6 +16,10 @@ mode=${1:?record or check}
 bin=$(cd "${2:?build/bin of the build to use}" && pwd)
 dir=${3:?gate folder}
 root=$(cd "$(dirname "$0")/.." && pwd)
+if [ "$mode" = check ] && [ ! -f "$dir/ref/twin.txt" ]; then
+  echo "error: $dir holds no recorded gate (run: $0 record BIN_OF_THE_OLD_BUILD $dir)" >&2
+  exit 2
+fi
 mkdir -p "$dir"
 dir=$(cd "$dir" && pwd)
 
