@@ -41,8 +41,9 @@ SensorParams ur5e_preset() {
   // Datasheet accuracy +-4.0 N read as 2 sigma. The controller tares before each grasp, so
   // this part mostly tests that the tare happens.
   p.force_bias_std_N = 2.0;
-  // The bias scale at which estimation.md shows a 5 mm CoM error on 1 kg (b / (m g)); below
-  // the datasheet accuracy (+-0.3 N m) because, like the force bias, the tare removes it.
+  // A torque bias b left in the CoM fit moves r by b / (m g): 0.05 N m is 5 mm on 1 kg, a scale
+  // the placement shows. Below the datasheet accuracy (+-0.3 N m) because, like the force bias,
+  // the tare removes it.
   p.torque_bias_std_Nm = 0.05;
   // Zero drift of "several N over minutes to hours" (about +7 N in the 10 min after a restart):
   // 0.1 N/sqrt(s) gives a 2.4 N std after 10 min, so +7 N is a ~3 sigma cold start.

@@ -13,8 +13,8 @@
     tool0      the UR flange frame (z out of the flange) = DH frame 6. `flange` is the ROS-I
                x-forward variant at the same point.
     ft_sensor  the built-in F/T sensor frame; on the UR5e it coincides with tool0.
-  Joint limits: +-2 pi on every joint (ur5e.md; the ROS description narrows the elbow to +-pi for
-  planners), 180 deg/s, 150 N m (joints 1-3), 28 N m (joints 4-6).
+  Joint limits: +-2 pi on every joint (UR's e-Series specification; the ROS description narrows
+  the elbow to +-pi for planners), 180 deg/s, 150 N m (joints 1-3), 28 N m (joints 4-6).
   Collision geometry: one box per link, the axis-aligned bound (in the link frame, rounded to mm)
   of UR's collision meshes, trimmed by 1 mm where rigidly attached links would touch, and the
   base box cut to 75 mm high (see there); the visual geometry is the same box. Boxes round the
@@ -24,7 +24,8 @@
   importer that gives inertial-less links a default mass, as Bullet's own URDF loader does with
   1 kg, would add four phantom kilograms at the wrist).
 
-  Gripper (2F-140 class, modelled as two coupled prismatic pads, see ur5e.md):
+  Gripper (2F-140 class: 140 mm stroke, grip force 10-125 N; modelled as two coupled prismatic
+  pads):
     gripper_base  1.0 kg box 80 x 150 x 118 mm (x, y, z of tool0), CoM 60 mm out along tool0 z.
     left_pad / right_pad  0.05 kg each, contact box 22 x 8 x 38 mm (x, y = closing, z), centred
                   at the TCP height. Joint value 0 = fully open (inner faces 140 mm apart),
@@ -40,8 +41,8 @@
   <link name="base_link"/>
 
   <link name="base_link_inertia">
-    <!-- ur5e.md gives only the mass; inertia of a solid cylinder r = 0.06 m, l = 0.05 m as UR's
-         description does. -->
+    <!-- UR's published link dynamics give only the base's mass; inertia of a solid cylinder
+         r = 0.06 m, l = 0.05 m, as UR's description does. -->
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="4.0"/>

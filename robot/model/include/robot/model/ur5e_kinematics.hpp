@@ -58,7 +58,8 @@ struct JointLimits {
   std::array<double, kNumJoints> torque_max_Nm;
 };
 
-/// UR5e limits (ur5e.md): +-2 pi on every joint, 180 deg/s, 150 N m (joints 1-3), 28 N m (4-6).
+/// UR5e limits as UR publishes them (e-Series specification; the joint_limits.yaml of UR's ROS
+/// description): +-2 pi on every joint, 180 deg/s, 150 N m (joints 1-3), 28 N m (4-6).
 inline constexpr JointLimits kUr5eJointLimits{
     {-2.0 * kPi, -2.0 * kPi, -2.0 * kPi, -2.0 * kPi, -2.0 * kPi, -2.0 * kPi},
     {2.0 * kPi, 2.0 * kPi, 2.0 * kPi, 2.0 * kPi, 2.0 * kPi, 2.0 * kPi},
