@@ -138,7 +138,7 @@ TEST(Acceptance, ReportedComStdIsCalibrated) {
 // seeds per cell. Measured on its seeds: one slip verdict of 10 at 0.8 (a false alarm; 3 in 370
 // sticking trials overall); at 0.40 (creep 9-11 deg) the verdict in 5 of 10 and levelling
 // balanced 4 of 5 against 0 of 5; at 0.34 every trial stopped as payload_slipping. The 20-seed
-// figures are sweeps/slip.json's, in the README.
+// figures are sweeps/slip.json's, in docs/slip.md.
 TEST(Acceptance, SlipIsSeenAndHandled) {
   const std::string dir = std::string(WABENCH_ACCEPTANCE_DIR) + "/slip";
   RunFolder run;
