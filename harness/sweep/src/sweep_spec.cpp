@@ -168,13 +168,10 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
   return parse_sweep(j, base_dir, SweepTarget{resolve, {}, {}, {}});
 }
 
-SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
-                      const SweepTarget& target) {
-  if (!j.is_object()) throw ConfigError("a sweep config must be a JSON object");
-  check_keys(j, "sweep",
-             {"base", "base_file", "axes", "trials_per_cell", "master_seed", "trace_trials",
-              "description", "schema_version"});
-  SweepSpec spec;
+namespace {
+
+// The base config as written: inline ("base") or from a file relative to base_dir.
+nlohmann::json written_base(const nlohmann::json& j, const std::string& base_dir) {
   if (j.contains("base") == j.contains("base_file"))
     throw ConfigError("sweep: give exactly one of \"base\" and \"base_file\"");
   nlohmann::json base = j.contains("base") ? j.at("base") : nlohmann::json();
@@ -188,8 +185,11 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
     const std::string file = j.at("base_file").get<std::string>();
     base = config::read_json_file(file.rfind('/', 0) == 0 ? file : base_dir + "/" + file);
   }
-  spec.base = target.resolve(base);
-  spec.resolve = target.resolve;
+  return base;
+}
+
+// trials_per_cell and master_seed, where given.
+void read_counts(const nlohmann::json& j, SweepSpec& spec) {
   if (j.contains("trials_per_cell")) {
     const auto& t = j.at("trials_per_cell");
     if (!t.is_number_integer() || t.get<long>() < 1)
@@ -202,6 +202,76 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
       throw ConfigError("invalid value at sweep.master_seed: expected an integer >= 0");
     spec.master_seed = s.get<std::uint64_t>();
   }
+}
+
+// One latin_hypercube entry: a dimension per element, all of group `group`.
+void add_latin_hypercube(const nlohmann::json& a, const std::string& where, int group,
+                         SweepSpec& spec, const SweepTarget& target) {
+  check_keys(a, where, {"latin_hypercube"});
+  const auto& dims = a.at("latin_hypercube");
+  if (!dims.is_array() || dims.empty())
+    throw ConfigError(where + ".latin_hypercube: expected a non-empty array");
+  for (std::size_t d = 0; d < dims.size(); ++d) {
+    const std::string dw = where + ".latin_hypercube[" + std::to_string(d) + "]";
+    check_keys(dims[d], dw, {"path", "paths", "range"});
+    SweepAxis axis;
+    axis.kind = AxisKind::kLatinHypercube;
+    axis.paths = axis_paths(dims[d], dw);
+    std::tie(axis.a, axis.b) = pair_of(dims[d].at("range"), dw + ".range");
+    axis.lhs_group = group;
+    axis.lhs_dimension = static_cast<int>(d);
+    check_axis_paths(axis, dw, spec, target);
+    spec.axes.push_back(axis);
+  }
+}
+
+// One grid or sampled axis: values, uniform, log_uniform or normal.
+void add_axis(const nlohmann::json& a, const std::string& where, SweepSpec& spec,
+              const SweepTarget& target) {
+  check_keys(a, where, {"path", "paths", "values", "uniform", "log_uniform", "normal"});
+  SweepAxis axis;
+  axis.paths = axis_paths(a, where);
+  int kinds = 0;
+  if (a.contains("values")) {
+    ++kinds;
+    axis.kind = AxisKind::kGrid;
+    if (!a.at("values").is_array() || a.at("values").empty())
+      throw ConfigError(where + ".values: expected a non-empty array");
+    for (const auto& v : a.at("values")) axis.values.push_back(v);
+  }
+  if (a.contains("uniform")) {
+    ++kinds;
+    axis.kind = AxisKind::kUniform;
+    std::tie(axis.a, axis.b) = pair_of(a.at("uniform"), where + ".uniform");
+    if (!(axis.a <= axis.b))
+      throw ConfigError(where + ".uniform: got [" + controller::number_text(axis.a) + ", " +
+                        controller::number_text(axis.b) +
+                        "], expected [low, high] with low <= high");
+  }
+  if (a.contains("log_uniform")) {
+    ++kinds;
+    axis.kind = AxisKind::kLogUniform;
+    std::tie(axis.a, axis.b) = pair_of(a.at("log_uniform"), where + ".log_uniform");
+    if (!(axis.a > 0.0 && axis.b > 0.0))
+      throw ConfigError(where + ".log_uniform: bounds must be > 0");
+    if (!(axis.a <= axis.b))
+      throw ConfigError(where + ".log_uniform: got [" + controller::number_text(axis.a) + ", " +
+                        controller::number_text(axis.b) +
+                        "], expected [low, high] with low <= high");
+  }
+  if (a.contains("normal")) {
+    ++kinds;
+    axis.kind = AxisKind::kNormal;
+    std::tie(axis.a, axis.b) = pair_of(a.at("normal"), where + ".normal");
+    if (!(axis.b >= 0.0)) throw ConfigError(where + ".normal: std must be >= 0");
+  }
+  if (kinds != 1)
+    throw ConfigError(where + ": give exactly one of values, uniform, log_uniform, normal");
+  check_axis_paths(axis, where, spec, target);
+  spec.axes.push_back(axis);
+}
+
+void read_axes(const nlohmann::json& j, SweepSpec& spec, const SweepTarget& target) {
   int lhs_groups = 0;
   const nlohmann::json axes = j.value("axes", nlohmann::json::array());
   if (!axes.is_array()) throw ConfigError("sweep.axes: expected an array");
@@ -210,79 +280,30 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
     const std::string where = "sweep.axes[" + std::to_string(i) + "]";
     if (!a.is_object()) throw ConfigError(where + ": expected an object");
     if (a.contains("latin_hypercube")) {
-      check_keys(a, where, {"latin_hypercube"});
-      const auto& dims = a.at("latin_hypercube");
-      if (!dims.is_array() || dims.empty())
-        throw ConfigError(where + ".latin_hypercube: expected a non-empty array");
-      for (std::size_t d = 0; d < dims.size(); ++d) {
-        const std::string dw = where + ".latin_hypercube[" + std::to_string(d) + "]";
-        check_keys(dims[d], dw, {"path", "paths", "range"});
-        SweepAxis axis;
-        axis.kind = AxisKind::kLatinHypercube;
-        axis.paths = axis_paths(dims[d], dw);
-        std::tie(axis.a, axis.b) = pair_of(dims[d].at("range"), dw + ".range");
-        axis.lhs_group = lhs_groups;
-        axis.lhs_dimension = static_cast<int>(d);
-        check_axis_paths(axis, dw, spec, target);
-        spec.axes.push_back(axis);
-      }
+      add_latin_hypercube(a, where, lhs_groups, spec, target);
       ++lhs_groups;
       continue;
     }
-    check_keys(a, where, {"path", "paths", "values", "uniform", "log_uniform", "normal"});
-    SweepAxis axis;
-    axis.paths = axis_paths(a, where);
-    int kinds = 0;
-    if (a.contains("values")) {
-      ++kinds;
-      axis.kind = AxisKind::kGrid;
-      if (!a.at("values").is_array() || a.at("values").empty())
-        throw ConfigError(where + ".values: expected a non-empty array");
-      for (const auto& v : a.at("values")) axis.values.push_back(v);
-    }
-    if (a.contains("uniform")) {
-      ++kinds;
-      axis.kind = AxisKind::kUniform;
-      std::tie(axis.a, axis.b) = pair_of(a.at("uniform"), where + ".uniform");
-      if (!(axis.a <= axis.b))
-        throw ConfigError(where + ".uniform: got [" + controller::number_text(axis.a) + ", " +
-                          controller::number_text(axis.b) +
-                          "], expected [low, high] with low <= high");
-    }
-    if (a.contains("log_uniform")) {
-      ++kinds;
-      axis.kind = AxisKind::kLogUniform;
-      std::tie(axis.a, axis.b) = pair_of(a.at("log_uniform"), where + ".log_uniform");
-      if (!(axis.a > 0.0 && axis.b > 0.0))
-        throw ConfigError(where + ".log_uniform: bounds must be > 0");
-      if (!(axis.a <= axis.b))
-        throw ConfigError(where + ".log_uniform: got [" + controller::number_text(axis.a) + ", " +
-                          controller::number_text(axis.b) +
-                          "], expected [low, high] with low <= high");
-    }
-    if (a.contains("normal")) {
-      ++kinds;
-      axis.kind = AxisKind::kNormal;
-      std::tie(axis.a, axis.b) = pair_of(a.at("normal"), where + ".normal");
-      if (!(axis.b >= 0.0)) throw ConfigError(where + ".normal: std must be >= 0");
-    }
-    if (kinds != 1)
-      throw ConfigError(where + ": give exactly one of values, uniform, log_uniform, normal");
-    check_axis_paths(axis, where, spec, target);
-    spec.axes.push_back(axis);
+    add_axis(a, where, spec, target);
   }
-  if (j.contains("trace_trials")) {
-    if (!j.at("trace_trials").is_array())
-      throw ConfigError("invalid value at sweep.trace_trials: expected an array of trial indices");
-    for (const auto& t : j.at("trace_trials")) {
-      if (!t.is_number_integer() || t.get<long long>() < 0 ||
-          t.get<long long>() >= spec.trial_count())
-        throw ConfigError("invalid value at sweep.trace_trials: got " + t.dump() +
-                          ", expected trial indices 0-" + std::to_string(spec.trial_count() - 1));
-      spec.trace_trials.push_back(t.get<long>());
-    }
+}
+
+void read_trace_trials(const nlohmann::json& j, SweepSpec& spec) {
+  if (!j.contains("trace_trials")) return;
+  if (!j.at("trace_trials").is_array())
+    throw ConfigError("invalid value at sweep.trace_trials: expected an array of trial indices");
+  for (const auto& t : j.at("trace_trials")) {
+    if (!t.is_number_integer() || t.get<long long>() < 0 ||
+        t.get<long long>() >= spec.trial_count())
+      throw ConfigError("invalid value at sweep.trace_trials: got " + t.dump() +
+                        ", expected trial indices 0-" + std::to_string(spec.trial_count() - 1));
+    spec.trace_trials.push_back(t.get<long>());
   }
-  // Sections with a preset axis: what the base wrote there stays over every swept preset.
+}
+
+// Sections with a preset axis: what the base wrote there stays over every swept preset.
+void collect_preset_sections(const nlohmann::json& base, SweepSpec& spec,
+                             const SweepTarget& target) {
   for (const auto& axis : spec.axes) {
     for (const auto& path : axis.paths) {
       const bool preset = std::find(target.preset_paths.begin(), target.preset_paths.end(), path) !=
@@ -313,8 +334,11 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
         if (path == p.section)
           throw ConfigError("sweep axis " + axis.name() + " sets " + p.section + " whole and " +
                             p.section + "." + p.key + " has an axis too: sweep one or the other");
-  // Up-front validation: every path exists with the right type, and every grid value and every
-  // sampled axis's bounds give a valid config.
+}
+
+// Up-front validation: every path exists with the right type, and every grid value and every
+// sampled axis's bounds give a valid config.
+void probe_axes(const SweepSpec& spec, const SweepTarget& target) {
   for (std::size_t i = 0; i < spec.axes.size(); ++i) {
     const auto& axis = spec.axes[i];
     std::vector<nlohmann::json> probes = axis.values;
@@ -330,6 +354,25 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
       }
     }
   }
+}
+
+}  // namespace
+
+SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
+                      const SweepTarget& target) {
+  if (!j.is_object()) throw ConfigError("a sweep config must be a JSON object");
+  check_keys(j, "sweep",
+             {"base", "base_file", "axes", "trials_per_cell", "master_seed", "trace_trials",
+              "description", "schema_version"});
+  SweepSpec spec;
+  const nlohmann::json base = written_base(j, base_dir);
+  spec.base = target.resolve(base);
+  spec.resolve = target.resolve;
+  read_counts(j, spec);
+  read_axes(j, spec, target);
+  read_trace_trials(j, spec);
+  collect_preset_sections(base, spec, target);
+  probe_axes(spec, target);
   return spec;
 }
 
