@@ -88,40 +88,28 @@ void RobotiqSocketOptions::validate() const {
     reject("max_speed_m_per_s", max_speed_m_per_s, "a finite speed > 0");
 }
 
-struct RobotiqSocketGripper::Impl {
-  explicit Impl(RobotiqSocketOptions o)
-      : options(std::move(o)), where(options.host + ":" + std::to_string(options.port)) {}
-
-  // One status poll's readings.
-  struct Status {
-    int obj = 0;
-    int pos = 0;
-    int sta = 0;
-    int flt = 0;
-  };
-
-  void setup();
-  void activate();
-  void wait_for_status(int expected, const char* after);
+// The request-reply link to the gripper's socket: one request at a time, its reply parsed.
+class RobotiqLink {
+ public:
+  RobotiqLink(std::string where, std::chrono::milliseconds reply_timeout)
+      : where_(std::move(where)), reply_timeout_(reply_timeout) {}
+  rtde::TcpSocket& socket() { return socket_; }
   void send(const std::string& line);
   // The next reply; `raw` gets its text.
   RobotiqReply read_reply(const std::string& request, std::string& raw);
   void set(const SetPair* pairs, std::size_t count);
   int get(RobotiqVar var);
-  Status poll();
-  void poll_cycle();
-  void publish(const Status& s);
-  void publish_lost();
-  void run();
 
-  const RobotiqSocketOptions options;
-  const std::string where;  // host:port
-  rtde::TcpSocket socket;
-  std::string rx;  // received, not yet parsed
+ private:
+  const std::string where_;  // host:port
+  const std::chrono::milliseconds reply_timeout_;
+  rtde::TcpSocket socket_;
+  std::string rx_;  // received, not yet parsed
+};
 
-  std::atomic<std::uint32_t> command_word{0};
-
-  // Published state: a seqlock (one writer, the poll thread) over relaxed atomics.
+// The state the poll thread publishes: a seqlock (one writer, the poll thread) over relaxed
+// atomics.
+struct PublishedState {
   std::atomic<std::uint32_t> seq{0};
   std::atomic<bool> connected{false};
   std::atomic<bool> moving{false};
@@ -134,14 +122,48 @@ struct RobotiqSocketGripper::Impl {
   std::atomic<std::int64_t> poll_ns{0};
   std::atomic<std::uint64_t> polls{0};
   std::atomic<std::uint64_t> commands_sent{0};
+};
 
-  // Poll thread only (the constructor before it starts).
+// What the poll thread keeps of the requests it sent (the constructor's setup before it starts).
+struct RequestState {
   std::uint32_t last_sent = 0;
   int requested_pos = -1;
   bool request_echoed = true;  // PRE has echoed the last request (nothing requested yet)
   int gto = 0;
   std::uint64_t sent_count = 0;
   std::uint64_t poll_count = 0;
+};
+
+struct RobotiqSocketGripper::Impl {
+  explicit Impl(RobotiqSocketOptions o)
+      : options(std::move(o)),
+        where(options.host + ":" + std::to_string(options.port)),
+        link(where, options.reply_timeout) {}
+
+  // One status poll's readings.
+  struct Status {
+    int obj = 0;
+    int pos = 0;
+    int sta = 0;
+    int flt = 0;
+  };
+
+  void setup();
+  void activate();
+  void wait_for_status(int expected, const char* after);
+  Status poll();
+  void poll_cycle();
+  void publish(const Status& s);
+  void publish_lost();
+  void run();
+
+  const RobotiqSocketOptions options;
+  const std::string where;  // host:port
+  RobotiqLink link;
+
+  std::atomic<std::uint32_t> command_word{0};
+  PublishedState published;
+  RequestState request;  // poll thread only
 
   std::thread thread;
   mutable std::mutex mutex;  // guards stopping and error
@@ -150,54 +172,55 @@ struct RobotiqSocketGripper::Impl {
   std::string error;
 };
 
-void RobotiqSocketGripper::Impl::send(const std::string& line) {
+void RobotiqLink::send(const std::string& line) {
   try {
-    socket.send_all(rtde::ByteSpan{reinterpret_cast<const std::uint8_t*>(line.data()), line.size()},
-                    options.reply_timeout);
+    socket_.send_all(
+        rtde::ByteSpan{reinterpret_cast<const std::uint8_t*>(line.data()), line.size()},
+        reply_timeout_);
   } catch (const rtde::SocketError& e) {
     throw LinkError(shown(line) + ": " + e.what());
   }
 }
 
-RobotiqReply RobotiqSocketGripper::Impl::read_reply(const std::string& request, std::string& raw) {
-  const Clock::time_point deadline = Clock::now() + options.reply_timeout;
+RobotiqReply RobotiqLink::read_reply(const std::string& request, std::string& raw) {
+  const Clock::time_point deadline = Clock::now() + reply_timeout_;
   std::array<std::uint8_t, 256> buf{};
   while (true) {
-    RobotiqReply reply = parse_reply(rx);
+    RobotiqReply reply = parse_reply(rx_);
     if (reply.kind == RobotiqReply::Kind::kIncomplete) {
       // Wait for more; a value reply whose newline never comes is taken once the line is quiet.
       const Clock::time_point until =
-          rx.empty() ? deadline : std::min(deadline, Clock::now() + kQuiet);
+          rx_.empty() ? deadline : std::min(deadline, Clock::now() + kQuiet);
       std::size_t n = 0;
       try {
-        n = socket.receive_until(buf.data(), buf.size(), until);
+        n = socket_.receive_until(buf.data(), buf.size(), until);
       } catch (const rtde::SocketError& e) {
         throw LinkError(shown(request) + ": " + e.what());
       }
       if (n > 0) {
-        rx.append(reinterpret_cast<const char*>(buf.data()), n);
+        rx_.append(reinterpret_cast<const char*>(buf.data()), n);
         continue;
       }
-      if (!rx.empty()) reply = parse_reply(rx, /*end_of_data=*/true);
+      if (!rx_.empty()) reply = parse_reply(rx_, /*end_of_data=*/true);
       if (reply.kind == RobotiqReply::Kind::kIncomplete) {
         if (Clock::now() >= deadline)
-          throw LinkError(shown(request) + ": no reply within " + ms(options.reply_timeout) +
-                          (rx.empty() ? std::string() : " (got '" + shown(rx) + "')"));
+          throw LinkError(shown(request) + ": no reply within " + ms(reply_timeout_) +
+                          (rx_.empty() ? std::string() : " (got '" + shown(rx_) + "')"));
         continue;
       }
     }
     if (reply.kind == RobotiqReply::Kind::kInvalid) {
-      raw = rx;
-      rx.clear();
+      raw = rx_;
+      rx_.clear();
       return reply;
     }
-    raw = rx.substr(0, reply.length);
-    rx.erase(0, reply.length);
+    raw = rx_.substr(0, reply.length);
+    rx_.erase(0, reply.length);
     return reply;
   }
 }
 
-void RobotiqSocketGripper::Impl::set(const SetPair* pairs, std::size_t count) {
+void RobotiqLink::set(const SetPair* pairs, std::size_t count) {
   const std::string line = format_set(pairs, count);
   send(line);
   std::string raw;
@@ -206,7 +229,7 @@ void RobotiqSocketGripper::Impl::set(const SetPair* pairs, std::size_t count) {
     throw LinkError(shown(line) + ": expected 'ack', got '" + shown(raw) + "'");
 }
 
-int RobotiqSocketGripper::Impl::get(RobotiqVar var) {
+int RobotiqLink::get(RobotiqVar var) {
   const std::string line = format_get(var);
   send(line);
   std::string raw;
@@ -219,50 +242,52 @@ int RobotiqSocketGripper::Impl::get(RobotiqVar var) {
 
 RobotiqSocketGripper::Impl::Status RobotiqSocketGripper::Impl::poll() {
   Status s;
-  s.obj = get(RobotiqVar::kObj);
-  s.pos = get(RobotiqVar::kPos);
-  s.sta = get(RobotiqVar::kSta);
-  s.flt = get(RobotiqVar::kFlt);
+  s.obj = link.get(RobotiqVar::kObj);
+  s.pos = link.get(RobotiqVar::kPos);
+  s.sta = link.get(RobotiqVar::kSta);
+  s.flt = link.get(RobotiqVar::kFlt);
   return s;
 }
 
 void RobotiqSocketGripper::Impl::publish(const Status& s) {
-  ++poll_count;
-  const bool go = gto == 1 && request_echoed;
-  const std::uint32_t n = seq.load(std::memory_order_relaxed);
-  seq.store(n + 1, std::memory_order_relaxed);
+  ++request.poll_count;
+  const bool go = request.gto == 1 && request.request_echoed;
+  const std::uint32_t n = published.seq.load(std::memory_order_relaxed);
+  published.seq.store(n + 1, std::memory_order_relaxed);
   std::atomic_thread_fence(std::memory_order_release);
-  connected.store(true, std::memory_order_relaxed);
-  moving.store(!request_echoed || (gto == 1 && s.obj == kObjMoving), std::memory_order_relaxed);
-  object_detected.store(go && (s.obj == kObjContactOpening || s.obj == kObjContactClosing),
-                        std::memory_order_relaxed);
-  width_m.store(
+  published.connected.store(true, std::memory_order_relaxed);
+  published.moving.store(!request.request_echoed || (request.gto == 1 && s.obj == kObjMoving),
+                         std::memory_order_relaxed);
+  published.object_detected.store(
+      go && (s.obj == kObjContactOpening || s.obj == kObjContactClosing),
+      std::memory_order_relaxed);
+  published.width_m.store(
       options.open_width_m + (options.closed_width_m - options.open_width_m) * s.pos / 255.0,
       std::memory_order_relaxed);
-  position.store(s.pos, std::memory_order_relaxed);
-  object_status.store(s.obj, std::memory_order_relaxed);
-  activation_status.store(s.sta, std::memory_order_relaxed);
-  fault.store(s.flt, std::memory_order_relaxed);
-  poll_ns.store(
+  published.position.store(s.pos, std::memory_order_relaxed);
+  published.object_status.store(s.obj, std::memory_order_relaxed);
+  published.activation_status.store(s.sta, std::memory_order_relaxed);
+  published.fault.store(s.flt, std::memory_order_relaxed);
+  published.poll_ns.store(
       std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count(),
       std::memory_order_relaxed);
-  polls.store(poll_count, std::memory_order_relaxed);
-  commands_sent.store(sent_count, std::memory_order_relaxed);
-  seq.store(n + 2, std::memory_order_release);
+  published.polls.store(request.poll_count, std::memory_order_relaxed);
+  published.commands_sent.store(request.sent_count, std::memory_order_relaxed);
+  published.seq.store(n + 2, std::memory_order_release);
 }
 
 void RobotiqSocketGripper::Impl::publish_lost() {
-  const std::uint32_t n = seq.load(std::memory_order_relaxed);
-  seq.store(n + 1, std::memory_order_relaxed);
+  const std::uint32_t n = published.seq.load(std::memory_order_relaxed);
+  published.seq.store(n + 1, std::memory_order_relaxed);
   std::atomic_thread_fence(std::memory_order_release);
-  connected.store(false, std::memory_order_relaxed);
-  seq.store(n + 2, std::memory_order_release);
+  published.connected.store(false, std::memory_order_relaxed);
+  published.seq.store(n + 2, std::memory_order_release);
 }
 
 void RobotiqSocketGripper::Impl::wait_for_status(int expected, const char* after) {
   const Clock::time_point deadline = Clock::now() + options.activation_timeout;
   while (true) {
-    const int sta = get(RobotiqVar::kSta);
+    const int sta = link.get(RobotiqVar::kSta);
     if (sta == expected) return;
     if (Clock::now() >= deadline)
       throw LinkError("STA = " + std::to_string(sta) + " " + ms(options.activation_timeout) +
@@ -274,28 +299,28 @@ void RobotiqSocketGripper::Impl::wait_for_status(int expected, const char* after
 void RobotiqSocketGripper::Impl::activate() {
   // Reset first, which also clears a latched fault, then activate.
   const SetPair reset[] = {{RobotiqVar::kAct, 0}, {RobotiqVar::kAtr, 0}};
-  set(reset, 2);
+  link.set(reset, 2);
   wait_for_status(kStaReset, "SET ACT 0");
   const SetPair act[] = {{RobotiqVar::kAct, 1}};
-  set(act, 1);
+  link.set(act, 1);
   wait_for_status(kStaActive, "SET ACT 1");
-  const int flt = get(RobotiqVar::kFlt);
+  const int flt = link.get(RobotiqVar::kFlt);
   if (flt != 0)
     throw LinkError("FLT = " + std::to_string(flt) + " after activation, expected 0 (no fault)");
 }
 
 void RobotiqSocketGripper::Impl::setup() {
   try {
-    socket = rtde::TcpSocket::connect(options.host, options.port, options.connect_timeout);
+    link.socket() = rtde::TcpSocket::connect(options.host, options.port, options.connect_timeout);
   } catch (const rtde::SocketError& e) {
     throw RobotiqSetupError("Robotiq gripper at " + where + ": cannot connect (" + e.what() +
                             "); is the Robotiq URCap installed and the gripper powered?");
   }
   try {
-    const int sta = get(RobotiqVar::kSta);
-    const int flt = get(RobotiqVar::kFlt);
+    const int sta = link.get(RobotiqVar::kSta);
+    const int flt = link.get(RobotiqVar::kFlt);
     if (sta != kStaActive || flt != 0) activate();
-    gto = get(RobotiqVar::kGto);
+    request.gto = link.get(RobotiqVar::kGto);
     publish(poll());
   } catch (const LinkError& e) {
     throw RobotiqSetupError("Robotiq gripper at " + where + ": " + e.what());
@@ -304,20 +329,21 @@ void RobotiqSocketGripper::Impl::setup() {
 
 void RobotiqSocketGripper::Impl::poll_cycle() {
   const std::uint32_t word = command_word.load(std::memory_order_acquire);
-  if ((word & kCommandValid) != 0 && word != last_sent) {
+  if ((word & kCommandValid) != 0 && word != request.last_sent) {
     const int pos = (word & kCommandClose) != 0 ? kPosClosed : kPosOpen;
     const SetPair go[] = {{RobotiqVar::kPos, pos},
                           {RobotiqVar::kSpe, static_cast<int>(word & 0xFFU)},
                           {RobotiqVar::kFor, static_cast<int>((word >> 8) & 0xFFU)},
                           {RobotiqVar::kGto, 1}};
-    set(go, 4);
-    last_sent = word;
-    requested_pos = pos;
-    request_echoed = false;
-    gto = 1;
-    ++sent_count;
+    link.set(go, 4);
+    request.last_sent = word;
+    request.requested_pos = pos;
+    request.request_echoed = false;
+    request.gto = 1;
+    ++request.sent_count;
   }
-  if (!request_echoed) request_echoed = get(RobotiqVar::kPre) == requested_pos;
+  if (!request.request_echoed)
+    request.request_echoed = link.get(RobotiqVar::kPre) == request.requested_pos;
   publish(poll());
 }
 
@@ -372,20 +398,20 @@ GripperFeedback RobotiqSocketGripper::state() const noexcept {
   std::uint32_t before = 0;
   std::uint32_t after = 0;
   do {
-    before = m.seq.load(std::memory_order_acquire);
-    f.connected = m.connected.load(std::memory_order_relaxed);
-    f.moving = m.moving.load(std::memory_order_relaxed);
-    f.object_detected = m.object_detected.load(std::memory_order_relaxed);
-    f.width_m = m.width_m.load(std::memory_order_relaxed);
-    f.position = m.position.load(std::memory_order_relaxed);
-    f.object_status = m.object_status.load(std::memory_order_relaxed);
-    f.activation_status = m.activation_status.load(std::memory_order_relaxed);
-    f.fault = m.fault.load(std::memory_order_relaxed);
-    f.polls = m.polls.load(std::memory_order_relaxed);
-    f.commands_sent = m.commands_sent.load(std::memory_order_relaxed);
-    at_ns = m.poll_ns.load(std::memory_order_relaxed);
+    before = m.published.seq.load(std::memory_order_acquire);
+    f.connected = m.published.connected.load(std::memory_order_relaxed);
+    f.moving = m.published.moving.load(std::memory_order_relaxed);
+    f.object_detected = m.published.object_detected.load(std::memory_order_relaxed);
+    f.width_m = m.published.width_m.load(std::memory_order_relaxed);
+    f.position = m.published.position.load(std::memory_order_relaxed);
+    f.object_status = m.published.object_status.load(std::memory_order_relaxed);
+    f.activation_status = m.published.activation_status.load(std::memory_order_relaxed);
+    f.fault = m.published.fault.load(std::memory_order_relaxed);
+    f.polls = m.published.polls.load(std::memory_order_relaxed);
+    f.commands_sent = m.published.commands_sent.load(std::memory_order_relaxed);
+    at_ns = m.published.poll_ns.load(std::memory_order_relaxed);
     std::atomic_thread_fence(std::memory_order_acquire);
-    after = m.seq.load(std::memory_order_relaxed);
+    after = m.published.seq.load(std::memory_order_relaxed);
   } while (before != after || (before & 1U) != 0);
   const std::int64_t now_ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
@@ -400,7 +426,7 @@ void RobotiqSocketGripper::stop() {
   }
   impl_->cv.notify_all();
   if (impl_->thread.joinable()) impl_->thread.join();
-  impl_->socket.close();
+  impl_->link.socket().close();
 }
 
 std::string RobotiqSocketGripper::last_error() const {
