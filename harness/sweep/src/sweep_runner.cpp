@@ -124,121 +124,107 @@ nlohmann::json read_json(const std::string& path) {
 
 }  // namespace
 
-SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
-                      const std::vector<std::string>& metric_names, const TrialFunction& trial,
-                      const SweepOptions& options) {
-  if (options.shard_count < 1 || options.shard_index < 1 ||
-      options.shard_index > options.shard_count)
-    throw ConfigError("--shard K/N needs 1 <= K <= N");
-  const std::string dir = options.out_dir;
-  const std::string hash = config_hash(config);
-  const std::string shard =
-      std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
-  const std::string trials_path = dir + "/trials.csv";
-  const std::string timings_path = dir + "/timings.csv";
-  const auto header = trials_header(spec, metric_names);
+namespace {
 
+// The run folder of a sweep shard and the names its files are checked by.
+struct SweepFolder {
+  std::string dir;
+  std::string hash;   // the config's
+  std::string shard;  // "K/N"
+  std::string trials_path;
+  std::string timings_path;
+  std::vector<std::string> header;  // trials.csv's
+};
+
+// Resumes a run folder: checks it is this config's shard, keeps its complete rows (a row torn by
+// a kill is dropped and its trial runs again; a row that appears twice is kept once; two
+// different rows for one trial are an error) and returns the trials they hold.
+std::set<long> resume_folder(const SweepFolder& f, const SweepSpec& spec,
+                             const SweepOptions& options,
+                             std::optional<RunFolderLock>& folder_lock) {
+  const std::string& dir = f.dir;
+  if (!options.resume)
+    throw ConfigError("run folder " + dir + " already holds a run; use --resume or another --out");
+  const auto manifest = read_json(dir + "/manifest.json");
+  if (manifest.value("config_hash", "") != f.hash)
+    throw ConfigError("run folder " + dir + " belongs to another config (hash " +
+                      manifest.value("config_hash", "?") + ", this config " + f.hash + ")");
+  if (manifest.value("shard", "1/1") != f.shard)
+    throw ConfigError("run folder " + dir + " holds shard " + manifest.value("shard", "?") +
+                      ", not " + f.shard);
+  folder_lock.emplace(dir);
   std::set<long> done;
-  std::optional<RunFolderLock> folder_lock;  // held until the run ends
-  if (fs::exists(dir) && !fs::is_directory(dir))
-    throw ConfigError("--out " + dir + " is a file, not a run folder");
-  if (fs::exists(dir + "/manifest.json")) {
-    if (!options.resume)
-      throw ConfigError("run folder " + dir +
-                        " already holds a run; use --resume or another --out");
-    const auto manifest = read_json(dir + "/manifest.json");
-    if (manifest.value("config_hash", "") != hash)
-      throw ConfigError("run folder " + dir + " belongs to another config (hash " +
-                        manifest.value("config_hash", "?") + ", this config " + hash + ")");
-    if (manifest.value("shard", "1/1") != shard)
-      throw ConfigError("run folder " + dir + " holds shard " + manifest.value("shard", "?") +
-                        ", not " + shard);
-    folder_lock.emplace(dir);
-    // Keep the complete rows; a row torn by a kill is dropped and its trial runs again. A row
-    // that appears twice is kept once; two different rows for one trial are an error.
-    auto trials = trace::read_csv(trials_path);
-    if (trials.header != header) throw ConfigError(trials_path + " has another header");
-    std::map<long, std::vector<std::string>> by_index;
-    for (std::size_t i = 0; i < trials.rows.size(); ++i) {
-      auto& r = trials.rows[i];
-      const long index = row_index(trials_path, i, r.front(), spec.trial_count());
-      const auto [it, fresh] = by_index.emplace(index, r);
-      if (!fresh && it->second != r)
-        throw ConfigError(trials_path + ": two different rows for trial " + std::to_string(index) +
-                          "; remove the wrong one or start afresh");
-    }
-    std::vector<std::vector<std::string>> trial_rows;
-    for (auto& [index, r] : by_index) {
-      done.insert(index);
-      trial_rows.push_back(std::move(r));
-    }
-    std::map<long, std::vector<std::string>> timing_by_index;
-    if (fs::exists(timings_path)) {
-      const auto timings = trace::read_csv(timings_path);
-      for (std::size_t i = 0; i < timings.rows.size(); ++i) {
-        const long index = row_index(timings_path, i, timings.rows[i].front(), spec.trial_count());
-        if (done.count(index) != 0) timing_by_index.emplace(index, timings.rows[i]);
-      }
-    }
-    std::vector<std::vector<std::string>> timing_rows;
-    for (auto& [index, r] : timing_by_index) timing_rows.push_back(std::move(r));
-    write_sorted(trials_path, header, std::move(trial_rows));
-    write_sorted(timings_path, timings_header(), std::move(timing_rows));
-  } else {
-    if (fs::exists(dir) && !fs::is_empty(dir))
-      throw ConfigError("run folder " + dir + " exists and is not a run; choose another --out");
-    // Built aside and renamed into place, so a kill at any moment leaves either no run folder
-    // or one that --resume accepts.
-    fs::path target = fs::path(dir).lexically_normal();
-    if (target.filename().empty()) target = target.parent_path();  // "out/" names "out"
-    const std::string partial = target.string() + ".partial";
-    // Locked before it is cleared: a second process starting the same --out waits for nothing
-    // and fails; the lock moves with the folder when it is renamed into place.
-    fs::create_directories(partial);
-    folder_lock.emplace(partial);
-    for (const auto& entry : fs::directory_iterator(partial))
-      if (entry.path().filename() != ".lock") fs::remove_all(entry.path());
-    write_json_atomic(partial + "/config.json", config);
-    write_sorted(partial + "/trials.csv", header, {});
-    write_sorted(partial + "/timings.csv", timings_header(), {});
-    write_json_atomic(partial + "/manifest.json", {{"schema_version", kResultSchemaVersion},
-                                                   {"kind", "sweep"},
-                                                   {"config_hash", hash},
-                                                   {"shard", shard},
-                                                   {"completed", false}});
-    if (fs::exists(target)) fs::remove(target);  // empty, checked above
-    fs::rename(partial, target);
+  auto trials = trace::read_csv(f.trials_path);
+  if (trials.header != f.header) throw ConfigError(f.trials_path + " has another header");
+  std::map<long, std::vector<std::string>> by_index;
+  for (std::size_t i = 0; i < trials.rows.size(); ++i) {
+    auto& r = trials.rows[i];
+    const long index = row_index(f.trials_path, i, r.front(), spec.trial_count());
+    const auto [it, fresh] = by_index.emplace(index, r);
+    if (!fresh && it->second != r)
+      throw ConfigError(f.trials_path + ": two different rows for trial " + std::to_string(index) +
+                        "; remove the wrong one or start afresh");
   }
-
-  std::vector<long> pending;
-  long shard_trials = 0;
-  for (long k = 0; k < spec.trial_count(); ++k) {
-    if (shard_of(k, options.shard_count) != options.shard_index) continue;
-    ++shard_trials;
-    if (done.count(k) == 0) pending.push_back(k);
+  std::vector<std::vector<std::string>> trial_rows;
+  for (auto& [index, r] : by_index) {
+    done.insert(index);
+    trial_rows.push_back(std::move(r));
   }
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  nlohmann::json manifest = {{"schema_version", kResultSchemaVersion},
-                             {"kind", "sweep"},
-                             {"config_hash", hash},
-                             {"program_version", build_info().version},
-                             {"build_type", build_info().build_type},
-                             {"compiler", build_info().compiler},
-                             {"master_seed", spec.master_seed},
-                             {"trial_count", spec.trial_count()},
-                             {"shard", shard},
-                             {"shard_trials", shard_trials},
-                             {"threads", threads},
-                             {"completed", false}};
-  write_json_atomic(dir + "/manifest.json", manifest);
+  std::map<long, std::vector<std::string>> timing_by_index;
+  if (fs::exists(f.timings_path)) {
+    const auto timings = trace::read_csv(f.timings_path);
+    for (std::size_t i = 0; i < timings.rows.size(); ++i) {
+      const long index = row_index(f.timings_path, i, timings.rows[i].front(), spec.trial_count());
+      if (done.count(index) != 0) timing_by_index.emplace(index, timings.rows[i]);
+    }
+  }
+  std::vector<std::vector<std::string>> timing_rows;
+  for (auto& [index, r] : timing_by_index) timing_rows.push_back(std::move(r));
+  write_sorted(f.trials_path, f.header, std::move(trial_rows));
+  write_sorted(f.timings_path, timings_header(), std::move(timing_rows));
+  return done;
+}
 
-  Appender trials_out(trials_path);
-  Appender timings_out(timings_path);
+// A new run folder, built aside and renamed into place, so a kill at any moment leaves either
+// no run folder or one that --resume accepts.
+void create_folder(const SweepFolder& f, const nlohmann::json& config,
+                   std::optional<RunFolderLock>& folder_lock) {
+  const std::string& dir = f.dir;
+  if (fs::exists(dir) && !fs::is_empty(dir))
+    throw ConfigError("run folder " + dir + " exists and is not a run; choose another --out");
+  fs::path target = fs::path(dir).lexically_normal();
+  if (target.filename().empty()) target = target.parent_path();  // "out/" names "out"
+  const std::string partial = target.string() + ".partial";
+  // Locked before it is cleared: a second process starting the same --out waits for nothing
+  // and fails; the lock moves with the folder when it is renamed into place.
+  fs::create_directories(partial);
+  folder_lock.emplace(partial);
+  for (const auto& entry : fs::directory_iterator(partial))
+    if (entry.path().filename() != ".lock") fs::remove_all(entry.path());
+  write_json_atomic(partial + "/config.json", config);
+  write_sorted(partial + "/trials.csv", f.header, {});
+  write_sorted(partial + "/timings.csv", timings_header(), {});
+  write_json_atomic(partial + "/manifest.json", {{"schema_version", kResultSchemaVersion},
+                                                 {"kind", "sweep"},
+                                                 {"config_hash", f.hash},
+                                                 {"shard", f.shard},
+                                                 {"completed", false}});
+  if (fs::exists(target)) fs::remove(target);  // empty, checked above
+  fs::rename(partial, target);
+}
+
+// Runs the pending trials on `threads` threads, each row written as its trial ends (timing
+// first: a kill between the two leaves a timing without a trial, which resume drops); returns
+// how many finished (fewer when options.stop was raised). Rethrows a trial's failure.
+long run_pending(const SweepFolder& f, const SweepSpec& spec, const std::vector<long>& pending,
+                 std::size_t metric_count, const TrialFunction& trial, const SweepOptions& options,
+                 int threads, Clock::time_point start) {
+  Appender trials_out(f.trials_path);
+  Appender timings_out(f.timings_path);
   std::mutex mutex;
   std::exception_ptr failure;
   long finished = 0;
   const bool show = options.progress && isatty(STDERR_FILENO) != 0;
-  const auto start = Clock::now();
   const std::set<long> traced(spec.trace_trials.begin(), spec.trace_trials.end());
 
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
@@ -255,16 +241,15 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
         std::string name = options.trace_file;
         const auto at = name.find("{index}");
         if (at != std::string::npos) name.replace(at, 7, std::to_string(plan.index));
-        trace_path = dir + "/" + name;
+        trace_path = f.dir + "/" + name;
       }
       const auto t0 = Clock::now();
       TrialOutcome outcome = trial(plan, trace_path);
       const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-      if (outcome.metrics.size() != metric_names.size())
+      if (outcome.metrics.size() != metric_count)
         throw std::logic_error("trial returned " + std::to_string(outcome.metrics.size()) +
-                               " metrics, expected " + std::to_string(metric_names.size()));
+                               " metrics, expected " + std::to_string(metric_count));
       const std::lock_guard<std::mutex> lock(mutex);
-      // Timing first: a kill between the two leaves a timing without a trial, which resume drops.
       timings_out.write(timings_row(plan.index, wall, outcome));
       trials_out.write(trials_row(plan, outcome));
       ++finished;
@@ -282,6 +267,61 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
   }
   if (show) std::fprintf(stderr, "\n");
   if (failure) std::rethrow_exception(failure);
+  return finished;
+}
+
+}  // namespace
+
+SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
+                      const std::vector<std::string>& metric_names, const TrialFunction& trial,
+                      const SweepOptions& options) {
+  if (options.shard_count < 1 || options.shard_index < 1 ||
+      options.shard_index > options.shard_count)
+    throw ConfigError("--shard K/N needs 1 <= K <= N");
+  SweepFolder f;
+  f.dir = options.out_dir;
+  f.hash = config_hash(config);
+  f.shard = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
+  f.trials_path = f.dir + "/trials.csv";
+  f.timings_path = f.dir + "/timings.csv";
+  f.header = trials_header(spec, metric_names);
+  const std::string& dir = f.dir;
+
+  std::set<long> done;
+  std::optional<RunFolderLock> folder_lock;  // held until the run ends
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw ConfigError("--out " + dir + " is a file, not a run folder");
+  if (fs::exists(dir + "/manifest.json")) {
+    done = resume_folder(f, spec, options, folder_lock);
+  } else {
+    create_folder(f, config, folder_lock);
+  }
+
+  std::vector<long> pending;
+  long shard_trials = 0;
+  for (long k = 0; k < spec.trial_count(); ++k) {
+    if (shard_of(k, options.shard_count) != options.shard_index) continue;
+    ++shard_trials;
+    if (done.count(k) == 0) pending.push_back(k);
+  }
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  nlohmann::json manifest = {{"schema_version", kResultSchemaVersion},
+                             {"kind", "sweep"},
+                             {"config_hash", f.hash},
+                             {"program_version", build_info().version},
+                             {"build_type", build_info().build_type},
+                             {"compiler", build_info().compiler},
+                             {"master_seed", spec.master_seed},
+                             {"trial_count", spec.trial_count()},
+                             {"shard", f.shard},
+                             {"shard_trials", shard_trials},
+                             {"threads", threads},
+                             {"completed", false}};
+  write_json_atomic(dir + "/manifest.json", manifest);
+
+  const auto start = Clock::now();
+  const long finished =
+      run_pending(f, spec, pending, metric_names.size(), trial, options, threads, start);
 
   SweepReport report;
   report.shard_trials = shard_trials;
@@ -299,8 +339,8 @@ SweepReport run_sweep(const nlohmann::json& config, const SweepSpec& spec,
   }
 
   // Complete: sort the files by index and write the summary.
-  write_sorted(trials_path, header, trace::read_csv(trials_path).rows);
-  write_sorted(timings_path, timings_header(), trace::read_csv(timings_path).rows);
+  write_sorted(f.trials_path, f.header, trace::read_csv(f.trials_path).rows);
+  write_sorted(f.timings_path, timings_header(), trace::read_csv(f.timings_path).rows);
   write_json_atomic(dir + "/summary.json", summarize_folder(dir));
   manifest["completed"] = true;
   manifest["wall_time_s"] = report.wall_s;
