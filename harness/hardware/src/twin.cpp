@@ -143,12 +143,58 @@ int command_latency_from_trace(const trace::CsvTable& t) {
   return std::max(0, static_cast<int>(std::lround(summarize(trips).median)) - 1);
 }
 
-TwinReport compare_with_twin(const trace::CsvTable& run, const TrialResult& run_metrics,
-                             const trace::CsvTable& twin, const TrialResult& twin_metrics,
-                             const TwinTolerances& tol) {
-  TwinReport report;
-  report.run_metrics = run_metrics;
-  report.twin_metrics = twin_metrics;
+namespace {
+
+// The conditioned force and torque of one phase, run against twin: per group the component whose
+// mean differs most and the largest rms difference; then the TCP path.
+void compare_wrench_and_path(const trace::CsvTable& run, const Segment& sr,
+                             const trace::CsvTable& twin, const Segment& st,
+                             const TwinTolerances& tol, nlohmann::json& phase, TwinReport& report) {
+  const bool contact = sr.phase == "grasp" || sr.phase == "release";
+  struct Group {
+    const char* label;
+    const char* prefix;
+    const char* unit;
+    double mean_tol, rms_tol;
+  };
+  const Group force{"force", "f", "N", contact ? tol.contact_force_mean_N : tol.force_mean_N,
+                    contact ? tol.contact_force_rms_N : tol.force_rms_N};
+  const Group torque{"torque", "tau_tcp", "Nm", tol.torque_mean_Nm, tol.torque_rms_Nm};
+  for (const Group& g : {force, torque}) {
+    // The component that differs most, per statistic.
+    TwinRow worst_mean = row("", g.unit, 0, 0, 0, g.mean_tol);
+    TwinRow worst_rms = row("", g.unit, 0, 0, 0, g.rms_tol);
+    double best_mean = -1.0, best_rms = -1.0;
+    for (const char* axis : kAxes) {
+      const std::string col = std::string(g.prefix) + "_" + axis + "_" + g.unit;
+      const Compared c = compare(run, sr, run.column(col), twin, st, twin.column(col));
+      phase[col] = {{"mean_run", c.mean_run},
+                    {"mean_twin", c.mean_twin},
+                    {"rms_difference", c.rms_difference}};
+      const double dm = c.mean_run - c.mean_twin;
+      if (std::abs(dm) > best_mean) {
+        best_mean = std::abs(dm);
+        worst_mean = row(sr.key + " " + g.label + " mean (" + col + ")", g.unit, c.mean_run,
+                         c.mean_twin, dm, g.mean_tol);
+      }
+      if (c.rms_difference > best_rms) {
+        best_rms = c.rms_difference;
+        worst_rms = row(sr.key + " " + g.label + " rms difference (" + col + ")", g.unit, kNaN,
+                        kNaN, c.rms_difference, g.rms_tol);
+      }
+    }
+    report.rows.push_back(worst_mean);
+    report.rows.push_back(worst_rms);
+  }
+  const double d = tcp_rms(run, sr, twin, st);
+  phase["tcp_rms_distance_m"] = d;
+  report.rows.push_back(row(sr.key + " TCP path rms distance", "m", kNaN, kNaN, d, tol.tcp_rms_m));
+}
+
+// Phase by phase: the k-th occurrence of a phase of a layer in the run against the twin's;
+// a phase in one and not the other fails.
+void compare_phases(const trace::CsvTable& run, const trace::CsvTable& twin,
+                    const TwinTolerances& tol, TwinReport& report) {
   const auto run_segments = segments(run);
   const auto twin_segments = segments(twin);
   std::map<std::string, const Segment*> twin_by_key;
@@ -172,48 +218,8 @@ TwinReport compare_with_twin(const trace::CsvTable& run, const TrialResult& run_
     phase["duration_s"] = {{"run", dur_run}, {"twin", dur_twin}};
     // Before the first tare the conditioned wrench still holds the sensor's own bias.
     const bool tared = sr.phase != "startup_tare";
-    const bool contact = sr.phase == "grasp" || sr.phase == "release";
-    if (tared && sr.end - sr.begin >= 2 && st.end - st.begin >= 2) {
-      struct Group {
-        const char* label;
-        const char* prefix;
-        const char* unit;
-        double mean_tol, rms_tol;
-      };
-      const Group force{"force", "f", "N", contact ? tol.contact_force_mean_N : tol.force_mean_N,
-                        contact ? tol.contact_force_rms_N : tol.force_rms_N};
-      const Group torque{"torque", "tau_tcp", "Nm", tol.torque_mean_Nm, tol.torque_rms_Nm};
-      for (const Group& g : {force, torque}) {
-        // The component that differs most, per statistic.
-        TwinRow worst_mean = row("", g.unit, 0, 0, 0, g.mean_tol);
-        TwinRow worst_rms = row("", g.unit, 0, 0, 0, g.rms_tol);
-        double best_mean = -1.0, best_rms = -1.0;
-        for (const char* axis : kAxes) {
-          const std::string col = std::string(g.prefix) + "_" + axis + "_" + g.unit;
-          const Compared c = compare(run, sr, run.column(col), twin, st, twin.column(col));
-          phase[col] = {{"mean_run", c.mean_run},
-                        {"mean_twin", c.mean_twin},
-                        {"rms_difference", c.rms_difference}};
-          const double dm = c.mean_run - c.mean_twin;
-          if (std::abs(dm) > best_mean) {
-            best_mean = std::abs(dm);
-            worst_mean = row(sr.key + " " + g.label + " mean (" + col + ")", g.unit, c.mean_run,
-                             c.mean_twin, dm, g.mean_tol);
-          }
-          if (c.rms_difference > best_rms) {
-            best_rms = c.rms_difference;
-            worst_rms = row(sr.key + " " + g.label + " rms difference (" + col + ")", g.unit, kNaN,
-                            kNaN, c.rms_difference, g.rms_tol);
-          }
-        }
-        report.rows.push_back(worst_mean);
-        report.rows.push_back(worst_rms);
-      }
-      const double d = tcp_rms(run, sr, twin, st);
-      phase["tcp_rms_distance_m"] = d;
-      report.rows.push_back(
-          row(sr.key + " TCP path rms distance", "m", kNaN, kNaN, d, tol.tcp_rms_m));
-    }
+    if (tared && sr.end - sr.begin >= 2 && st.end - st.begin >= 2)
+      compare_wrench_and_path(run, sr, twin, st, tol, phase, report);
     report.phases.push_back(phase);
   }
   for (const Segment& st : twin_segments) {
@@ -225,7 +231,12 @@ TwinReport compare_with_twin(const trace::CsvTable& run, const TrialResult& run_
       report.rows.back().pass = false;
     }
   }
+}
 
+// The estimates handed to eq. 17, the placement metrics, the status and the observed verdict.
+void compare_outcomes(const trace::CsvTable& run, const TrialResult& run_metrics,
+                      const trace::CsvTable& twin, const TrialResult& twin_metrics,
+                      const TwinTolerances& tol, TwinReport& report) {
   const double mr = at_release(run, "mass_kg"), mt = at_release(twin, "mass_kg");
   report.rows.push_back(row("mass estimate", "kg", mr, mt, mr - mt, tol.mass_kg));
   for (const char* axis : {"x", "y"}) {
@@ -252,6 +263,18 @@ TwinReport compare_with_twin(const trace::CsvTable& run, const TrialResult& run_
                     run_metrics.metrics.balanced - twin_metrics.metrics.balanced, 0.0);
     report.rows.push_back(b);
   }
+}
+
+}  // namespace
+
+TwinReport compare_with_twin(const trace::CsvTable& run, const TrialResult& run_metrics,
+                             const trace::CsvTable& twin, const TrialResult& twin_metrics,
+                             const TwinTolerances& tol) {
+  TwinReport report;
+  report.run_metrics = run_metrics;
+  report.twin_metrics = twin_metrics;
+  compare_phases(run, twin, tol, report);
+  compare_outcomes(run, run_metrics, twin, twin_metrics, tol, report);
   return report;
 }
 
