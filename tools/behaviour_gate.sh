@@ -81,6 +81,13 @@ case "$mode" in
       diff "$dir/ref/twin.txt" "$work/new/twin.txt" | head -20
       failed=1
     fi
+    # twin.json too, less the run folder it names
+    strip_paths='import json, sys; j = json.load(open(sys.argv[1])); j.pop("run", None); print(json.dumps(j, sort_keys=True))'
+    if ! cmp -s <(/usr/bin/python3 -c "$strip_paths" "$dir/ref_twin/twin.json") \
+        <(/usr/bin/python3 -c "$strip_paths" "$work/twin/twin.json"); then
+      echo "DIFFERS: twin.json"
+      failed=1
+    fi
     [ "$failed" = 0 ] && echo "gate: every file byte-identical, replay bit for bit, twin the same ($work)"
     exit "$failed"
     ;;
