@@ -4,18 +4,32 @@
 /// its inverse), the register protocol to the robot program, per-cycle safety, and the trace
 /// recorded off the real-time thread.
 ///
-/// Setup (trace file, connection, controller version, NOT_FOUND / IN_USE fields, the recipes
-/// bound by name and type, refused START, the program upload) throws SetupFailure before
-/// anything is commanded: the robot program is uploaded only once START was accepted, and no
-/// input package is sent before the first output package arrived. Once streaming, every stop
-/// reason, an exception inside the loop included, makes the runner command stopl in the same
-/// cycle (the register write leaves with that cycle's input package), keep commanding it, wait
-/// for the arm to be still (or stop_timeout_s), end the program and return. A broken connection
-/// cannot carry a stop: the robot program's watchdog stops the arm. While packages are overdue
-/// the runner resends its last command (same counter), so the watchdog sees the runner alive and
-/// the missed-package stop stays the runner's. A cycle's trace row goes to the recorder once its
-/// command was sent (so the row carries the send time); a full trace ring stops the run from the
-/// next cycle on.
+/// Sequence: construct (validates) -> run(), in three stages (src/robot_link.hpp,
+/// src/control_cycle.hpp):
+/// - setup: trace file, connection, controller version, NOT_FOUND / IN_USE fields, the recipes
+///   bound by name and type, the gripper, START, then the program upload. The robot program is
+///   uploaded only once START was accepted, and no input package is sent before the first output
+///   package arrived.
+/// - the cycle, once per package: read, safety, controller step, command, trace row. While
+///   packages are overdue the runner resends its last command (same counter), so the watchdog
+///   sees the runner alive and the missed-package stop stays the runner's. A cycle's trace row
+///   goes to the recorder once its command was sent (so the row carries the send time); a full
+///   trace ring stops the run from the next cycle on.
+/// - shutdown: every stop reason, an exception inside the loop included, makes the runner
+///   command stopl in the same cycle (the register write leaves with that cycle's input
+///   package), keep commanding it, wait for the arm to be still (or stop_timeout_s), end the
+///   program, disconnect and flush the trace.
+///
+/// Errors: setup throws SetupFailure before anything is commanded (the message names the cause).
+/// Once streaming, failures are stop reasons in RunResult, not exceptions. A broken connection
+/// cannot carry a stop: the robot program's watchdog stops the arm.
+///
+/// Threading: run() on one thread (optionally SCHED_FIFO, RunnerOptions::realtime_priority);
+/// on_cycle and the log are called from it. request_stop() from any thread or a signal handler.
+/// The trace is written by the recorder's own thread.
+///
+/// Allocation: setup allocates; the cycle does not in steady state (buffers sized at setup, the
+/// trace ring preallocated). Strings are made only when a stop is decided and for rare log lines.
 
 #include <atomic>
 #include <chrono>
