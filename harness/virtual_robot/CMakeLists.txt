@@ -6,7 +6,11 @@ add_library(virtual_robot STATIC
   src/rtde_fields.cpp
   src/script_program.cpp
   src/rigid_plant_backend.cpp
+  src/output_values.cpp
   src/virtual_ur5e_server.cpp
+  src/server_cycle.cpp
+  src/rtde_session.cpp
+  src/script_port.cpp
   src/fault_schedule.cpp
   src/robotiq_socket_server.cpp
 )
