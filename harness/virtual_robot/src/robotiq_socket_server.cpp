@@ -49,6 +49,8 @@ struct RobotiqSocketServer::Impl {
   void reap(bool all);
   void serve(Connection& c);
   std::string answer(std::string_view line);
+  int register_value_locked(RobotiqVar var) const;
+  bool write_register_locked(const gripper::SetPair& p);
   void stop_all();
 
   RobotBackend& simulation;
@@ -167,90 +169,12 @@ std::string RobotiqSocketServer::Impl::answer(std::string_view line) {
   const std::lock_guard<std::mutex> lock(mutex);
   ++answered;
   if (request.kind == RobotiqRequest::Kind::kGet) {
-    int value = 0;
-    switch (request.get) {
-      case RobotiqVar::kAct:
-        value = act;
-        break;
-      case RobotiqVar::kGto:
-        value = gto;
-        break;
-      case RobotiqVar::kAtr:
-        value = atr;
-        break;
-      case RobotiqVar::kArd:
-        value = ard;
-        break;
-      case RobotiqVar::kPos:
-        value = position;
-        break;
-      case RobotiqVar::kSpe:
-        value = speed;
-        break;
-      case RobotiqVar::kFor:
-        value = force;
-        break;
-      case RobotiqVar::kPre:
-        value = pre;
-        break;
-      case RobotiqVar::kObj:
-        value = obj;
-        break;
-      case RobotiqVar::kSta:
-        value = sta;
-        break;
-      case RobotiqVar::kFlt:
-        value = fault;
-        break;
-    }
-    return gripper::format_value(request.get, value);
+    return gripper::format_value(request.get, register_value_locked(request.get));
   }
   if (request.kind != RobotiqRequest::Kind::kSet) return kInvalidReply;
   bool go_request = false;  // POS, SPE, FOR or GTO written
   for (std::size_t i = 0; i < request.set_count; ++i) {
-    const gripper::SetPair& p = request.sets[i];
-    const int bit = p.value != 0 ? 1 : 0;
-    switch (p.var) {
-      case RobotiqVar::kAct:
-        if (bit == 0) {
-          sta = gripper::kStaReset;
-          activation_left = 0;
-          fault = 0;
-        } else if (sta == gripper::kStaReset) {
-          sta = gripper::kStaActivating;
-          activation_left = std::max(options.activation_cycles, 1);
-          fault = 0;
-        }
-        act = bit;
-        break;
-      case RobotiqVar::kGto:
-        gto = bit;
-        go_request = true;
-        break;
-      case RobotiqVar::kAtr:
-        atr = bit;
-        break;
-      case RobotiqVar::kArd:
-        ard = bit;
-        break;
-      case RobotiqVar::kPos:
-        pos_request = p.value;
-        go_request = true;
-        break;
-      case RobotiqVar::kSpe:
-        speed = p.value;
-        go_request = true;
-        break;
-      case RobotiqVar::kFor:
-        force = p.value;
-        go_request = true;
-        break;
-      case RobotiqVar::kPre:
-      case RobotiqVar::kObj:
-      case RobotiqVar::kSta:
-      case RobotiqVar::kFlt:
-        break;  // parse_request refuses these
-    }
+    if (write_register_locked(request.sets[i])) go_request = true;
   }
   if (go_request && gto == 1) {
     if (sta != gripper::kStaActive) {
@@ -263,6 +187,78 @@ std::string RobotiqSocketServer::Impl::answer(std::string_view line) {
     }
   }
   return std::string(gripper::kAckText);
+}
+
+// What GET `var` answers.
+int RobotiqSocketServer::Impl::register_value_locked(RobotiqVar var) const {
+  switch (var) {
+    case RobotiqVar::kAct:
+      return act;
+    case RobotiqVar::kGto:
+      return gto;
+    case RobotiqVar::kAtr:
+      return atr;
+    case RobotiqVar::kArd:
+      return ard;
+    case RobotiqVar::kPos:
+      return position;
+    case RobotiqVar::kSpe:
+      return speed;
+    case RobotiqVar::kFor:
+      return force;
+    case RobotiqVar::kPre:
+      return pre;
+    case RobotiqVar::kObj:
+      return obj;
+    case RobotiqVar::kSta:
+      return sta;
+    case RobotiqVar::kFlt:
+      return fault;
+  }
+  return 0;
+}
+
+// One SET pair; true when it asks for motion (POS, SPE, FOR or GTO).
+bool RobotiqSocketServer::Impl::write_register_locked(const gripper::SetPair& p) {
+  const int bit = p.value != 0 ? 1 : 0;
+  switch (p.var) {
+    case RobotiqVar::kAct:
+      if (bit == 0) {
+        sta = gripper::kStaReset;
+        activation_left = 0;
+        fault = 0;
+      } else if (sta == gripper::kStaReset) {
+        sta = gripper::kStaActivating;
+        activation_left = std::max(options.activation_cycles, 1);
+        fault = 0;
+      }
+      act = bit;
+      return false;
+    case RobotiqVar::kGto:
+      gto = bit;
+      return true;
+    case RobotiqVar::kAtr:
+      atr = bit;
+      return false;
+    case RobotiqVar::kArd:
+      ard = bit;
+      return false;
+    case RobotiqVar::kPos:
+      pos_request = p.value;
+      return true;
+    case RobotiqVar::kSpe:
+      speed = p.value;
+      return true;
+    case RobotiqVar::kFor:
+      force = p.value;
+      return true;
+    case RobotiqVar::kPre:
+    case RobotiqVar::kObj:
+    case RobotiqVar::kSta:
+    case RobotiqVar::kFlt:
+      return false;  // parse_request refuses these
+  }
+  return false;
 }
 
 void RobotiqSocketServer::Impl::stop_all() {
