@@ -43,9 +43,9 @@ void print_stats(const hs::ServerStats& s) {
 void print_outcome(const hs::BulletBackend& backend) {
   const hs::World& world = backend.sim().world();
   const double line_x = world.params().bar_center_xy_base_m.x();
-  for (int id = 0; id < world.payload_count(); ++id) {
-    const bool balanced = world.resting_on_support(id);
-    const double com_x = world.payload_truth(id).com_base_m.x();
+  for (int id = 0; id < world.truth().payload_count(); ++id) {
+    const bool balanced = world.truth().resting_on_support(id);
+    const double com_x = world.truth().payload_truth(id).com_base_m.x();
     std::printf("payload %d: %s, CoM %.2f mm from the support line\n", id,
                 balanced ? "balanced on the support" : "not resting on the support",
                 (com_x - line_x) * 1e3);

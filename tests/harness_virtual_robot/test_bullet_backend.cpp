@@ -73,7 +73,8 @@ BackendRun run_backend(const TrialConfig& config, const std::string& trace_path)
     backend.step_cycle();
   r.releases = backend.releases();
   const World& w = backend.sim().world();
-  for (int id = 0; id < w.payload_count(); ++id) r.balanced.push_back(w.resting_on_support(id));
+  for (int id = 0; id < w.truth().payload_count(); ++id)
+    r.balanced.push_back(w.truth().resting_on_support(id));
   return r;
 }
 

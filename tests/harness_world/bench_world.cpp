@@ -85,7 +85,7 @@ void run_once(Config& c, double seconds) {
   const int ticks = static_cast<int>(seconds / world.params().control_period_s);
   const int steps_per_tick =
       static_cast<int>(std::lround(world.params().control_period_s / world.params().physics_dt_s));
-  const Eigen::Vector3d p0 = world.payload_truth().T_pads_block.translation();
+  const Eigen::Vector3d p0 = world.truth().payload_truth().T_pads_block.translation();
   const auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < ticks; ++i) {
     world.set_speedl(twist_at(i * world.params().control_period_s), 2.0);
@@ -96,7 +96,8 @@ void run_once(Config& c, double seconds) {
   c.steps_per_s.push_back(static_cast<double>(ticks * steps_per_tick) / wall_s);
   c.real_time_factor.push_back(seconds / wall_s);
   if (c.scene == Scene::kTransport) {  // the block in the pads (b2's rests on the table)
-    c.slip_m = std::max(c.slip_m, (world.payload_truth().T_pads_block.translation() - p0).norm());
+    c.slip_m =
+        std::max(c.slip_m, (world.truth().payload_truth().T_pads_block.translation() - p0).norm());
   }
 }
 

@@ -87,9 +87,10 @@ Vector6d analytic_translation_wrench(const World& world, bool with_payload,
     f += mass_kg * g;
     tau += (com_base_m - origin).cross(mass_kg * g);
   };
-  for (const MassPoint& body : world.gripper_mass_points()) add(body.mass_kg, body.com_base_m);
+  for (const MassPoint& body : world.truth().gripper_mass_points())
+    add(body.mass_kg, body.com_base_m);
   if (with_payload) {
-    const PayloadTruth truth = world.payload_truth();
+    const PayloadTruth truth = world.truth().payload_truth();
     add(truth.mass_kg, truth.com_base_m);
   }
   Vector6d w;
@@ -132,17 +133,17 @@ HoldResult static_hold(const HoldCase& c, const WorldParams& base) {
   const int window_ticks = static_cast<int>(0.5 / kControlPeriodS);
   for (int i = 0; i < settle_ticks; ++i) world.step_control();
   HoldResult r;
-  const Eigen::Vector3d p0 = world.payload_truth().T_pads_block.translation();
+  const Eigen::Vector3d p0 = world.truth().payload_truth().T_pads_block.translation();
   for (int i = 0; i < window_ticks; ++i) {
     world.step_control();
     r.simulated += world.wrench_sensor();
     r.analytic += analytic_static_wrench(world, true);
-    r.joint_feedback += world.joint_feedback_wrench_sensor();
+    r.joint_feedback += world.truth().joint_feedback_wrench_sensor();
   }
   r.simulated /= window_ticks;
   r.analytic /= window_ticks;
   r.joint_feedback /= window_ticks;
-  r.slip_m = (world.payload_truth().T_pads_block.translation() - p0).norm();
+  r.slip_m = (world.truth().payload_truth().T_pads_block.translation() - p0).norm();
   return r;
 }
 
@@ -177,7 +178,7 @@ TEST_P(BulletWorldPhysics, TcpPoseMatchesKinematicsAndStartPose) {
   bare.gripper_enabled = false;
   World arm(bare);
   EXPECT_LT((arm.tcp_pose_base().translation() - T.translation()).norm(), 1e-9);
-  EXPECT_TRUE(arm.gripper_mass_points().empty());
+  EXPECT_TRUE(arm.truth().gripper_mass_points().empty());
   Vector6d twist = Vector6d::Zero();
   twist[2] = -0.05;
   arm.set_speedl(twist, 1.0);
@@ -202,7 +203,8 @@ TEST_P(BulletWorldPhysics, RunsAreDeterministic) {
       if (i == 50) world.set_speedl(twist, 2.0);
       world.step_control();
     }
-    return std::make_pair(world.payload_truth().T_base_block.matrix(), world.wrench_sensor());
+    return std::make_pair(world.truth().payload_truth().T_base_block.matrix(),
+                          world.wrench_sensor());
   };
   const auto a = run();
   const auto b = run();
@@ -264,7 +266,7 @@ TEST_P(BulletWorldPhysics, SpeedlTracksConstantTwist) {
   params.payload.com_offset_block_m = Eigen::Vector3d(-0.085, 0.0, 0.0);
   World world(params);
   for (int i = 0; i < 100; ++i) world.step_control();  // grasp
-  const Eigen::Vector3d p_pads0 = world.payload_truth().T_pads_block.translation();
+  const Eigen::Vector3d p_pads0 = world.truth().payload_truth().T_pads_block.translation();
   Vector6d twist;
   twist << 0.10, -0.05, 0.04, 0.0, 0.0, 0.3;
   world.set_speedl(twist, 1.0);
@@ -284,7 +286,7 @@ TEST_P(BulletWorldPhysics, SpeedlTracksConstantTwist) {
   EXPECT_LT(w_err, 0.01);
   // the payload stays in the grasp while the arm moves
   EXPECT_TRUE(world.gripper_state().object_detected);
-  const double slip_m = (world.payload_truth().T_pads_block.translation() - p_pads0).norm();
+  const double slip_m = (world.truth().payload_truth().T_pads_block.translation() - p_pads0).norm();
   std::printf("%-18s payload slip in the pads over the move %.2e m\n", setting_label().c_str(),
               slip_m);
   EXPECT_LT(slip_m, 2e-4);
@@ -410,7 +412,7 @@ TEST_P(BulletWorldPhysics, GripperGraspsLiftsAndReleases) {
   for (int i = 0; i < 250; ++i) world.step_control();
   world.set_speedl(Vector6d::Zero(), 1.0);
   for (int i = 0; i < 100; ++i) world.step_control();
-  const PayloadTruth lifted = world.payload_truth();
+  const PayloadTruth lifted = world.truth().payload_truth();
   EXPECT_GT(lifted.com_base_m.z(), params.table_top_z_m + 0.06);
   // released, the block falls back on the table and comes to rest there
   world.set_gripper(false);
@@ -418,7 +420,7 @@ TEST_P(BulletWorldPhysics, GripperGraspsLiftsAndReleases) {
   g = world.gripper_state();
   EXPECT_FALSE(g.object_detected);
   EXPECT_NEAR(g.width_m, 0.140, 1e-3);
-  const PayloadTruth dropped = world.payload_truth();
+  const PayloadTruth dropped = world.truth().payload_truth();
   EXPECT_NEAR(dropped.T_base_block.translation().z(), params.table_top_z_m + 0.020, 2e-3);
   EXPECT_LT(dropped.velocity_base_m_per_s.norm(), 1e-2);
 }
@@ -433,17 +435,17 @@ TEST_P(BulletWorldPhysics, GripForceAndFrictionDecideTheGrasp) {
     params.grip_force_N = 100.0;
     params.pad_friction = mu;
     World world(params);
-    const Eigen::Vector3d p0 = world.payload_truth().T_pads_block.translation();
+    const Eigen::Vector3d p0 = world.truth().payload_truth().T_pads_block.translation();
     double force_sum_N = 0.0;
     int n = 0;
     for (int i = 0; i < 250; ++i) {
       world.step_control();
       if (i >= 100) {
-        force_sum_N += world.pad_normal_forces()[0] + world.pad_normal_forces()[1];
+        force_sum_N += world.truth().pad_normal_forces()[0] + world.truth().pad_normal_forces()[1];
         ++n;
       }
     }
-    const double slip_m = (world.payload_truth().T_pads_block.translation() - p0).norm();
+    const double slip_m = (world.truth().payload_truth().T_pads_block.translation() - p0).norm();
     const double mean_force_N = force_sum_N / (2.0 * n);
     std::printf("%-18s mu %.2f: mean pad normal force %.2f N, slip %.2e m\n",
                 setting_label().c_str(), mu, mean_force_N, slip_m);
@@ -498,7 +500,7 @@ TEST_P(BulletWorldPhysics, PickAndPlaceWithCorrectionBalancesOnTheBar) {
   for (int i = 0; i < 400 && !world.gripper_state().object_detected; ++i) world.step_control();
   ASSERT_TRUE(world.gripper_state().object_detected);
   const Eigen::Vector3d r_base =
-      world.payload_truth().com_base_m - world.tcp_pose_base().translation();
+      world.truth().payload_truth().com_base_m - world.tcp_pose_base().translation();
   const Eigen::Vector3d p_place(params.bar_center_xy_base_m.x() - r_base.x(),
                                 params.bar_center_xy_base_m.y() - r_base.y(),
                                 params.bar_top_z_m + 0.5 * params.payload.size_m.z() + 0.001);
@@ -510,7 +512,7 @@ TEST_P(BulletWorldPhysics, PickAndPlaceWithCorrectionBalancesOnTheBar) {
   for (int i = 0; i < 400 && world.gripper_state().width_m < 0.08; ++i) world.step_control();
   ASSERT_TRUE(move_to(world, p_place + Eigen::Vector3d(0.0, 0.0, 0.10), 2.0));
   for (int i = 0; i < 500; ++i) world.step_control();
-  const PayloadTruth t = world.payload_truth();
+  const PayloadTruth t = world.truth().payload_truth();
   const double tilt_rad = std::acos(std::clamp(t.T_base_block.linear()(2, 2), -1.0, 1.0));
   const double com_error_m = std::abs(t.com_base_m.x() - params.bar_center_xy_base_m.x());
   std::printf("%-18s placed: CoM %.2f mm from the bar centre line, tilt %.3f deg, t = %.2f s\n",
@@ -532,12 +534,12 @@ TEST_P(BulletWorldPhysics, BlockOnBarBalancesOnlyWithComOverTheBar) {
     params.payload.table_position_base_m = Eigen::Vector3d(params.bar_center_xy_base_m.x() + shift,
                                                            params.bar_center_xy_base_m.y(), 0.0);
     World world(params);
-    const Eigen::Vector3d com0 = world.payload_truth().com_base_m;
+    const Eigen::Vector3d com0 = world.truth().payload_truth().com_base_m;
     if (com_over_bar) {
       EXPECT_NEAR(com0.x(), params.bar_center_xy_base_m.x(), 1e-9);
     }
     for (int i = 0; i < 750; ++i) world.step_control();
-    const PayloadTruth t = world.payload_truth();
+    const PayloadTruth t = world.truth().payload_truth();
     const double tilt_rad = std::acos(std::clamp(t.T_base_block.linear()(2, 2), -1.0, 1.0));
     std::printf("%-18s CoM over bar %d: tilt after 1.5 s %.2f deg\n", setting_label().c_str(),
                 com_over_bar ? 1 : 0, tilt_rad * 180.0 / robot::kPi);
@@ -561,9 +563,9 @@ double hold_rotation_rad(const WorldParams& base, double mu, double lever_m = 0.
   params.pad_friction = mu;
   World world(params);
   for (int i = 0; i < 50; ++i) world.step_control();  // close and load
-  const Eigen::Matrix3d R0 = world.payload_truth().T_pads_block.linear();
+  const Eigen::Matrix3d R0 = world.truth().payload_truth().T_pads_block.linear();
   for (int i = 0; i < 500; ++i) world.step_control();
-  const Eigen::Matrix3d R1 = world.payload_truth().T_pads_block.linear();
+  const Eigen::Matrix3d R1 = world.truth().payload_truth().T_pads_block.linear();
   return Eigen::AngleAxisd(R0.transpose() * R1).angle();
 }
 
@@ -683,7 +685,7 @@ double creep_rate_rad_per_s(double mu, int iterations, Eigen::Vector2d* wrench_e
   p.pad_friction = mu;
   World world(p);
   for (int i = 0; i < 50; ++i) world.step_control();
-  const Eigen::Matrix3d R0 = world.payload_truth().T_pads_block.linear();
+  const Eigen::Matrix3d R0 = world.truth().payload_truth().T_pads_block.linear();
   const double seconds = 2.0;
   const int ticks = static_cast<int>(seconds / kControlPeriodS);
   Vector6d sim = Vector6d::Zero(), an = Vector6d::Zero();
@@ -698,7 +700,7 @@ double creep_rate_rad_per_s(double mu, int iterations, Eigen::Vector2d* wrench_e
     const Vector6d err = (sim - an) / 50.0;
     *wrench_error = Eigen::Vector2d(err.head<3>().norm(), err.tail<3>().norm());
   }
-  const Eigen::Matrix3d R1 = world.payload_truth().T_pads_block.linear();
+  const Eigen::Matrix3d R1 = world.truth().payload_truth().T_pads_block.linear();
   return Eigen::AngleAxisd(R0.transpose() * R1).angle() / seconds;
 }
 
@@ -748,7 +750,7 @@ double transport_rotation_rad(double mu) {
   p.pad_friction = mu;
   World world(p);
   for (int i = 0; i < 100; ++i) world.step_control();
-  const Eigen::Matrix3d R0 = world.payload_truth().T_pads_block.linear();
+  const Eigen::Matrix3d R0 = world.truth().payload_truth().T_pads_block.linear();
   const int ticks = static_cast<int>(10.0 / kControlPeriodS);
   for (int i = 0; i < ticks; ++i) {
     const int leg = (i * 2) / 1000 % 4;  // 1 s legs
@@ -758,7 +760,7 @@ double transport_rotation_rad(double mu) {
     world.set_speedl(twist, 1.5);
     world.step_control();
   }
-  const Eigen::Matrix3d R1 = world.payload_truth().T_pads_block.linear();
+  const Eigen::Matrix3d R1 = world.truth().payload_truth().T_pads_block.linear();
   return Eigen::AngleAxisd(R0.transpose() * R1).angle();
 }
 
@@ -796,18 +798,18 @@ TEST(BulletWorld, ReleasedBlockBalancesOnlyWithComOverTheBar) {
                         p.bar_top_z_m + 0.5 * p.payload.size_m.z() + 0.001);
     World world(p);
     for (int i = 0; i < 100; ++i) world.step_control();  // grasp
-    EXPECT_EQ(world.held_payload(), 0);
-    EXPECT_FALSE(world.resting_on_support(0));
+    EXPECT_EQ(world.truth().held_payload(), 0);
+    EXPECT_FALSE(world.truth().resting_on_support(0));
     world.set_gripper(false);
     for (int i = 0; i < static_cast<int>(2.0 / kControlPeriodS); ++i) world.step_control();
-    const PayloadTruth t = world.payload_truth(0);
+    const PayloadTruth t = world.truth().payload_truth(0);
     const double tilt_deg =
         std::acos(std::clamp(t.T_base_block.linear()(2, 2), -1.0, 1.0)) * 180.0 / robot::kPi;
-    const bool rests = world.resting_on_support(0);
+    const bool rests = world.truth().resting_on_support(0);
     std::printf("released, CoM %s: tilt %.2f deg after 2 s, resting_on_support %d, held %d\n",
                 com_over_bar ? "over the bar" : "30 mm beyond its edge", tilt_deg, rests ? 1 : 0,
-                world.held_payload());
-    EXPECT_EQ(world.held_payload(), -1);
+                world.truth().held_payload());
+    EXPECT_EQ(world.truth().held_payload(), -1);
     EXPECT_EQ(rests, com_over_bar);
     if (com_over_bar) {
       EXPECT_LT(tilt_deg, 1.0);
@@ -824,7 +826,7 @@ TEST(BulletWorld, AddedPayloadsHaveIdsAndSupportVerdicts) {
   p.payload.start = PayloadStart::kOnTable;
   p.payload.table_position_base_m = Eigen::Vector3d(0.0, 0.68, 0.0);
   World world(p);
-  EXPECT_EQ(world.payload_count(), 1);
+  EXPECT_EQ(world.truth().payload_count(), 1);
   PayloadSpec on_bar;
   on_bar.size_m = Eigen::Vector3d(0.100, 0.040, 0.040);
   on_bar.mass_kg = 0.5;
@@ -832,18 +834,18 @@ TEST(BulletWorld, AddedPayloadsHaveIdsAndSupportVerdicts) {
       Eigen::Vector3d(p.bar_center_xy_base_m.x(), p.bar_center_xy_base_m.y(), 0.0);
   const int id = world.add_payload(on_bar);
   EXPECT_EQ(id, 1);
-  EXPECT_EQ(world.payload_count(), 2);
-  EXPECT_EQ(world.payload_truth(1).mass_kg, 0.5);
-  EXPECT_NEAR(world.payload_truth(1).com_base_m.z(), p.bar_top_z_m + 0.020, 1e-9);
-  EXPECT_EQ(world.payload_truth(7).mass_kg, 0.0);
+  EXPECT_EQ(world.truth().payload_count(), 2);
+  EXPECT_EQ(world.truth().payload_truth(1).mass_kg, 0.5);
+  EXPECT_NEAR(world.truth().payload_truth(1).com_base_m.z(), p.bar_top_z_m + 0.020, 1e-9);
+  EXPECT_EQ(world.truth().payload_truth(7).mass_kg, 0.0);
   PayloadSpec bad = on_bar;
   bad.mass_kg = -1.0;
   EXPECT_THROW(world.add_payload(bad), std::invalid_argument);
   for (int i = 0; i < 250; ++i) world.step_control();
-  EXPECT_TRUE(world.resting_on_support(1));
-  EXPECT_FALSE(world.resting_on_support(0));  // on the table
-  EXPECT_FALSE(world.resting_on_support(2));
-  EXPECT_EQ(world.held_payload(), -1);
+  EXPECT_TRUE(world.truth().resting_on_support(1));
+  EXPECT_FALSE(world.truth().resting_on_support(0));  // on the table
+  EXPECT_FALSE(world.truth().resting_on_support(2));
+  EXPECT_EQ(world.truth().held_payload(), -1);
 }
 
 // Stacking: a block released onto a block that rests on the bar rests on the support through
@@ -861,16 +863,17 @@ TEST(BulletWorld, StackedBlockRestsOnSupportThroughTheBlockBelow) {
     lower.table_position_base_m = Eigen::Vector3d(xy.x(), xy.y(), 0.0);
     ASSERT_EQ(world.add_payload(lower), 1);
     for (int i = 0; i < 100; ++i) world.step_control();
-    EXPECT_EQ(world.held_payload(), 0);
+    EXPECT_EQ(world.truth().held_payload(), 0);
     world.set_gripper(false);
     for (int i = 0; i < static_cast<int>(2.0 / kControlPeriodS); ++i) world.step_control();
-    const double top_z = world.payload_truth(0).T_base_block.translation().z();
+    const double top_z = world.truth().payload_truth(0).T_base_block.translation().z();
     std::printf("stack on the %s: top block centre %.1f mm above the support, verdicts %d %d\n",
                 on_bar ? "bar" : "table", (top_z - support_z) * 1e3,
-                world.resting_on_support(0) ? 1 : 0, world.resting_on_support(1) ? 1 : 0);
+                world.truth().resting_on_support(0) ? 1 : 0,
+                world.truth().resting_on_support(1) ? 1 : 0);
     EXPECT_NEAR(top_z, support_z + 1.5 * p.payload.size_m.z(), 2e-3);
-    EXPECT_EQ(world.resting_on_support(1), on_bar);
-    EXPECT_EQ(world.resting_on_support(0), on_bar);
+    EXPECT_EQ(world.truth().resting_on_support(1), on_bar);
+    EXPECT_EQ(world.truth().resting_on_support(0), on_bar);
   }
 }
 
@@ -902,9 +905,9 @@ SleepRun grasp_lift_release(bool sleep) {
   // the first wake: the time and the force error against the gripper alone
   auto run = [&](double seconds) {
     for (int i = 0; i < static_cast<int>(std::lround(seconds / kControlPeriodS)); ++i) {
-      const bool was_asleep = world.payload_asleep(0);
+      const bool was_asleep = world.truth().payload_asleep(0);
       world.step_control();
-      if (was_asleep && !world.payload_asleep(0) && r.wake_s < 0.0) {
+      if (was_asleep && !world.truth().payload_asleep(0) && r.wake_s < 0.0) {
         r.wake_s = world.time_s();
         r.wrench_error_at_wake_N =
             (world.wrench_sensor() - analytic_static_wrench(world, false)).head<3>().norm();
@@ -912,7 +915,7 @@ SleepRun grasp_lift_release(bool sleep) {
     }
   };
   run(1.5);
-  r.asleep_before = world.payload_asleep(0);
+  r.asleep_before = world.truth().payload_asleep(0);
   Vector6d down = Vector6d::Zero();
   down[2] = -0.05;
   world.set_speedl(down, 1.0);
@@ -927,7 +930,7 @@ SleepRun grasp_lift_release(bool sleep) {
   run(0.6);
   world.set_speedl(Vector6d::Zero(), 1.0);
   run(0.3);
-  r.T_pads_block = world.payload_truth().T_pads_block;
+  r.T_pads_block = world.truth().payload_truth().T_pads_block;
   r.held_wrench = world.wrench_sensor();
   // back down onto the table and let go
   world.set_speedl(-up, 1.0);
@@ -940,8 +943,8 @@ SleepRun grasp_lift_release(bool sleep) {
   run(2.0);
   world.set_speedl(Vector6d::Zero(), 1.0);
   run(1.5);
-  r.asleep_after_release = world.payload_asleep(0);
-  r.rest_height_m = world.payload_truth().T_base_block.translation().z() - p.table_top_z_m;
+  r.asleep_after_release = world.truth().payload_asleep(0);
+  r.rest_height_m = world.truth().payload_truth().T_base_block.translation().z() - p.table_top_z_m;
   return r;
 }
 
@@ -993,23 +996,24 @@ CarriedRun carried_transport(bool switching, double mu, int axis, double speed_m
   World world(p);
   for (int i = 0; i < 150; ++i) world.step_control();  // close, settle
   CarriedRun r;
-  const Eigen::Matrix3d R0 = world.payload_truth().T_pads_block.linear();
+  const Eigen::Matrix3d R0 = world.truth().payload_truth().T_pads_block.linear();
   const int ticks = static_cast<int>(std::lround(seconds / kControlPeriodS));
   int rigid = 0;
-  bool was_rigid = world.grasp_rigid();
+  bool was_rigid = world.truth().grasp_rigid();
   for (int i = 0; i < ticks; ++i) {
     Vector6d twist = Vector6d::Zero();
     twist[axis] = (static_cast<int>(i * kControlPeriodS / 0.5) % 2 == 0) ? speed_m_s : -speed_m_s;
     world.set_speedl(twist, accel_m_s2);
     world.step_control();
     r.wrench.push_back(world.wrench_sensor());
-    rigid += world.grasp_rigid() ? 1 : 0;
-    if (was_rigid && !world.grasp_rigid()) ++r.hand_backs;
-    was_rigid = world.grasp_rigid();
+    rigid += world.truth().grasp_rigid() ? 1 : 0;
+    if (was_rigid && !world.truth().grasp_rigid()) ++r.hand_backs;
+    was_rigid = world.truth().grasp_rigid();
   }
   r.rigid_share = static_cast<double>(rigid) / ticks;
   r.turn_rad =
-      Eigen::AngleAxisd(R0.transpose() * world.payload_truth().T_pads_block.linear()).angle();
+      Eigen::AngleAxisd(R0.transpose() * world.truth().payload_truth().T_pads_block.linear())
+          .angle();
   return r;
 }
 
@@ -1073,7 +1077,7 @@ TEST(BulletWorld, RigidGraspHandsBackBeforeThePayloadTouchesAnything) {
   p.start_tcp_position_base_m = Eigen::Vector3d(0.0, 0.68, centre_z + 0.030);
   World world(p);
   for (int i = 0; i < 150; ++i) world.step_control();
-  ASSERT_TRUE(world.grasp_rigid());
+  ASSERT_TRUE(world.truth().grasp_rigid());
   Vector6d down = Vector6d::Zero();
   down[2] = -0.05;
   world.set_speedl(down, 1.0);
@@ -1081,20 +1085,20 @@ TEST(BulletWorld, RigidGraspHandsBackBeforeThePayloadTouchesAnything) {
   bool touched_while_rigid = false;
   for (int i = 0; i < 400; ++i) {  // 0.8 s: 30 mm down and 10 mm into the table's way
     world.step_control();
-    const double gap_m = world.payload_truth().T_base_block.translation().z() -
+    const double gap_m = world.truth().payload_truth().T_base_block.translation().z() -
                          0.5 * p.payload.size_m.z() - p.table_top_z_m;
-    if (world.grasp_rigid()) {
+    if (world.truth().grasp_rigid()) {
       last_rigid_gap_m = gap_m;
       touched_while_rigid = touched_while_rigid || gap_m < 0.0;
     }
   }
-  const double rest_gap_m = world.payload_truth().T_base_block.translation().z() -
+  const double rest_gap_m = world.truth().payload_truth().T_base_block.translation().z() -
                             0.5 * p.payload.size_m.z() - p.table_top_z_m;
   std::printf("carried down: last rigid step %.2f mm above the table; after 0.8 s %.2f mm\n",
               last_rigid_gap_m * 1e3, rest_gap_m * 1e3);
   EXPECT_FALSE(touched_while_rigid);
   EXPECT_GT(last_rigid_gap_m, 1e-3);
-  EXPECT_FALSE(world.grasp_rigid());
+  EXPECT_FALSE(world.truth().grasp_rigid());
   EXPECT_NEAR(rest_gap_m, 0.0, 1e-3);  // on the table: the pads slid on the block
 }
 
@@ -1137,7 +1141,7 @@ TEST(BulletWorld, PayloadInertiaIsConsistentWithItsMassDistribution) {
     params.payload.com_offset_block_m = c;
     params.payload.mass_kg = 1.3;
     const World world(params);
-    const PayloadTruth t = world.payload_truth();
+    const PayloadTruth t = world.truth().payload_truth();
     EXPECT_EQ(t.mass_kg, 1.3);
     EXPECT_LT((t.com_offset_block_m - c).norm(), 1e-12);
     EXPECT_LT((t.T_base_block * c - t.com_base_m).norm(), 1e-12);

@@ -72,13 +72,13 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     ++result.control_steps;
 
     // Ground truth for metrics and trace: the block of the current layer.
-    const PayloadTruth p = world.payload_truth(layer_seen);
+    const PayloadTruth p = world.truth().payload_truth(layer_seen);
     trace::TraceTruth tt;
     tt.payload_mass_kg = p.mass_kg;
     tt.payload_com_base_m = p.com_base_m;
     tt.com_from_tcp_base_m = p.com_base_m - world.tcp_pose_base().translation();
     tt.wrench_sensor = truth.wrench_sensor;
-    tt.payload_held = world.held_payload() == layer_seen;
+    tt.payload_held = world.truth().held_payload() == layer_seen;
     if (tt.payload_held && !was_held) grasp_ref = p.T_pads_block;
     if (tt.payload_held)
       slip_since(grasp_ref, p.T_pads_block, tt.slip_rotation_deg, tt.slip_translation_m);
@@ -126,8 +126,9 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     result.physics_steps += steps_per_control;
   }
   result.settle_wall_s = std::chrono::duration<double>(Clock::now() - settle_start).count();
-  for (int id = 0; id < world.payload_count(); ++id) {
-    metrics.set_outcome(id, world.resting_on_support(id), world.payload_truth(id).com_base_m.x());
+  for (int id = 0; id < world.truth().payload_count(); ++id) {
+    metrics.set_outcome(id, world.truth().resting_on_support(id),
+                        world.truth().payload_truth(id).com_base_m.x());
   }
   result.metrics = metrics.finish();
   result.layers = metrics.layers();

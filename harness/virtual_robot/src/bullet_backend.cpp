@@ -39,7 +39,7 @@ void BulletBackend::step_cycle() {
   World& w = sim_.world();
   w.step_control();
   ++cycles_;
-  if (release_pending_ && w.held_payload() != block_) {
+  if (release_pending_ && w.truth().held_payload() != block_) {
     // The pads let go of the released block: the next layer's block waits at the pick point.
     release_pending_ = false;
     ++releases_;
@@ -69,7 +69,7 @@ void BulletBackend::command_stop(double decel_m_per_s2) {
 
 void BulletBackend::command_gripper(bool close, double force_N, double /*speed_m_per_s*/) {
   World& w = sim_.world();
-  if (!close && w.held_payload() == block_ && releases_ < layers_) release_pending_ = true;
+  if (!close && w.truth().held_payload() == block_ && releases_ < layers_) release_pending_ = true;
   w.set_gripper(close, force_N);
 }
 
