@@ -15,6 +15,7 @@
 #include <optional>
 #include <set>
 
+#include "controller/number_text.hpp"
 #include "harness/results/stats.hpp"
 #include "robot/config/json_fields.hpp"
 #include "robot/trace/csv.hpp"
@@ -25,6 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using config::ConfigError;
+// Result rows: the shortest exact text, a missing value (NaN) empty.
+using controller::number_text_or_empty;
 using trace::build_info;
 using trace::config_hash;
 using trace::kResultSchemaVersion;
@@ -43,24 +46,18 @@ std::vector<std::string> trials_header(const SweepSpec& spec,
   return h;
 }
 
-std::string number_text(double v) {
-  std::string s;
-  trace::append_double(s, v);
-  return s;
-}
-
 std::string trials_row(const TrialPlan& plan, const TrialOutcome& outcome) {
   std::vector<std::string> f = {std::to_string(plan.index), std::to_string(plan.cell),
                                 std::to_string(plan.replicate), std::to_string(plan.seed)};
   for (const auto& v : plan.axis_values) f.push_back(v.dump());
   f.push_back(outcome.status);
-  for (const double m : outcome.metrics) f.push_back(number_text(m));
+  for (const double m : outcome.metrics) f.push_back(number_text_or_empty(m));
   return trace::join_csv_line(f);
 }
 
 std::string timings_row(long index, double wall_s, const TrialOutcome& outcome) {
-  return trace::join_csv_line({std::to_string(index), number_text(wall_s),
-                               number_text(outcome.sim_time_s),
+  return trace::join_csv_line({std::to_string(index), number_text_or_empty(wall_s),
+                               number_text_or_empty(outcome.sim_time_s),
                                std::to_string(outcome.physics_steps)});
 }
 
