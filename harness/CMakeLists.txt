@@ -5,9 +5,6 @@ add_library(rigid_plant STATIC src/rigid_plant.cpp)
 target_include_directories(rigid_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rigid_plant PUBLIC controller PRIVATE wabench_warnings)
 
-add_executable(controller_demo apps/controller_demo.cpp)
-target_link_libraries(controller_demo PRIVATE rigid_plant robot_config CLI11::CLI11 wabench_warnings)
-
 # The sensor model between the physics and the controller input.
 add_subdirectory(sensor)
 
@@ -35,9 +32,5 @@ add_subdirectory(hardware)
 # The virtual UR5e: RTDE server and script port for the hardware runner.
 add_subdirectory(virtual_robot)
 
-# The wabench command line.
-add_executable(wabench apps/wabench.cpp)
-target_link_libraries(wabench PRIVATE trial sweep sensor_noise hardware CLI11::CLI11 wabench_warnings)
-# `wabench serve`: the virtual UR5e over the Bullet simulation.
-target_sources(wabench PRIVATE apps/wabench_serve.cpp)
-target_link_libraries(wabench PRIVATE virtual_robot_bullet)
+# The wabench command line and the controller demo.
+add_subdirectory(apps)

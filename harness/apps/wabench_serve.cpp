@@ -1,13 +1,16 @@
-#include "wabench_serve.hpp"
-
+// wabench serve: the Bullet simulation of a trial config served as a virtual UR5e over RTDE on
+// loopback, in real time at 500 Hz, with optional fault injection.
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <iostream>
+#include <memory>
 #include <optional>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
+#include "command.hpp"
 #include "harness/trial/trial_config.hpp"
 #include "harness/virtual_robot/bullet_backend.hpp"
 #include "harness/virtual_robot/fault_schedule.hpp"
@@ -68,12 +71,33 @@ rtde::UrcontrolVersionReply parse_controller_version(const std::string& text) {
   return v;
 }
 
-}  // namespace
+/// Serves until SIGINT/SIGTERM, --duration or (--exit-after-program) the program's end.
+class ServeCommand final : public Command {
+ public:
+  explicit ServeCommand(CLI::App& app);
+  int run() override;
 
-ServeCommand::ServeCommand(CLI::App& app) {
-  command_ = app.add_subcommand(
-      "serve",
-      "serve the Bullet simulation as a virtual UR5e over RTDE on loopback (real time, 500 Hz)");
+ private:
+  std::string config_path_;
+  int rtde_port_ = 30004;
+  int script_port_ = 30002;
+  int gripper_port_ = 63352;  // used only when --port-gripper is given
+  std::uint64_t seed_ = 0;
+  std::vector<std::string> faults_;
+  std::vector<std::string> not_found_;
+  std::vector<std::string> in_use_;
+  bool refuse_start_ = false;
+  bool fieldbus_ = false;
+  std::string controller_version_ = "5.15.0";
+  double duration_s_ = 0.0;
+  bool exit_after_program_ = false;
+  int realtime_priority_ = 0;
+};
+
+ServeCommand::ServeCommand(CLI::App& app)
+    : Command(app, "serve",
+              "serve the Bullet simulation as a virtual UR5e over RTDE on loopback (real time, "
+              "500 Hz)") {
   command_->add_option("config", config_path_, "trial config (JSON)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -113,89 +137,87 @@ ServeCommand::ServeCommand(CLI::App& app) {
                      "trial.settle_time_s for the placed blocks to settle");
 }
 
-int ServeCommand::run() const {
-  try {
-    hs::TrialConfig config = hs::trial_config_from_json(config::read_json_file(config_path_));
-    if (command_->count("--seed") != 0) config.trial.seed = seed_;
-    std::vector<hs::ScheduledFault> faults;
-    for (const std::string& spec : faults_) faults.push_back(hs::parse_fault(spec));
+int ServeCommand::run() {
+  hs::TrialConfig config = hs::trial_config_from_json(config::read_json_file(config_path_));
+  if (command_->count("--seed") != 0) config.trial.seed = seed_;
+  std::vector<hs::ScheduledFault> faults;
+  for (const std::string& spec : faults_) faults.push_back(hs::parse_fault(spec));
 
-    hs::BulletBackend backend(config);
-    // The URCap's gripper socket sits between the server and the simulation (it hands socket
-    // commands to the server's cycle thread).
-    std::optional<hs::RobotiqSocketServer> gripper;
-    if (command_->count("--port-gripper") != 0) {
-      hs::RobotiqSocketServerOptions gripper_options;
-      gripper_options.port = static_cast<std::uint16_t>(gripper_port_);
-      gripper.emplace(backend, gripper_options);
-    }
-    hs::RobotBackend& served = gripper ? static_cast<hs::RobotBackend&>(*gripper) : backend;
-    hs::FaultSchedule schedule(std::move(faults));
-    const auto log = [](const std::string& line) {
-      std::fprintf(stderr, "[virtual UR5e] %s\n", line.c_str());
-    };
-    std::atomic<hs::VirtualUr5eServer*> running{nullptr};
-    hs::VirtualUr5eOptions options;
-    options.version = parse_controller_version(controller_version_);
-    options.rtde_port = static_cast<std::uint16_t>(rtde_port_);
-    options.script_port = static_cast<std::uint16_t>(script_port_);
-    options.fieldbus_owns_low_registers = fieldbus_;
-    options.log = log;
-    options.realtime_priority = realtime_priority_;
-    // The cycle thread starts inside the constructor: faults fire once the pointer is set.
-    options.on_cycle = [&](const hs::CycleRecord& r) {
-      if (hs::VirtualUr5eServer* s = running.load()) schedule.on_cycle(r, *s, log);
-    };
-    hs::VirtualUr5eServer server(served, options);
-    for (const std::string& name : not_found_) server.set_output_not_found(name);
-    for (const std::string& name : in_use_) server.set_input_in_use(name);
-    server.set_refuse_start(refuse_start_);
-    running.store(&server);
-
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
-    const std::string gripper_port =
-        gripper ? "127.0.0.1:" + std::to_string(gripper->port()) : std::string("off");
-    std::printf(
-        "wabench serve: RTDE on 127.0.0.1:%u, script port 127.0.0.1:%u, gripper port %s; %s, "
-        "seed %llu\n",
-        static_cast<unsigned>(server.rtde_port()), static_cast<unsigned>(server.script_port()),
-        gripper_port.c_str(), config_path_.c_str(),
-        static_cast<unsigned long long>(config.trial.seed));
-    std::fflush(stdout);
-
-    const Clock::time_point begin = Clock::now();
-    Clock::time_point over_since{};
-    bool over = false;
-    while (!g_signalled.load()) {
-      const hs::ServerStats s = server.stats();
-      if (duration_s_ > 0.0 &&
-          std::chrono::duration<double>(Clock::now() - begin).count() >= duration_s_)
-        break;
-      if (exit_after_program_) {
-        const bool now_over = program_over(s.program) && s.rtde_clients == 0;
-        if (now_over && !over) over_since = Clock::now();
-        over = now_over;
-        if (over && std::chrono::duration<double>(Clock::now() - over_since).count() >=
-                        config.trial.settle_time_s)
-          break;
-      }
-      server.wait_until([](const hs::ServerStats&) { return g_signalled.load(); },
-                        std::chrono::milliseconds(50));
-    }
-    server.stop();
-    if (gripper) gripper->stop();
-    running.store(nullptr);
-    print_stats(server.stats());
-    print_outcome(backend);
-    return 0;
-  } catch (const std::invalid_argument& e) {  // ConfigError too: bad input exits 2
-    std::cerr << "error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
+  hs::BulletBackend backend(config);
+  // The URCap's gripper socket sits between the server and the simulation (it hands socket
+  // commands to the server's cycle thread).
+  std::optional<hs::RobotiqSocketServer> gripper;
+  if (command_->count("--port-gripper") != 0) {
+    hs::RobotiqSocketServerOptions gripper_options;
+    gripper_options.port = static_cast<std::uint16_t>(gripper_port_);
+    gripper.emplace(backend, gripper_options);
   }
+  hs::RobotBackend& served = gripper ? static_cast<hs::RobotBackend&>(*gripper) : backend;
+  hs::FaultSchedule schedule(std::move(faults));
+  const auto log = [](const std::string& line) {
+    std::fprintf(stderr, "[virtual UR5e] %s\n", line.c_str());
+  };
+  std::atomic<hs::VirtualUr5eServer*> running{nullptr};
+  hs::VirtualUr5eOptions options;
+  options.version = parse_controller_version(controller_version_);
+  options.rtde_port = static_cast<std::uint16_t>(rtde_port_);
+  options.script_port = static_cast<std::uint16_t>(script_port_);
+  options.fieldbus_owns_low_registers = fieldbus_;
+  options.log = log;
+  options.realtime_priority = realtime_priority_;
+  // The cycle thread starts inside the constructor: faults fire once the pointer is set.
+  options.on_cycle = [&](const hs::CycleRecord& r) {
+    if (hs::VirtualUr5eServer* s = running.load()) schedule.on_cycle(r, *s, log);
+  };
+  hs::VirtualUr5eServer server(served, options);
+  for (const std::string& name : not_found_) server.set_output_not_found(name);
+  for (const std::string& name : in_use_) server.set_input_in_use(name);
+  server.set_refuse_start(refuse_start_);
+  running.store(&server);
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const std::string gripper_port =
+      gripper ? "127.0.0.1:" + std::to_string(gripper->port()) : std::string("off");
+  std::printf(
+      "wabench serve: RTDE on 127.0.0.1:%u, script port 127.0.0.1:%u, gripper port %s; %s, "
+      "seed %llu\n",
+      static_cast<unsigned>(server.rtde_port()), static_cast<unsigned>(server.script_port()),
+      gripper_port.c_str(), config_path_.c_str(),
+      static_cast<unsigned long long>(config.trial.seed));
+  std::fflush(stdout);
+
+  const Clock::time_point begin = Clock::now();
+  Clock::time_point over_since{};
+  bool over = false;
+  while (!g_signalled.load()) {
+    const hs::ServerStats s = server.stats();
+    if (duration_s_ > 0.0 &&
+        std::chrono::duration<double>(Clock::now() - begin).count() >= duration_s_)
+      break;
+    if (exit_after_program_) {
+      const bool now_over = program_over(s.program) && s.rtde_clients == 0;
+      if (now_over && !over) over_since = Clock::now();
+      over = now_over;
+      if (over && std::chrono::duration<double>(Clock::now() - over_since).count() >=
+                      config.trial.settle_time_s)
+        break;
+    }
+    server.wait_until([](const hs::ServerStats&) { return g_signalled.load(); },
+                      std::chrono::milliseconds(50));
+  }
+  server.stop();
+  if (gripper) gripper->stop();
+  running.store(nullptr);
+  print_stats(server.stats());
+  print_outcome(backend);
+  return 0;
+}
+
+}  // namespace
+
+std::unique_ptr<Command> make_serve_command(CLI::App& app) {
+  return std::make_unique<ServeCommand>(app);
 }
 
 }  // namespace wabench::apps
