@@ -8,21 +8,6 @@
 
 namespace wabench::config {
 
-void check_trial_config_sections(const nlohmann::json& config, const std::string& where) {
-  static const char* const kSections[] = {"description", "schema_version", "scene",  "controller",
-                                          "sensor",      "trial",          "runner", "twin"};
-  if (!config.is_object()) throw ConfigError(where + ": a trial config must be a JSON object");
-  for (const auto& item : config.items()) {
-    bool known = false;
-    for (const char* k : kSections) known = known || item.key() == k;
-    if (!known) {
-      std::string list;
-      for (const char* k : kSections) list += (list.empty() ? "" : ", ") + std::string(k);
-      throw ConfigError("unknown key " + item.key() + " in " + where + " (known: " + list + ")");
-    }
-  }
-}
-
 JsonReader::JsonReader(const nlohmann::json& object, std::string path)
     : object_(object), path_(std::move(path)) {
   if (!object_.is_object()) fail(path_, object_, "an object");

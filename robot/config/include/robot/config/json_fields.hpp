@@ -29,8 +29,8 @@ class ConfigError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// A trial config's top-level keys, one list for wabench (scene, controller, sensor, trial) and
-/// the UR5e runner (controller, runner); any other key is a ConfigError naming it and `where`.
+/// A trial config's top-level sections, one list for wabench and the UR5e runner (its table and
+/// who reads each: trial_config_sections.cpp); any other key is a ConfigError naming it.
 void check_trial_config_sections(const nlohmann::json& config, const std::string& where);
 
 /// Names of an enum's values in JSON (enum_table() beside each enum's field list).
