@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 
+#include "controller/number_text.hpp"
 #include "harness/results/stats.hpp"
 #include "robot/trace/trace_reader.hpp"
 
@@ -302,9 +303,7 @@ nlohmann::json to_json(const TwinReport& r) {
 std::string format_twin_table(const TwinReport& r) {
   const auto num = [](double v) {
     if (!std::isfinite(v)) return std::string("-");
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.4g", v);
-    return std::string(buf);
+    return controller::number_text_significant(v, 4);
   };
   std::string out;
   char line[512];

@@ -26,23 +26,17 @@ using detail::median_step;
 // v to `digits` significant digits, as the shortest text of that double ("0.0987").
 double round_significant(double v, int digits) {
   if (v == 0.0 || !std::isfinite(v)) return v;
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return std::strtod(buf, nullptr);
+  return std::strtod(controller::number_text_significant(v, digits).c_str(), nullptr);
 }
 
 // v to `digits` significant digits, fixed point from 1e-4 up ("0.0005", not "5e-04").
 std::string short_text(double v, int digits = 3) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
+  return controller::number_text_significant(v, digits);
 }
 
 // A trace time: four decimals, trailing zeros dropped ("8.436", not "8.435999999999487").
 std::string time_text(double t) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4f", t);
-  std::string s = buf;
+  std::string s = controller::number_text_fixed(t, 4);
   while (s.back() == '0') s.pop_back();
   if (s.back() == '.') s.pop_back();
   return s;

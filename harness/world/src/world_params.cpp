@@ -2,7 +2,6 @@
 #include "harness/world/world_params.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "controller/number_text.hpp"
@@ -10,15 +9,11 @@
 namespace wabench::harness {
 namespace {
 
-std::string value_text(double v) {
-  return controller::number_text(v);
-}
+using controller::number_text;
 
 // A derived limit (0.45 x 0.04 = 0.018000000000000002) to 6 significant digits.
 std::string rounded_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
+  return controller::number_text_significant(v, 6);
 }
 
 void require(bool ok, const std::string& field, double value, const std::string& expected) {
@@ -43,12 +38,12 @@ void WorldParams::validate() const {
   const double ratio = control_period_s / physics_dt_s;
   require(std::abs(ratio - std::round(ratio)) < 1e-9, "physics_dt_s", physics_dt_s,
           "a step dividing control_period_s (controller.safety.nominal_period_s = " +
-              value_text(control_period_s) + ") into whole steps");
+              number_text(control_period_s) + ") into whole steps");
   require(
       std::isfinite(servo_position_gain) && servo_position_gain > 0.0 && servo_position_gain <= 1.0,
       "servo_position_gain", servo_position_gain, "(0, 1]");
   require(!bar_enabled || bar_top_z_m > table_top_z_m, "bar_top_z_m", bar_top_z_m,
-          "above scene.table_top_z_m = " + value_text(table_top_z_m));
+          "above scene.table_top_z_m = " + number_text(table_top_z_m));
   for (int i = 0; i < 3; ++i) {
     const double limit = 0.45 * payload.size_m[i];
     require(std::abs(payload.com_offset_block_m[i]) <= limit,
