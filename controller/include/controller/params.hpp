@@ -207,13 +207,18 @@ struct TaskParams {
   double contact_time_s = 0.02;         ///<   inertia for this long counts as support contact
 };
 
+/// The one control period: a UR e-series controller streams RTDE and executes speedl at 500 Hz
+/// [s]. The default of safety.nominal_period_s (which a config may change); the virtual UR5e's
+/// servo cycle, the world's control period and the simulated sensor's sample period follow it.
+inline constexpr double kControlPeriod_s = 0.002;
+
 /// Safety limits checked every step.
 struct SafetyParams {
-  double nominal_period_s = 0.002;     ///< control period the filters are designed for [s]
-  double max_period_s = 0.02;          ///< a dt above this (or <= 0) is a fault [s]
-  double max_external_force_N = 45.0;  ///< |F_adm| above this is a fault [N]
-  double tracking_gain_per_s = 2.0;    ///< TCP-to-virtual-state position feedback [1/s]
-  double speedl_accel_m_per_s2 = 4.0;  ///< acceleration handed to speedl [m/s^2]
+  double nominal_period_s = kControlPeriod_s;  ///< control period the filters are designed for [s]
+  double max_period_s = 0.02;                  ///< a dt above this (or <= 0) is a fault [s]
+  double max_external_force_N = 45.0;          ///< |F_adm| above this is a fault [N]
+  double tracking_gain_per_s = 2.0;            ///< TCP-to-virtual-state position feedback [1/s]
+  double speedl_accel_m_per_s2 = 4.0;          ///< acceleration handed to speedl [m/s^2]
 };
 
 struct ControllerParams {

@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "controller/number_text.hpp"
+#include "controller/params.hpp"
 #include "noise_fit_detail.hpp"
 #include "robot/trace/csv.hpp"
 
@@ -430,7 +431,7 @@ SensorNoiseReport estimate_sensor_noise(const NoiseTrace& trace,
 
   const Stillness stillness(trace, options);
   const std::vector<Run> runs = still_runs(stillness);
-  const double period = trace_dt > 0.0 ? trace_dt : 0.002;
+  const double period = trace_dt > 0.0 ? trace_dt : controller::kControlPeriod_s;
   const StretchContext context{stillness, runs, period, trace_dt,
                                "estimating the noise needs at least " +
                                    std::to_string(options.min_samples) + " samples (" +

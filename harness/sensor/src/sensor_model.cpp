@@ -66,7 +66,7 @@ SensorParams ur5e_preset() {
   // and filtering); not published.
   p.latency_samples = 1;
   // e-Series controller cycle and F/T sample rate: 500 Hz.
-  p.sample_period_s = 0.002;
+  p.sample_period_s = controller::kControlPeriod_s;
   return p;
 }
 

@@ -35,10 +35,13 @@ namespace wabench::harness::server {
 
 using Clock = std::chrono::steady_clock;
 
-inline constexpr auto kPeriod = std::chrono::microseconds(2000);
+// The robot's cycle (kCyclePeriod_s, whole microseconds) and its rate, the highest an output
+// recipe may ask for.
+inline constexpr auto kPeriod =
+    std::chrono::round<std::chrono::microseconds>(std::chrono::duration<double>(kCyclePeriod_s));
 inline constexpr auto kPoll =
     std::chrono::milliseconds(20);  // how often idle threads look at stop_
-inline constexpr double kMaxFrequency_hz = 500.0;
+inline constexpr double kMaxFrequency_hz = 1.0 / kCyclePeriod_s;
 inline constexpr const char* kSource = "VirtualUR5e";
 
 struct InputRecipe {

@@ -81,6 +81,7 @@ ControlCycle::ControlCycle(const RunnerContext& context, CycleParts parts)
       cmd_(parts.link.inputs.default_values()),
       values_(parts.link.outputs.default_values()),
       period_(clock_duration(std::chrono::duration<double>(period_s_))),
+      cycles_per_second_(std::max(1L, std::lround(1.0 / period_s_))),
       overdue_after_(clock_duration(std::chrono::duration<double>(limits_.package_timeout_s))),
       stop_timeout_(clock_duration(std::chrono::duration<double>(limits_.stop_timeout_s))) {
   link_.in_fields.mode.set(cmd_, static_cast<std::int32_t>(RobotMode::kStop));
@@ -152,7 +153,7 @@ void ControlCycle::process_package() {
   count_gap();
   if (first_timestamp_ < 0.0) first_timestamp_ = in_.timestamp_s;
   read_gripper(raw);
-  if (status_.speed_scaling < 1.0 && result_.cycles % 500 == 1)
+  if (status_.speed_scaling < 1.0 && result_.cycles % cycles_per_second_ == 1)
     log_("speed_scaling " + std::to_string(status_.speed_scaling) +
          ": the arm moves slower than commanded");
 

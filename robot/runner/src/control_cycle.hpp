@@ -111,6 +111,7 @@ class ControlCycle {
   bool trace_refused_ = false;
   long gap_ = 1;  // timestamp gap of the last package [periods]
   const Clock::duration period_;
+  const long cycles_per_second_;  // rare log lines repeat at most once a second
   const Clock::duration overdue_after_;
   const Clock::duration stop_timeout_;
   Clock::time_point deadline_;

@@ -80,7 +80,7 @@ struct SensorParams {
   /// Delay of the wrench and the accelerometer (not of q, pose, speed) [samples], 0..32.
   int latency_samples = 1;
   /// Time between sample() calls; advances the drift [s].
-  double sample_period_s = 0.002;
+  double sample_period_s = controller::kControlPeriod_s;
   /// Master seed of every noise stream.
   std::uint64_t seed = 1;
 

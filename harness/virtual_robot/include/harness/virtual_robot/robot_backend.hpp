@@ -14,8 +14,8 @@ namespace wabench::harness {
 using controller::Vec3;
 using controller::Vec6;
 
-/// Duration of one UR controller cycle (500 Hz) [s].
-inline constexpr double kCyclePeriod_s = 0.002;
+/// Duration of one UR controller cycle [s]: the one control period.
+inline constexpr double kCyclePeriod_s = controller::kControlPeriod_s;
 
 /// The robot's state at the end of a cycle, in RTDE units and frames (README conventions).
 struct RobotSnapshot {

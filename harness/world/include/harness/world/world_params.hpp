@@ -8,6 +8,7 @@
 #include <string>
 
 #include "controller/field_rules.hpp"
+#include "controller/params.hpp"
 
 namespace wabench::harness {
 
@@ -69,7 +70,7 @@ struct WorldParams {
   double physics_dt_s = 0.002;
   /// control period [s]: one speedl per period. In a trial config it is the controller's
   /// (controller.safety.nominal_period_s); the virtual UR5e sets its 2 ms servo cycle.
-  double control_period_s = 0.002;
+  double control_period_s = controller::kControlPeriod_s;
   /// constraint-solver iterations per physics step
   int solver_iterations = 40;
   /// the solver stops iterating early when no row's impulse changed by more than this in an

@@ -72,7 +72,7 @@ struct RunnerParams {
 };
 
 /// The UR5e's servo cycle [s]: RTDE streams one package per cycle at 500 Hz, or every k-th.
-inline constexpr double kRobotCycle_s = 0.002;
+inline constexpr double kRobotCycle_s = controller::kControlPeriod_s;
 
 /// Checks that the runner can run the controller's period: a whole number of robot cycles (so
 /// robot timestamps fall on it) and, if runner.frequency_hz is given, its inverse. Throws
