@@ -7,7 +7,7 @@
 #include <iostream>
 
 #include "controller/controller.hpp"
-#include "harness/rigid_plant.hpp"
+#include "harness/rigid_plant/rigid_plant.hpp"
 #include "robot/config/controller_config.hpp"
 
 namespace ctl = wabench::controller;

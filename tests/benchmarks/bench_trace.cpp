@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "controller/controller.hpp"
-#include "harness/rigid_plant.hpp"
+#include "harness/rigid_plant/rigid_plant.hpp"
 #include "robot/trace/csv.hpp"
 #include "robot/trace/trace_schema.hpp"
 

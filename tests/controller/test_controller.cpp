@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "controller/controller.hpp"
-#include "harness/rigid_plant.hpp"
+#include "harness/rigid_plant/rigid_plant.hpp"
 
 namespace ctl = wabench::controller;
 using ctl::Phase;

@@ -5,7 +5,7 @@
 
 #include "allocation_counter.hpp"
 #include "controller/controller.hpp"
-#include "harness/rigid_plant.hpp"
+#include "harness/rigid_plant/rigid_plant.hpp"
 
 namespace ctl = wabench::controller;
 using wabench::test::CountAllocations;

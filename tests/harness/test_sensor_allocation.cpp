@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
-#include "harness/sensor_model.hpp"
+#include "harness/sensor/sensor_model.hpp"
 
 namespace hs = wabench::harness;
 

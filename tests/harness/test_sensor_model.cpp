@@ -6,7 +6,7 @@
 #include <cstring>
 #include <vector>
 
-#include "harness/sensor_model.hpp"
+#include "harness/sensor/sensor_model.hpp"
 #include "robot/config/json_fields.hpp"
 
 namespace hs = wabench::harness;

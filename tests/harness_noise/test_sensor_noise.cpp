@@ -17,7 +17,7 @@
 
 #include "controller/controller.hpp"
 #include "harness/noise/sensor_noise.hpp"
-#include "harness/sensor_model.hpp"
+#include "harness/sensor/sensor_model.hpp"
 #include "robot/config/controller_config.hpp"
 #include "robot/trace/csv.hpp"
 #include "robot/trace/trace_schema.hpp"

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "harness/rigid_plant.hpp"
+#include "harness/rigid_plant/rigid_plant.hpp"
 #include "harness/sweep/sweep_runner.hpp"
 #include "harness/trial/metrics.hpp"
 #include "robot/config/controller_config.hpp"

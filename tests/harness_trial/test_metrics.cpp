@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "harness/rigid_plant.hpp"
+#include "harness/rigid_plant/rigid_plant.hpp"
 #include "harness/trial/metrics.hpp"
 
 namespace ctl = wabench::controller;

@@ -1,4 +1,4 @@
-#include "harness/sensor_model.hpp"
+#include "harness/sensor/sensor_model.hpp"
 
 #include <algorithm>
 #include <cmath>

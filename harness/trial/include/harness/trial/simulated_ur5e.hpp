@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "controller/controller.hpp"
-#include "harness/sensor_model.hpp"
+#include "harness/sensor/sensor_model.hpp"
 #include "harness/trial/trial_config.hpp"
 #include "harness/world/world.hpp"
 

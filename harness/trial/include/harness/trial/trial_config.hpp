@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "controller/params.hpp"
-#include "harness/sensor_model.hpp"
+#include "harness/sensor/sensor_model.hpp"
 #include "harness/world/world_params.hpp"
 #include "robot/config/json_fields.hpp"
 

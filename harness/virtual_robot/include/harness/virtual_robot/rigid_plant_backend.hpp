@@ -8,7 +8,7 @@
 /// The gripper's force and speed are ignored (the plant's finger speed applies). actual_TCP_force
 /// is the raw wrench's force and torque turned into base axes (no payload compensation).
 
-#include "harness/rigid_plant.hpp"
+#include "harness/rigid_plant/rigid_plant.hpp"
 #include "harness/virtual_robot/robot_backend.hpp"
 
 namespace wabench::harness {

@@ -1,4 +1,4 @@
-#include "harness/rigid_plant.hpp"
+#include "harness/rigid_plant/rigid_plant.hpp"
 
 #include <algorithm>
 #include <cmath>
