@@ -1,5 +1,6 @@
 wabench_add_test(test_trial_metrics test_metrics.cpp)
 target_link_libraries(test_trial_metrics PRIVATE trial_metrics rigid_plant)
+target_compile_definitions(test_trial_metrics PRIVATE WABENCH_RESULTS_DIR="${PROJECT_SOURCE_DIR}/results")
 wabench_add_test(test_trial_config test_trial_config.cpp)
 target_link_libraries(test_trial_config PRIVATE trial config_test_support)
 

@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
 
 #include "harness/rigid_plant.hpp"
 #include "harness/trial/metrics.hpp"
@@ -84,4 +87,36 @@ TEST(TrialMetrics, StackingReportsEveryLayer) {
   hs::TrialMetricsRow m = run(params, ctl::Vec3(-0.057, 0.0, 0.0));
   EXPECT_EQ(m.balanced, 1.0);
   EXPECT_EQ(hs::metric_names().size(), hs::metric_values(m).size());
+}
+
+// Names and values come from one field list: the value of each member lands under its name.
+TEST(TrialMetrics, NamesAndValuesComeFromOneFieldList) {
+  hs::TrialMetricsRow row;
+  double k = 0.0;
+  auto number = [&k](const char*, double& value) { value = k++; };
+  visit(number, row);
+  const auto& names = hs::metric_names();
+  const auto values = hs::metric_values(row);
+  ASSERT_EQ(names.size(), values.size());
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
+  for (std::size_t i = 0; i < values.size(); ++i) EXPECT_EQ(values[i], static_cast<double>(i));
+  EXPECT_EQ(names.front(), "mass_error_kg");
+  EXPECT_EQ(values.front(), row.mass_error_kg);
+  EXPECT_EQ(names.back(), "duration_s");
+  EXPECT_EQ(values.back(), row.duration_s);
+}
+
+TEST(TrialMetrics, EveryMetricIsDocumentedInResultsReadme) {
+  std::ifstream in(WABENCH_RESULTS_DIR "/README.md");
+  ASSERT_TRUE(in) << "results/README.md missing";
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  const std::string table = doc.substr(doc.find("## Metrics"));
+  std::string missing;
+  for (const auto& name : hs::metric_names())
+    if (table.find("| `" + name + "`") == std::string::npos &&
+        table.find(", `" + name + "`") == std::string::npos)
+      missing += name + "\n";
+  EXPECT_TRUE(missing.empty()) << "add to results/README.md's metrics table:\n" << missing;
 }

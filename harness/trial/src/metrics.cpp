@@ -21,64 +21,22 @@ bool holding(Phase p) {
 }  // namespace
 
 const std::vector<std::string>& metric_names() {
-  static const std::vector<std::string> names = {"mass_error_kg",
-                                                 "com_error_x_m",
-                                                 "com_error_y_m",
-                                                 "com_error_norm_m",
-                                                 "com_x_rmse_m",
-                                                 "tcp_x_rmse_m",
-                                                 "correction_command_error_m",
-                                                 "release_error_m",
-                                                 "execution_error_m",
-                                                 "release_com_to_line_m",
-                                                 "placed_com_to_line_m",
-                                                 "balanced",
-                                                 "released_on_contact",
-                                                 "transport_sag_m",
-                                                 "slip_rotation_deg",
-                                                 "slip_translation_m",
-                                                 "com_condition_number",
-                                                 "com_std_x_m",
-                                                 "com_std_y_m",
-                                                 "com_rank",
-                                                 "com_z_score_x",
-                                                 "com_z_score_y",
-                                                 "slip_detected",
-                                                 "slip_detected_s",
-                                                 "slip_tilt_estimate_deg",
-                                                 "slip_residual_max_N",
-                                                 "duration_s"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    TrialMetricsRow row;
+    auto add = [&n](const char* name, double&) { n.emplace_back(name); };
+    visit(add, row);
+    return n;
+  }();
   return names;
 }
 
 std::vector<double> metric_values(const TrialMetricsRow& r) {
-  return {r.mass_error_kg,
-          r.com_error_x_m,
-          r.com_error_y_m,
-          r.com_error_norm_m,
-          r.com_x_rmse_m,
-          r.tcp_x_rmse_m,
-          r.correction_command_error_m,
-          r.release_error_m,
-          r.execution_error_m,
-          r.release_com_to_line_m,
-          r.placed_com_to_line_m,
-          r.balanced,
-          r.released_on_contact,
-          r.transport_sag_m,
-          r.slip_rotation_deg,
-          r.slip_translation_m,
-          r.com_condition_number,
-          r.com_std_x_m,
-          r.com_std_y_m,
-          r.com_rank,
-          r.com_z_score_x,
-          r.com_z_score_y,
-          r.slip_detected,
-          r.slip_detected_s,
-          r.slip_tilt_estimate_deg,
-          r.slip_residual_max_N,
-          r.duration_s};
+  std::vector<double> values;
+  values.reserve(metric_names().size());
+  auto add = [&values](const char*, double& value) { values.push_back(value); };
+  visit(add, const_cast<TrialMetricsRow&>(r));  // only reads
+  return values;
 }
 
 std::vector<std::string> layer_metric_names(int layers) {

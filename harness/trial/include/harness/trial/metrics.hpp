@@ -59,37 +59,71 @@ struct LayerResult {
   bool observed = true;
 };
 
+/// One trial's metrics (definitions above); the columns of trials.csv, in the order of visit().
 struct TrialMetricsRow {
-  double mass_error_kg;
-  double com_error_x_m;
-  double com_error_y_m;
-  double com_error_norm_m;
-  double com_x_rmse_m;
-  double tcp_x_rmse_m;
-  double correction_command_error_m;
-  double release_error_m;
-  double execution_error_m;
-  double release_com_to_line_m;
-  double placed_com_to_line_m;
-  double balanced;
-  double released_on_contact;
-  double transport_sag_m;
-  double slip_rotation_deg;
-  double slip_translation_m;
-  double com_condition_number;
-  double com_std_x_m;
-  double com_std_y_m;
-  double com_rank;
-  double com_z_score_x;
-  double com_z_score_y;
-  double slip_detected;
-  double slip_detected_s;
-  double slip_tilt_estimate_deg;
-  double slip_residual_max_N;
-  double duration_s;
+  double mass_error_kg = 0.0;
+  double com_error_x_m = 0.0;
+  double com_error_y_m = 0.0;
+  double com_error_norm_m = 0.0;
+  double com_x_rmse_m = 0.0;
+  double tcp_x_rmse_m = 0.0;
+  double correction_command_error_m = 0.0;
+  double release_error_m = 0.0;
+  double execution_error_m = 0.0;
+  double release_com_to_line_m = 0.0;
+  double placed_com_to_line_m = 0.0;
+  double balanced = 0.0;
+  double released_on_contact = 0.0;
+  double transport_sag_m = 0.0;
+  double slip_rotation_deg = 0.0;
+  double slip_translation_m = 0.0;
+  double com_condition_number = 0.0;
+  double com_std_x_m = 0.0;
+  double com_std_y_m = 0.0;
+  double com_rank = 0.0;
+  double com_z_score_x = 0.0;
+  double com_z_score_y = 0.0;
+  double slip_detected = 0.0;
+  double slip_detected_s = 0.0;
+  double slip_tilt_estimate_deg = 0.0;
+  double slip_residual_max_N = 0.0;
+  double duration_s = 0.0;
 };
 
-/// Column names of TrialMetricsRow, in order, and its values in the same order.
+/// The field list of TrialMetricsRow: v(name, member) per column, in file order. The column
+/// names and the values both come from it.
+template <typename V>
+void visit(V& v, TrialMetricsRow& r) {
+  v("mass_error_kg", r.mass_error_kg);
+  v("com_error_x_m", r.com_error_x_m);
+  v("com_error_y_m", r.com_error_y_m);
+  v("com_error_norm_m", r.com_error_norm_m);
+  v("com_x_rmse_m", r.com_x_rmse_m);
+  v("tcp_x_rmse_m", r.tcp_x_rmse_m);
+  v("correction_command_error_m", r.correction_command_error_m);
+  v("release_error_m", r.release_error_m);
+  v("execution_error_m", r.execution_error_m);
+  v("release_com_to_line_m", r.release_com_to_line_m);
+  v("placed_com_to_line_m", r.placed_com_to_line_m);
+  v("balanced", r.balanced);
+  v("released_on_contact", r.released_on_contact);
+  v("transport_sag_m", r.transport_sag_m);
+  v("slip_rotation_deg", r.slip_rotation_deg);
+  v("slip_translation_m", r.slip_translation_m);
+  v("com_condition_number", r.com_condition_number);
+  v("com_std_x_m", r.com_std_x_m);
+  v("com_std_y_m", r.com_std_y_m);
+  v("com_rank", r.com_rank);
+  v("com_z_score_x", r.com_z_score_x);
+  v("com_z_score_y", r.com_z_score_y);
+  v("slip_detected", r.slip_detected);
+  v("slip_detected_s", r.slip_detected_s);
+  v("slip_tilt_estimate_deg", r.slip_tilt_estimate_deg);
+  v("slip_residual_max_N", r.slip_residual_max_N);
+  v("duration_s", r.duration_s);
+}
+
+/// Column names of TrialMetricsRow, in order, and its values in the same order (both visit()).
 const std::vector<std::string>& metric_names();
 std::vector<double> metric_values(const TrialMetricsRow& row);
 
