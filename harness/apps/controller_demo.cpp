@@ -87,13 +87,14 @@ int main(int argc, char** argv) {
               ctl::describe_faults(d.faults).c_str(), steps, static_cast<double>(steps) * dt);
   std::printf("warnings: %s\n", d.warnings ? ctl::describe_warnings(d.warnings).c_str() : "none");
   std::printf("mass      true %.4f kg   estimate %.4f kg (spread %.4f, %d samples)\n",
-              plant.payload_mass_kg, d.mass_kg, d.mass_spread_kg, d.mass_samples);
+              plant.payload_mass_kg, d.mass.mass_kg, d.mass.spread_kg, d.mass.samples);
   std::printf("CoM r     true (%.2f, %.2f, %.2f) mm   estimate (%.2f, %.2f, %.2f) mm\n", r.x(),
-              r.y(), r.z(), d.com_used_m.x() * 1e3, d.com_used_m.y() * 1e3, d.com_used_m.z() * 1e3);
+              r.y(), r.z(), d.com.used_m.x() * 1e3, d.com.used_m.y() * 1e3, d.com.used_m.z() * 1e3);
   std::printf("CoM std   (%.3f, %.3f, %.3f) mm, rank %d, condition %.1f, %d samples\n",
-              d.com_std_m.x() * 1e3, d.com_std_m.y() * 1e3, d.com_std_m.z() * 1e3, d.com_rank,
-              d.com_condition_number, d.com_samples);
+              d.com.std_m.x() * 1e3, d.com.std_m.y() * 1e3, d.com.std_m.z() * 1e3, d.com.rank,
+              d.com.condition_number, d.com.samples);
   std::printf("place cmd (%.2f, %.2f) mm, TCP at release (%.2f, %.2f) mm\n",
-              d.place_cmd_base.x() * 1e3, d.place_cmd_base.y() * 1e3, place_tcp_x, place_tcp_y);
+              d.placement.place_cmd_base.x() * 1e3, d.placement.place_cmd_base.y() * 1e3,
+              place_tcp_x, place_tcp_y);
   return status == ctl::StepStatus::kDone ? 0 : 1;
 }

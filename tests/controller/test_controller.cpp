@@ -71,14 +71,15 @@ TEST(ControllerTask, PassesEveryPhaseInOrderAndEstimatesThePayload) {
   ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
   EXPECT_EQ(r.phases, kOneLayer);
   const auto& d = r.last.diag;
-  EXPECT_NEAR(d.mass_kg, 1.0, 0.01);
-  EXPECT_TRUE(d.com_locked);
-  EXPECT_NEAR(d.com_used_m.x(), -0.085, 5e-4);
-  EXPECT_NEAR(d.com_used_m.y(), 0.004, 5e-4);
+  EXPECT_NEAR(d.mass.mass_kg, 1.0, 0.01);
+  EXPECT_TRUE(d.com.locked);
+  EXPECT_NEAR(d.com.used_m.x(), -0.085, 5e-4);
+  EXPECT_NEAR(d.com.used_m.y(), 0.004, 5e-4);
   // Eq. 17: release commanded at place - r_xy; the TCP got there within the fine tolerance.
-  EXPECT_NEAR(d.place_cmd_base.x(), -0.300 - d.com_used_m.x(), 1e-12);
+  EXPECT_NEAR(d.placement.place_cmd_base.x(), -0.300 - d.com.used_m.x(), 1e-12);
   ASSERT_EQ(r.release_tcp.size(), 1u);
-  EXPECT_LT((r.release_tcp[0] - d.place_cmd_base).norm(), ctl::TaskParams{}.fine_tolerance_m);
+  EXPECT_LT((r.release_tcp[0] - d.placement.place_cmd_base).norm(),
+            ctl::TaskParams{}.fine_tolerance_m);
   EXPECT_GT(r.duration_s, 10.0);
   EXPECT_LT(r.duration_s, 40.0);
 }
@@ -101,7 +102,7 @@ TEST(ControllerTask, NominalPlacementIgnoresTheEstimate) {
   const auto r = run_task(params, wabench::harness::RigidPlantParams{});
   ASSERT_EQ(r.status, ctl::StepStatus::kDone);
   EXPECT_NEAR(r.release_tcp.at(0).x(), -0.300, 0.003);
-  EXPECT_NEAR(r.last.diag.com_used_m.x(), -0.085, 1e-3);  // estimated all the same
+  EXPECT_NEAR(r.last.diag.com.used_m.x(), -0.085, 1e-3);  // estimated all the same
 }
 
 // A support higher than planned stops the payload short of its place point: the controller
@@ -120,7 +121,7 @@ TEST(ControllerTask, ReleasesWhereASupportStopsThePayloadInThePlaceSegment) {
   EXPECT_TRUE(released_on_contact(r));
   ASSERT_EQ(r.release_tcp.size(), 1u);
   EXPECT_NEAR(r.release_tcp[0].z(), 0.026, 0.001);
-  EXPECT_LT((r.release_tcp[0] - r.last.diag.place_cmd_base).head<2>().norm(),
+  EXPECT_LT((r.release_tcp[0] - r.last.diag.placement.place_cmd_base).head<2>().norm(),
             ctl::TaskParams{}.via_tolerance_m);
 }
 
@@ -268,8 +269,9 @@ TEST(ControllerPeriod, RobotTimestampsGiveTheSameStepsAsTheNominalPeriod) {
   for (long k = 0; k < steps; ++k) {
     const auto i = static_cast<std::size_t>(k);
     ASSERT_EQ(robot[i].twist_base, nominal[i].twist_base) << "step " << k;
-    ASSERT_EQ(robot[i].diag.p_virtual_base, nominal[i].diag.p_virtual_base) << "step " << k;
-    ASSERT_EQ(robot[i].diag.f_base, nominal[i].diag.f_base) << "step " << k;
+    ASSERT_EQ(robot[i].diag.admittance.p_virtual_base, nominal[i].diag.admittance.p_virtual_base)
+        << "step " << k;
+    ASSERT_EQ(robot[i].diag.wrench.f_base, nominal[i].diag.wrench.f_base) << "step " << k;
   }
   EXPECT_EQ(robot.back().diag.time_s, nominal.back().diag.time_s);
 }
@@ -329,7 +331,7 @@ TEST(ControllerSafety, CommandsRespectLimitsUnderRandomInputs) {
       if (status == ctl::StepStatus::kFault) {
         ASSERT_EQ(out.twist_base, ctl::Vec6::Zero());
       }
-      ASSERT_TRUE(out.diag.p_virtual_base.allFinite()) << "seed " << seed;
+      ASSERT_TRUE(out.diag.admittance.p_virtual_base.allFinite()) << "seed " << seed;
     }
   }
 }
@@ -385,30 +387,30 @@ TEST(ControllerTask, CreepVerdictLevelsByTheTiltTheGraspedHeightImplies) {
   ASSERT_EQ(judged.status, ctl::StepStatus::kDone) << ctl::describe_faults(judged.last.diag.faults);
   const auto& d = judged.last.diag;
   EXPECT_TRUE(d.warnings & ctl::warning::kPayloadSlipping);
-  EXPECT_NEAR(d.slip_r_z_m, -0.010, 0.002);
-  EXPECT_NEAR(d.slip_tilt_deg, std::atan2(0.010, 0.085) * 180.0 / M_PI, 1.5);
-  EXPECT_GT(d.slip_detected_s, 0.0);
+  EXPECT_NEAR(d.slip.r_z_m, -0.010, 0.002);
+  EXPECT_NEAR(d.slip.tilt_deg, std::atan2(0.010, 0.085) * 180.0 / M_PI, 1.5);
+  EXPECT_GT(d.slip.detected_s, 0.0);
   // Levelled: the estimated offset (r_xy as locked, r_z of the creep window) turned back to the
   // grasped height, its length kept (85.6 mm).
-  const Vec3 r_est(d.com_batch_m.x(), d.com_batch_m.y(), d.slip_r_z_m);
-  EXPECT_NEAR(d.com_used_m.norm(), r_est.norm(), 1e-9);
-  EXPECT_NEAR(d.com_used_m.z(), 0.0, 1e-9);
-  EXPECT_LT(d.com_used_m.x(), d.com_batch_m.x());
-  EXPECT_NEAR(d.place_cmd_base.x(), -0.300 - d.com_used_m.x(), 1e-12);
+  const Vec3 r_est(d.com.batch_m.x(), d.com.batch_m.y(), d.slip.r_z_m);
+  EXPECT_NEAR(d.com.used_m.norm(), r_est.norm(), 1e-9);
+  EXPECT_NEAR(d.com.used_m.z(), 0.0, 1e-9);
+  EXPECT_LT(d.com.used_m.x(), d.com.batch_m.x());
+  EXPECT_NEAR(d.placement.place_cmd_base.x(), -0.300 - d.com.used_m.x(), 1e-12);
 
   params.slip.com_height_m = -0.010;
   const auto told = run_task(params, plant);
   ASSERT_EQ(told.status, ctl::StepStatus::kDone);
   EXPECT_FALSE(told.last.diag.warnings & ctl::warning::kPayloadSlipping);
-  EXPECT_NEAR(told.last.diag.slip_tilt_deg, 0.0, 1.5);
+  EXPECT_NEAR(told.last.diag.slip.tilt_deg, 0.0, 1.5);
 
   params.slip.com_height_m.reset();
   const auto unknown = run_task(params, plant);
   ASSERT_EQ(unknown.status, ctl::StepStatus::kDone);
   EXPECT_FALSE(unknown.last.diag.warnings & ctl::warning::kPayloadSlipping);
-  EXPECT_TRUE(std::isnan(unknown.last.diag.slip_tilt_deg));
-  EXPECT_NEAR(unknown.last.diag.slip_r_z_m, -0.010, 0.002);
-  EXPECT_NEAR(unknown.last.diag.com_used_m.x(), -0.085, 5e-4);
+  EXPECT_TRUE(std::isnan(unknown.last.diag.slip.tilt_deg));
+  EXPECT_NEAR(unknown.last.diag.slip.r_z_m, -0.010, 0.002);
+  EXPECT_NEAR(unknown.last.diag.com.used_m.x(), -0.085, 5e-4);
 }
 
 // The force drift the CoM fit removes at its lock steps the conditioned force; the gross-slip
@@ -423,9 +425,9 @@ TEST(ControllerTask, ForceBiasRemovedAtTheComLockIsNotSlip) {
   int after_samples = 0;
   const auto r =
       run_task(ctl::ControllerParams{}, plant, 200.0, [&](const ctl::ControllerOutput& out) {
-        if (out.diag.phase == Phase::kComWindow) before_lock = out.diag.slip_residual_N;
+        if (out.diag.phase == Phase::kComWindow) before_lock = out.diag.slip.residual_N;
         if (out.diag.phase == Phase::kToMeasurement) {
-          after_lock = std::max(after_lock, out.diag.slip_residual_N);
+          after_lock = std::max(after_lock, out.diag.slip.residual_N);
           ++after_samples;
         }
       });
@@ -445,5 +447,5 @@ TEST(ControllerTask, DroppedPayloadIsLostNotSlipping) {
   ASSERT_EQ(r.status, ctl::StepStatus::kFault);
   EXPECT_EQ(r.last.diag.faults, ctl::fault::kPayloadLost)
       << ctl::describe_faults(r.last.diag.faults);
-  EXPECT_GT(r.last.diag.slip_residual_max_N, 1.0);  // the residual did see it go
+  EXPECT_GT(r.last.diag.slip.residual_max_N, 1.0);  // the residual did see it go
 }

@@ -7,11 +7,11 @@
 /// step() never allocates and never throws.
 
 #include <cstdint>
-#include <limits>
 #include <string>
 
 #include "controller/admittance.hpp"
 #include "controller/com_estimator.hpp"
+#include "controller/diagnostics.hpp"
 #include "controller/mass_estimator.hpp"
 #include "controller/math.hpp"
 #include "controller/params.hpp"
@@ -78,59 +78,11 @@ struct GripperCommand {
   double speed_m_per_s = 0.0;  ///< finger speed
 };
 
-/// What the controller knows, for traces and metrics (never fed back into anything).
-struct ControllerDiagnostics {
-  static constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
-  Phase phase = Phase::kStartupTare;
-  int layer = 0;  ///< n of eq. 18
-  std::uint32_t faults = 0;
-  std::uint32_t warnings = 0;
-  double time_s = 0.0;             ///< controller time: periods stepped x period [s]
-  int periods_this_step = 0;       ///< control periods the last step advanced (1: none missed)
-  long missed_periods = 0;         ///< periods missed since reset() (sum of periods_this_step - 1)
-  Vec3 p_ref_base = Vec3::Zero();  ///< current reference [m]
-  Vec3 p_virtual_base = Vec3::Zero();       ///< admittance state p_a [m]
-  Vec3 v_virtual_base = Vec3::Zero();       ///< admittance state v_a [m/s]
-  Vec3 p_ideal_base = Vec3::Zero();         ///< disturbance-free admittance (F = 0) [m]
-  Vec3 f_base = Vec3::Zero();               ///< conditioned force on the robot [N]
-  Vec3 tau_tcp_base = Vec3::Zero();         ///< conditioned torque about the TCP [N m]
-  Vec3 specific_force_base = Vec3::Zero();  ///< filtered a - g [m/s^2]
-  Vec3 f_exc_base = Vec3::Zero();           ///< F_exc of eq. 9 [N]
-  Vec3 f_adm_base = Vec3::Zero();           ///< admittance input F + F_exc [N]
-  double mass_kg = 0.0;                     ///< current mass estimate (running, then locked)
-  double mass_spread_kg = 0.0;
-  double mass_std_kg = 0.0;  ///< uncertainty of the mass estimate (drift since the tare, noise)
-  int mass_samples = 0;
-  bool mass_locked = false;
-  Vec3 com_batch_m = Vec3::Zero();     ///< running least-squares CoM offset (eq. 15) [m]
-  Vec3 com_filtered_m = Vec3::Zero();  ///< filtered single-sample estimate [m]
-  Vec3 com_sample_m = Vec3::Zero();    ///< single-sample estimate [m]
-  /// Uncertainty of com_batch_m per base axis (controller.com.uncertainty) [m]; NaN on an axis
-  /// an unobservable direction reaches.
-  Vec3 com_std_m = Vec3::Zero();
-  Vec3 com_singular_values = Vec3::Zero();
-  double com_condition_number = 0.0;
-  int com_rank = 0;
-  Vec3 com_unobservable_direction = Vec3::Zero();
-  int com_samples = 0;
-  bool com_locked = false;
-  Vec3 com_used_m = Vec3::Zero();      ///< estimate handed to eq. 17 [m]
-  Vec3 place_cmd_base = Vec3::Zero();  ///< corrected place point of this layer [m]
-  /// |low-passed f + m_hat s - its drift| where gross slip is checked, else NaN [N]; at the mass
-  /// lock the largest over the lift.
-  double slip_residual_N = NaN;
-  double slip_residual_max_N = 0.0;  ///< largest slip_residual_N so far this layer [N]
-  double slip_r_z_m = NaN;           ///< r_z of the creep window, from its first sample on [m]
-  double slip_r_z_std_m = NaN;   ///< its std (the fit's white noise and slip.r_z_model_std_m) [m]
-  double slip_tilt_deg = NaN;    ///< estimated turn of the payload in the grasp [deg]
-  double slip_detected_s = NaN;  ///< controller time slip was detected this layer [s]
-};
-
 struct ControllerOutput {
   Vec6 twist_base = Vec6::Zero();  ///< speedl xd: v [m/s], w [rad/s], base frame
   double accel_m_per_s2 = 0.0;     ///< speedl a
   GripperCommand gripper;
-  ControllerDiagnostics diag;
+  ControllerDiagnostics diag;  ///< controller/diagnostics.hpp
 };
 
 enum class StepStatus { kOk, kDone, kFault };

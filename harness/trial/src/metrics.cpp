@@ -84,15 +84,15 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
   if (phase == Phase::kComWindow && last_phase_ != Phase::kComWindow && first_layer) {
     in_interval_ = true;
   }
-  if (in_interval_ && d.com_samples > 0) {
-    const double e = d.com_batch_m.x() - truth.com_from_tcp_base_m.x();
-    const double t = p_tcp.x() - d.p_ideal_base.x();
+  if (in_interval_ && d.com.samples > 0) {
+    const double e = d.com.batch_m.x() - truth.com_from_tcp_base_m.x();
+    const double t = p_tcp.x() - d.admittance.p_ideal_base.x();
     com_se_sum_ += e * e;
     tcp_se_sum_ += t * t;
     ++interval_samples_;
   }
   if (transporting(phase) && truth.payload_held) {
-    sag_m_ = std::max(sag_m_, d.p_ideal_base.z() - p_tcp.z());
+    sag_m_ = std::max(sag_m_, d.admittance.p_ideal_base.z() - p_tcp.z());
   }
   if (holding(phase) && truth.payload_held) {
     slip_rotation_deg_ = std::max(slip_rotation_deg_, truth.slip_rotation_deg);
@@ -101,15 +101,15 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
   if (first_layer) {
     const bool slipping = (d.warnings & controller::warning::kPayloadSlipping) ||
                           (d.faults & controller::fault::kPayloadSlipping);
-    if (slipping && !slip_detected_) slip_detected_s_ = d.slip_detected_s;
+    if (slipping && !slip_detected_) slip_detected_s_ = d.slip.detected_s;
     slip_detected_ = slip_detected_ || slipping;
-    if (std::isfinite(d.slip_tilt_deg)) slip_tilt_estimate_deg_ = d.slip_tilt_deg;
-    slip_residual_max_N_ = std::max(slip_residual_max_N_, d.slip_residual_max_N);
+    if (std::isfinite(d.slip.tilt_deg)) slip_tilt_estimate_deg_ = d.slip.tilt_deg;
+    slip_residual_max_N_ = std::max(slip_residual_max_N_, d.slip.residual_max_N);
   }
   if (phase == Phase::kRelease && last_phase_ != Phase::kRelease) {
     // The moment of release: the fingers are commanded open in this step.
     layer.actual_com_x_m = truth.com_from_tcp_base_m.x();
-    layer.estimated_com_x_m = d.com_used_m.x();
+    layer.estimated_com_x_m = d.com.used_m.x();
     layer.implemented_com_x_m = params_.task.waypoints.place_m.x() - p_tcp.x();
     layer.release_com_to_line_m = std::abs(truth.payload_com_base_m.x() - line_x_m_);
     layer.released = true;
@@ -118,12 +118,12 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
       released0_ = true;
       true_mass_kg_ = truth.payload_mass_kg;
       true_r_ = truth.com_from_tcp_base_m;
-      mass_hat_kg_ = d.mass_kg;
-      r_hat_ = d.com_used_m;
-      condition_ = d.com_condition_number;
-      com_std_ = d.com_std_m;
-      com_rank_ = d.com_rank;
-      place_cmd_ = d.place_cmd_base;
+      mass_hat_kg_ = d.mass.mass_kg;
+      r_hat_ = d.com.used_m;
+      condition_ = d.com.condition_number;
+      com_std_ = d.com.std_m;
+      com_rank_ = d.com.rank;
+      place_cmd_ = d.placement.place_cmd_base;
       release_tcp_ = p_tcp;
     }
   }

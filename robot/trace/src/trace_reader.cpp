@@ -31,11 +31,14 @@ TraceReader::TraceReader(const CsvTable& table, const std::string& where)
     : table_(table), where_(where) {
   // Every column this reader uses must be there: a trace of another schema fails here, not
   // in the middle of a replay.
-  for (const auto& name : trace_header())
-    if (!table.find_column(name))
-      throw std::invalid_argument(where + ": no column " + name + " (a trace of schema " +
+  for (const auto& column : trace_columns()) {
+    const auto c = table.find_column(column.name);
+    if (!c)
+      throw std::invalid_argument(where + ": no column " + column.name + " (a trace of schema " +
                                   std::to_string(kTraceSchemaVersion) +
                                   " is expected; re-record it with this version)");
+    if (column.store_number || column.store_integer) diag_columns_.emplace_back(*c, &column);
+  }
 }
 
 std::size_t TraceReader::col(const std::string& name) const {
@@ -81,54 +84,16 @@ controller::ControllerInput TraceReader::input(std::size_t i) const {
 
 controller::ControllerOutput TraceReader::output(std::size_t i) const {
   controller::ControllerOutput out;
-  const auto vec3 = [&](const std::string& prefix, const std::string& unit) {
-    controller::Vec3 v;
-    for (int k = 0; k < 3; ++k) v[k] = num(i, col(prefix + "_" + kXyz[k] + unit));
-    return v;
-  };
   for (int j = 0; j < 6; ++j) out.twist_base[j] = num(i, col(std::string("cmd_") + kTwist[j]));
   out.accel_m_per_s2 = num(i, col("cmd_accel_m_per_s2"));
   out.gripper.close = integer(i, col("cmd_gripper_close")) != 0;
   out.gripper.force_N = num(i, col("cmd_grip_force_N"));
-  auto& d = out.diag;
-  d.time_s = num(i, col("time_s"));
-  d.phase = static_cast<controller::Phase>(integer(i, col("phase_id")));
-  d.layer = static_cast<int>(integer(i, col("layer")));
-  d.faults = static_cast<std::uint32_t>(integer(i, col("faults")));
-  d.warnings = static_cast<std::uint32_t>(integer(i, col("warnings")));
-  d.p_ref_base = vec3("p_ref", "_m");
-  d.p_virtual_base = vec3("p_virtual", "_m");
-  d.v_virtual_base = vec3("v_virtual", "_m_per_s");
-  d.p_ideal_base = vec3("p_ideal", "_m");
-  d.f_base = vec3("f", "_N");
-  d.tau_tcp_base = vec3("tau_tcp", "_Nm");
-  d.specific_force_base = vec3("specific_force", "_m_per_s2");
-  d.f_exc_base = vec3("f_exc", "_N");
-  d.f_adm_base = vec3("f_adm", "_N");
-  d.mass_kg = num(i, col("mass_kg"));
-  d.mass_spread_kg = num(i, col("mass_spread_kg"));
-  d.mass_std_kg = num(i, col("mass_std_kg"));
-  d.mass_samples = static_cast<int>(integer(i, col("mass_samples")));
-  d.mass_locked = integer(i, col("mass_locked")) != 0;
-  d.com_batch_m = vec3("com_batch", "_m");
-  d.com_filtered_m = vec3("com_filtered", "_m");
-  d.com_sample_m = vec3("com_sample", "_m");
-  d.com_std_m = vec3("com_std", "_m");
-  for (int k = 0; k < 3; ++k)
-    d.com_singular_values[k] = num(i, col("com_sv" + std::to_string(k) + "_N"));
-  d.com_condition_number = num(i, col("com_condition_number"));
-  d.com_rank = static_cast<int>(integer(i, col("com_rank")));
-  d.com_unobservable_direction = vec3("com_unobservable", "");
-  d.com_samples = static_cast<int>(integer(i, col("com_samples")));
-  d.com_locked = integer(i, col("com_locked")) != 0;
-  d.com_used_m = vec3("com_used", "_m");
-  d.place_cmd_base = vec3("place_cmd", "_m");
-  d.slip_residual_N = num(i, col("slip_residual_N"));
-  d.slip_residual_max_N = num(i, col("slip_residual_max_N"));
-  d.slip_r_z_m = num(i, col("slip_r_z_m"));
-  d.slip_r_z_std_m = num(i, col("slip_r_z_std_m"));
-  d.slip_tilt_deg = num(i, col("slip_tilt_deg"));
-  d.slip_detected_s = num(i, col("slip_detected_s"));
+  for (const auto& [c, column] : diag_columns_) {
+    if (column->store_integer)
+      column->store_integer(out.diag, integer(i, c));
+    else
+      column->store_number(out.diag, num(i, c));
+  }
   return out;
 }
 

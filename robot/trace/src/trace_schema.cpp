@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <charconv>
 #include <cstring>
+#include <stdexcept>
+#include <type_traits>
 
 #include "robot/trace/csv.hpp"
 
 namespace wabench::trace {
 namespace {
 
+using controller::Components;
 using controller::ControllerDiagnostics;
 using controller::ControllerInput;
 using controller::ControllerOutput;
@@ -35,6 +38,8 @@ void number(Columns& c, std::string name, std::string description, Get get) {
                  v = get(s);
                  return true;
                },
+               {},
+               {},
                {}});
 }
 
@@ -44,7 +49,9 @@ void integer(Columns& c, std::string name, std::string description, Get get) {
                std::move(description),
                [get](std::string& line, const Sample& s) { append_int(line, get(s)); },
                {},
-               [get](const Sample& s) { return static_cast<long long>(get(s)); }});
+               [get](const Sample& s) { return static_cast<long long>(get(s)); },
+               {},
+               {}});
 }
 
 // A column present only when `present` holds; empty otherwise.
@@ -61,6 +68,8 @@ void optional_number(Columns& c, std::string name, std::string description, Pres
                  v = get(s);
                  return true;
                },
+               {},
+               {},
                {}});
 }
 
@@ -84,10 +93,111 @@ const ControllerDiagnostics& diag(const Sample& s) {
   return s.output->diag;
 }
 
+// Where a record sits in the diagnostics: the diagnostics themselves, or one of their records.
+struct Whole {
+  const ControllerDiagnostics& operator()(const ControllerDiagnostics& d) const { return d; }
+  ControllerDiagnostics& operator()(ControllerDiagnostics& d) const { return d; }
+};
+template <typename Record>
+struct Part {
+  Record ControllerDiagnostics::*record;
+  const Record& operator()(const ControllerDiagnostics& d) const { return d.*record; }
+  Record& operator()(ControllerDiagnostics& d) const { return d.*record; }
+};
+
+// The columns of a record's field list (controller/diagnostics.hpp), each with its getter and
+// the store the reader uses. A getter is a lambda holding the member pointers, as the other
+// columns' getters are.
+template <typename Access>
+class DiagColumns {
+ public:
+  DiagColumns(Columns& c, Access access) : c_(c), access_(access) {}
+
+  template <typename Record, typename T>
+  void operator()(const char* stem, T Record::*member, const char* unit, const char* description,
+                  Components components = Components::kAxes) {
+    const Access access = access_;
+    if constexpr (std::is_same_v<T, double>) {
+      add_number(
+          std::string(stem) + unit, description,
+          [access, member](const Sample& s) { return access(diag(s)).*member; },
+          [access, member](ControllerDiagnostics& d, double v) { access(d).*member = v; });
+    } else if constexpr (std::is_same_v<T, Vec3>) {
+      for (int i = 0; i < 3; ++i) {
+        const std::string component = components == Components::kAxes ? kXyz[i] : std::to_string(i);
+        add_number(
+            std::string(stem) + (components == Components::kAxes ? "_" : "") + component + unit,
+            std::string(description) + " (" + component + ")",
+            [access, member, i](const Sample& s) { return (access(diag(s)).*member)[i]; },
+            [access, member, i](ControllerDiagnostics& d, double v) {
+              (access(d).*member)[i] = v;
+            });
+      }
+    } else {
+      c_.push_back({std::string(stem) + unit,
+                    description,
+                    [access, member](std::string& line, const Sample& s) {
+                      append_int(line, static_cast<long long>(access(diag(s)).*member));
+                    },
+                    {},
+                    [access, member](const Sample& s) {
+                      return static_cast<long long>(access(diag(s)).*member);
+                    },
+                    {},
+                    [access, member](ControllerDiagnostics& d, long long v) {
+                      access(d).*member = static_cast<T>(v);
+                    }});
+    }
+  }
+
+ private:
+  template <typename Get, typename Store>
+  void add_number(std::string name, std::string description, Get get, Store store) {
+    c_.push_back({std::move(name),
+                  std::move(description),
+                  [get](std::string& line, const Sample& s) { append_double(line, get(s)); },
+                  [get](const Sample& s, double& v) {
+                    v = get(s);
+                    return true;
+                  },
+                  {},
+                  store,
+                  {}});
+  }
+
+  Columns& c_;
+  Access access_;
+};
+
+template <typename Record, typename List>
+void add_record(Columns& c, Record ControllerDiagnostics::*record, List fields) {
+  DiagColumns<Part<Record>> add(c, Part<Record>{record});
+  visit(add, fields);
+}
+
+// Every field of every estimator record, in the records' order.
+void record_columns(Columns& c) {
+  auto record = [&c](auto member, auto fields) { add_record(c, member, fields); };
+  controller::visit_records(record);
+}
+
+// One status field of the diagnostics (their list's column `column`), where the schema puts it.
+void status_column(Columns& c, const std::string& column) {
+  DiagColumns<Whole> add(c, Whole{});
+  bool found = false;
+  auto pick = [&](const char* stem, auto member, const char* unit, const char* description,
+                  Components components = Components::kAxes) {
+    if (std::string(stem) + unit != column) return;
+    add(stem, member, unit, description, components);
+    found = true;
+  };
+  visit(pick, controller::Fields<ControllerDiagnostics>{});
+  if (!found) throw std::logic_error("trace schema: no diagnostics field " + column);
+}
+
 Columns build() {
   Columns c;
-  number(c, "time_s", "controller time, sum of dt [s]",
-         [](const Sample& s) { return diag(s).time_s; });
+  status_column(c, "time_s");
   number(c, "timestamp_s", "robot timestamp of the input package [s]",
          [](const Sample& s) { return s.input->timestamp_s; });
   c.push_back(
@@ -95,10 +205,11 @@ Columns build() {
        "task phase name (controller::phase_name)",
        [](std::string& line, const Sample& s) { line += controller::phase_name(diag(s).phase); },
        {},
+       {},
+       {},
        {}});
-  integer(c, "phase_id", "task phase number (controller::Phase)",
-          [](const Sample& s) { return static_cast<long long>(diag(s).phase); });
-  integer(c, "layer", "stacking layer n of eq. 18", [](const Sample& s) { return diag(s).layer; });
+  status_column(c, "phase_id");
+  status_column(c, "layer");
 
   // Controller input, as RTDE gives it.
   for (int j = 0; j < 6; ++j) {
@@ -134,81 +245,10 @@ Columns build() {
   number(c, "cmd_grip_force_N", "grip force commanded [N]",
          [](const Sample& s) { return s.output->gripper.force_N; });
 
-  // Diagnostics.
-  vec3(c, "p_ref", "_m", "admittance reference p_ref, base",
-       [](const Sample& s) { return diag(s).p_ref_base; });
-  vec3(c, "p_virtual", "_m", "admittance state p_a, base",
-       [](const Sample& s) { return diag(s).p_virtual_base; });
-  vec3(c, "v_virtual", "_m_per_s", "admittance state v_a, base",
-       [](const Sample& s) { return diag(s).v_virtual_base; });
-  vec3(c, "p_ideal", "_m", "disturbance-free admittance trajectory (F = 0), base",
-       [](const Sample& s) { return diag(s).p_ideal_base; });
-  vec3(c, "f", "_N", "conditioned force on the robot (tared, tool removed), base",
-       [](const Sample& s) { return diag(s).f_base; });
-  vec3(c, "tau_tcp", "_Nm", "conditioned torque about the TCP, base",
-       [](const Sample& s) { return diag(s).tau_tcp_base; });
-  vec3(c, "specific_force", "_m_per_s2", "filtered a - g of the tool, base",
-       [](const Sample& s) { return diag(s).specific_force_base; });
-  vec3(c, "f_exc", "_N", "F_exc of eq. 9, base",
-       [](const Sample& s) { return diag(s).f_exc_base; });
-  vec3(c, "f_adm", "_N", "admittance input F + F_exc, base",
-       [](const Sample& s) { return diag(s).f_adm_base; });
-  number(c, "mass_kg", "mass estimate (running in the window, then locked) [kg]",
-         [](const Sample& s) { return diag(s).mass_kg; });
-  number(c, "mass_spread_kg", "spread of the per-sample mass estimates [kg]",
-         [](const Sample& s) { return diag(s).mass_spread_kg; });
-  number(c, "mass_std_kg", "uncertainty of the locked mass (drift since the tare, noise) [kg]",
-         [](const Sample& s) { return diag(s).mass_std_kg; });
-  integer(c, "mass_samples", "samples in the mass estimate",
-          [](const Sample& s) { return diag(s).mass_samples; });
-  integer(c, "mass_locked", "mass locked and compensation active (0/1)",
-          [](const Sample& s) { return diag(s).mass_locked ? 1 : 0; });
-  vec3(c, "com_batch", "_m", "running least-squares CoM offset r from the TCP, base (eq. 15)",
-       [](const Sample& s) { return diag(s).com_batch_m; });
-  vec3(c, "com_filtered", "_m", "filtered single-sample CoM estimate, base",
-       [](const Sample& s) { return diag(s).com_filtered_m; });
-  vec3(c, "com_sample", "_m", "single-sample CoM estimate (f x tau)/|f|^2, base",
-       [](const Sample& s) { return diag(s).com_sample_m; });
-  vec3(c, "com_std", "_m",
-       "reported std of the CoM estimate per axis (controller.com.uncertainty), base; empty where "
-       "an unobservable direction reaches the axis",
-       [](const Sample& s) { return diag(s).com_std_m; });
-  for (int i = 0; i < 3; ++i) {
-    number(c, "com_sv" + std::to_string(i) + "_N", "singular value " + std::to_string(i) + " of A",
-           [i](const Sample& s) { return diag(s).com_singular_values[i]; });
-  }
-  number(c, "com_condition_number", "sigma_max / sigma_min of A (empty when infinite)",
-         [](const Sample& s) { return diag(s).com_condition_number; });
-  integer(c, "com_rank", "observable directions of r",
-          [](const Sample& s) { return diag(s).com_rank; });
-  vec3(c, "com_unobservable", "", "least observable direction when rank < 3, base (unit)",
-       [](const Sample& s) { return diag(s).com_unobservable_direction; });
-  integer(c, "com_samples", "samples in the CoM system",
-          [](const Sample& s) { return diag(s).com_samples; });
-  integer(c, "com_locked", "CoM estimate locked (0/1)",
-          [](const Sample& s) { return diag(s).com_locked ? 1 : 0; });
-  vec3(c, "com_used", "_m", "CoM estimate handed to eq. 17, base",
-       [](const Sample& s) { return diag(s).com_used_m; });
-  vec3(c, "place_cmd", "_m", "corrected place point of this layer (eqs. 17-18), base",
-       [](const Sample& s) { return diag(s).place_cmd_base; });
-  number(c, "slip_residual_N",
-         "|low-passed f + m_hat s - its drift| where gross slip is checked (at the mass lock: the "
-         "lift's largest), else empty [N]",
-         [](const Sample& s) { return diag(s).slip_residual_N; });
-  number(c, "slip_residual_max_N", "largest slip_residual_N so far this layer [N]",
-         [](const Sample& s) { return diag(s).slip_residual_max_N; });
-  number(c, "slip_r_z_m", "r_z from the creep window's horizontal accelerations, base [m]",
-         [](const Sample& s) { return diag(s).slip_r_z_m; });
-  number(c, "slip_r_z_std_m", "its std at the window's end [m]",
-         [](const Sample& s) { return diag(s).slip_r_z_std_m; });
-  number(c, "slip_tilt_deg", "estimated turn of the payload in the grasp [deg]",
-         [](const Sample& s) { return diag(s).slip_tilt_deg; });
-  number(c, "slip_detected_s", "controller time slip was detected this layer, else empty [s]",
-         [](const Sample& s) { return diag(s).slip_detected_s; });
-  integer(c, "faults", "fault bits (controller::fault)",
-          [](const Sample& s) { return diag(s).faults; });
-  integer(c, "warnings", "warning bits (controller::warning)",
-          [](const Sample& s) { return diag(s).warnings; });
+  // Diagnostics: the estimators' records, then the fault and warning bits.
+  record_columns(c);
+  status_column(c, "faults");
+  status_column(c, "warnings");
 
   // Simulation ground truth (empty on hardware).
   const auto sim = [](const Sample& s) { return s.truth != nullptr; };

@@ -9,8 +9,10 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include "robot/trace/csv.hpp"
+#include "robot/trace/trace_reader.hpp"
 #include "robot/trace/trace_schema.hpp"
 
 namespace tr = wabench::trace;
@@ -140,7 +142,7 @@ TEST(TraceSchema, NamesAreUniqueAndRowsMatchTheHeader) {
   in.tcp_pose_base << 0.1, 0.2, 0.3, 3.0, 0.0, 0.1;
   ctl::ControllerOutput out;
   out.diag.phase = ctl::Phase::kComWindow;
-  out.diag.com_batch_m = ctl::Vec3(-0.085, 0.001, 0.0);
+  out.diag.com.batch_m = ctl::Vec3(-0.085, 0.001, 0.0);
   std::string hw_row;
   tr::append_trace_row(hw_row, {&in, &out, nullptr, nullptr});
   const auto fields = split(hw_row);
@@ -179,7 +181,7 @@ TEST(TraceSchema, RowWriterWritesTheSameBytesAsAppendTraceRow) {
     in.timestamp_s = 0.002 * k;                          // changes every row
     in.tcp_pose_base[0] = k < 4 ? 0.1 : 0.2;             // repeats, then changes
     in.tcp_pose_base[1] = k % 2 == 0 ? 0.0 : -0.0;       // equal values, other text
-    out.diag.com_batch_m.x() = k == 5 ? 1e100 : -0.085;  // leaves and comes back
+    out.diag.com.batch_m.x() = k == 5 ? 1e100 : -0.085;  // leaves and comes back
     truth.payload_mass_kg = 1.0 + (k > 2 ? 0.5 : 0.0);
     out.diag.layer = k / 3;       // an integer column that repeats, then changes
     const bool sim = k % 3 != 1;  // truth columns present or empty
@@ -193,18 +195,101 @@ TEST(TraceSchema, RowWriterWritesTheSameBytesAsAppendTraceRow) {
   }
 }
 
-TEST(TraceSchema, EveryColumnIsDocumentedInResultsReadme) {
+// The trace table of results/README.md is the schema's list, row for row and in file order:
+// each column's name and description (the diagnostics' from controller/diagnostics.hpp).
+TEST(TraceSchema, ResultsReadmeTableIsTheColumnList) {
   std::ifstream in(WABENCH_RESULTS_DIR "/README.md");
   ASSERT_TRUE(in) << "results/README.md missing";
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string doc = text.str();
-  std::string missing;
-  for (const auto& c : tr::trace_columns()) {
-    if (doc.find("| `" + c.name + "` |") == std::string::npos)
-      missing += "| `" + c.name + "` | " + c.description + " |\n";
+  std::string line;
+  while (std::getline(in, line) && line.rfind("## `trace.csv`", 0) != 0) {
   }
-  EXPECT_TRUE(missing.empty()) << "add to results/README.md:\n" << missing;
+  std::vector<std::string> documented;
+  bool table = false;
+  while (std::getline(in, line) && line.rfind("## ", 0) != 0) {
+    if (line.rfind("| `", 0) == 0) documented.push_back(line);
+    if (table && line.rfind("|", 0) != 0) break;  // the table's end
+    table = table || line.rfind("| `", 0) == 0;
+  }
+  std::string expected_table;
+  std::vector<std::string> expected;
+  for (const auto& c : tr::trace_columns()) {
+    std::string description;
+    for (const char ch : c.description) {
+      if (ch == '|') description += '\\';  // a literal bar in a markdown cell
+      description += ch;
+    }
+    expected.push_back("| `" + c.name + "` | " + description + " |");
+    expected_table += expected.back() + "\n";
+  }
+  EXPECT_EQ(documented, expected) << "results/README.md's trace table should read:\n"
+                                  << expected_table;
+}
+
+namespace {
+
+// Gives every field of a record's list a value of its own, or compares two records field by
+// field (the lists in controller/diagnostics.hpp).
+struct Fill {
+  ctl::ControllerDiagnostics& d;
+  double next = 1.0;
+  template <typename Access, typename Record, typename T>
+  void field(Access access, T Record::*member) {
+    T& f = access(d).*member;
+    if constexpr (std::is_same_v<T, ctl::Vec3>)
+      f = ctl::Vec3(next, next + 0.5, next + 0.25);
+    else if constexpr (std::is_same_v<T, double>)
+      f = next + 0.125;
+    else if constexpr (std::is_same_v<T, bool>)
+      f = true;
+    else if constexpr (std::is_same_v<T, ctl::Phase>)
+      f = ctl::Phase::kPlace;
+    else
+      f = static_cast<T>(next);
+    next += 1.0;
+  }
+};
+
+template <typename F>
+void each_field(F&& f) {
+  using D = ctl::ControllerDiagnostics;
+  auto top = [&f](const char*, auto member, const char*, const char*, auto...) {
+    f([](D& d) -> D& { return d; }, member);
+  };
+  visit(top, ctl::Fields<D>{});
+  auto records = [&f](auto record, auto fields) {
+    auto in_record = [&f, record](const char*, auto member, const char*, const char*, auto...) {
+      f(
+          [record](D & d) -> auto& { return d.*record; }, member);
+    };
+    visit(in_record, fields);
+  };
+  ctl::visit_records(records);
+}
+
+}  // namespace
+
+// Every diagnostics field the trace holds reads back bit for bit; the two it leaves out are the
+// runner's cycle counts.
+TEST(TraceSchema, DiagnosticsReadBackThroughTheirFieldLists) {
+  ctl::ControllerInput in;
+  ctl::ControllerOutput out;
+  Fill fill{out.diag};
+  each_field([&fill](auto access, auto member) { fill.field(access, member); });
+  std::string row;
+  tr::append_trace_row(row, {&in, &out, nullptr, nullptr});
+  tr::CsvTable table;
+  table.header = tr::trace_header();
+  table.rows.push_back(tr::split_csv_line(row));
+  const tr::TraceReader reader(table, "test");
+  ctl::ControllerOutput back = reader.output(0);
+  back.diag.periods_this_step = out.diag.periods_this_step;  // not traced
+  back.diag.missed_periods = out.diag.missed_periods;
+  int fields = 0;
+  each_field([&](auto access, auto member) {
+    EXPECT_EQ(access(back.diag).*member, access(out.diag).*member) << "field " << fields;
+    ++fields;
+  });
+  EXPECT_EQ(fields, 7 + 4 + 5 + 5 + 11 + 1 + 6);
 }
 
 TEST(Csv, ReadBackDropsTornAndMalformedRows) {

@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "robot/trace/csv.hpp"
@@ -23,7 +24,8 @@ class TraceReader {
 
   /// Row i's controller input, bit for bit as the controller received it.
   controller::ControllerInput input(std::size_t i) const;
-  /// Row i's command and the diagnostics the trace holds (the rest at their defaults).
+  /// Row i's command and the diagnostics the trace holds (the rest at their defaults), every
+  /// diagnostics column read back through its schema entry.
   controller::ControllerOutput output(std::size_t i) const;
   /// Row i's simulation truth; none where the row has none (hardware).
   std::optional<TraceTruth> truth(std::size_t i) const;
@@ -43,6 +45,8 @@ class TraceReader {
 
   const CsvTable& table_;
   std::string where_;
+  // The diagnostics columns (their lists in controller/diagnostics.hpp): position in table_.
+  std::vector<std::pair<std::size_t, const TraceColumn*>> diag_columns_;
 };
 
 /// A number as the trace writes it: empty is NaN; anything else must parse whole (throws

@@ -56,6 +56,11 @@ struct TraceColumn {
   std::function<bool(const TraceSample&, double&)> number;
   /// integer columns: their value; unset for the others
   std::function<long long(const TraceSample&)> integer;
+  /// diagnostics columns (controller/diagnostics.hpp's lists): put a value read back where it
+  /// came from, store_number for numeric columns, store_integer for integer ones; unset for
+  /// the others
+  std::function<void(controller::ControllerDiagnostics&, double)> store_number;
+  std::function<void(controller::ControllerDiagnostics&, long long)> store_integer;
 };
 
 /// Every column, in file order.
