@@ -8,19 +8,8 @@ namespace wabench::controller {
 namespace {
 
 constexpr double kPayloadLostDebounce_s = 0.1;
-// Gross slip while carrying holds this long with the payload still held: a dropped payload's
-// filtered force passes from 6 % of its weight gone to half of it in about 30 ms, and is then the
-// loss check's.
-constexpr double kGrossSlipDebounce_s = 0.05;
 constexpr double kMinPayloadForLossCheck_kg = 0.05;
 constexpr double kHorizontalUnobservable = 0.1;  // |u_xy| above this: a horizontal blind spot
-// Lift-off: the first sample whose force carries this share of m_hat g; the lift's check begins
-// kLiftCheckDelay_s later (the filtered force still lags the weight's transfer from the table)
-// and its drift is the mean from kLiftSettle_s after lift-off on.
-constexpr double kLiftShare = 0.9;
-constexpr double kLiftCheckDelay_s = 0.08;
-constexpr double kLiftSettle_s = 0.25;
-constexpr double kRadToDeg = 57.29577951308232;
 
 bool finite_input(const ControllerInput& in) {
   return std::isfinite(in.timestamp_s) && in.q_rad.allFinite() && in.qd_rad_per_s.allFinite() &&
@@ -86,79 +75,12 @@ WrenchAwareController::WrenchAwareController(const ControllerParams& params)
       mass_estimator_(params.mass),
       filter_correlation_(1.0 / butterworth_noise_gain(params.conditioning.filter_cutoff_Hz,
                                                        params.safety.nominal_period_s)),
-      // One sample per step from the mass window's start to its lock.
-      lift_recorder_(static_cast<int>(std::ceil((params.mass.delay_s + params.mass.window_s) /
-                                                params.safety.nominal_period_s)) +
-                     2) {}
-
-void WrenchAwareController::reset_slip() {
-  lift_recorder_.reset();
-  tilt_regression_.reset();
-  tilt_fit_ = TiltRegression::Result{};
-  creep_window_s_ = 0.0;
-  gross_slip_s_ = 0.0;
-  creep_checked_ = false;
-  levelling_ = false;
-  slip_residual_N_ = ControllerDiagnostics::NaN;
-  slip_residual_max_N_ = 0.0;
-  slip_r_z_std_m_ = ControllerDiagnostics::NaN;
-  slip_tilt_deg_ = ControllerDiagnostics::NaN;
-  slip_detected_s_ = ControllerDiagnostics::NaN;
-}
-
-// The lift, replayed with the locked mass: a payload that moved in the grasp while the weight
-// came onto it is gross slip.
-void WrenchAwareController::check_lift(const Vec3& force_residual) {
-  const SlipParams& sp = params_.slip;
-  const LiftRecorder::Check c = lift_recorder_.check(
-      mass_.mass_kg, params_.conditioning.gravity_base_m_per_s2, kLiftShare, kLiftCheckDelay_s,
-      kLiftSettle_s, sp.residual_time_constant_s, sp.drift_time_constant_s);
-  if (c.lift_off_s < 0.0) {
-    // No lift seen in the window (e.g. the weight came on before it): follow from here.
-    newton_residual_.start(force_residual);
-    return;
-  }
-  newton_residual_ = c.residual;
-  slip_residual_N_ = c.max_deviation_N;
-  slip_residual_max_N_ = std::max(slip_residual_max_N_, c.max_deviation_N);
-  if (c.max_deviation_N > gross_residual_limit_N()) {
-    slip_detected_s_ = time_s_;
-    raise(fault::kPayloadSlipping);
-  }
-}
-
-// End of the creep window: r_z below the grasped height by more than creep_sigma std means the
-// payload turned about the grasp. Base z is taken as up (the regression's rows are base x, y).
-void WrenchAwareController::check_creep() {
-  const SlipParams& sp = params_.slip;
-  creep_checked_ = true;
-  if (!tilt_fit_.valid) return;
-  slip_r_z_std_m_ = std::hypot(tilt_fit_.white_std_m, sp.r_z_model_std_m);
-  if (!sp.com_height_m) return;  // no grasped height to compare with
-  const double com_height_m = *sp.com_height_m;
-  const Vec3 up = Vec3::UnitZ();
-  const Vec3 r_est(com_used_.x(), com_used_.y(), tilt_fit_.r_z_m);
-  const double tilt_rad = tilt_from_com(r_est, com_height_m, up);
-  slip_tilt_deg_ = tilt_rad * kRadToDeg;
-  if (!(tilt_fit_.r_z_m - com_height_m < -sp.creep_sigma * slip_r_z_std_m_)) return;
-  warnings_ |= warning::kPayloadSlipping;
-  slip_detected_s_ = time_s_;
-  if (slip_tilt_deg_ > sp.gross_tilt_deg) {
-    raise(fault::kPayloadSlipping);
-    return;
-  }
-  if (sp.handling != SlipHandling::kLevel) return;
-  // Turn tool and payload back by the tilt about the axis the CoM sank about; eq. 17 then takes
-  // the levelled offset.
-  const Mat3 back = Eigen::AngleAxisd(-tilt_rad, sinking_axis(r_est, up)).toRotationMatrix();
-  R_target_base_ = back * R_target_base_;
-  levelling_ = true;
-  com_used_ = back * r_est;
-  const auto place =
-      corrected_placement(params_.task.waypoints.place_m, com_used_, layer_, params_.placement);
-  if (place.clamped) warnings_ |= warning::kCorrectionClamped;
-  place_cmd_ = place.p_cmd_base;
-}
+      // The lift: one sample per step from the mass window's start to its lock.
+      slip_(params.slip, params.conditioning.gravity_base_m_per_s2, filter_correlation_,
+            params.sensor.force_noise_std_N,
+            static_cast<int>(std::ceil((params.mass.delay_s + params.mass.window_s) /
+                                       params.safety.nominal_period_s)) +
+                2) {}
 
 double WrenchAwareController::payload_weight_N() const {
   return mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
@@ -168,20 +90,37 @@ bool WrenchAwareController::payload_force_vanished(const Vec3& f_base) const {
   return f_base.norm() < params_.task.payload_lost_fraction * payload_weight_N();
 }
 
-double WrenchAwareController::gross_residual_limit_N() const {
-  const SlipParams& sp = params_.slip;
-  // Well above the filtered force noise too: 5 sigma of its norm over three axes, as
-  // controller.sensor states it or as the last tare window measured it, whichever is larger.
-  const double stated_N = std::sqrt(3.0 / filter_correlation_) * params_.sensor.force_noise_std_N;
-  const double noise_N = 5.0 * std::max(stated_N, conditioner_.tare_force_noise_N());
-  return std::max(
-      {sp.gross_residual_floor_N, sp.gross_residual_share * payload_weight_N(), noise_N});
+SlipMonitor::Sample WrenchAwareController::slip_sample(const ConditionedWrench& cw,
+                                                       const Vec3& force_residual,
+                                                       double dt) const {
+  SlipMonitor::Sample s;
+  s.f_base = cw.f_base;
+  s.tau_tcp_base = cw.tau_tcp_base;
+  s.force_residual = force_residual;
+  s.mass_kg = mass_.mass_kg;
+  s.mass_locked = mass_locked_;
+  s.payload_held = !payload_force_vanished(cw.f_base);
+  s.tare_force_noise_N = conditioner_.tare_force_noise_N();
+  s.com_used_m = com_used_;
+  s.time_s = time_s_;
+  s.dt = dt;
+  return s;
 }
 
-bool WrenchAwareController::levelled() const {
-  if (!levelling_) return true;
-  const double error_rad = Eigen::AngleAxisd(R_target_base_ * R_actual_.transpose()).angle();
-  return error_rad * kRadToDeg < params_.slip.level_tolerance_deg;
+bool WrenchAwareController::apply(const SlipMonitor::Event& e) {
+  if (e.creep) warnings_ |= warning::kPayloadSlipping;
+  if (e.slipping) {
+    raise(fault::kPayloadSlipping);
+    return true;
+  }
+  if (!e.level) return false;
+  R_target_base_ = e.turn_back_base * R_target_base_;
+  com_used_ = e.com_levelled_m;
+  const auto place =
+      corrected_placement(params_.task.waypoints.place_m, com_used_, layer_, params_.placement);
+  if (place.clamped) warnings_ |= warning::kCorrectionClamped;
+  place_cmd_ = place.p_cmd_base;
+  return false;
 }
 
 void WrenchAwareController::reset() {
@@ -254,7 +193,7 @@ void WrenchAwareController::enter(Phase phase) {
 void WrenchAwareController::remove_force_bias(const Vec3& bias_base) {
   conditioner_.add_force_bias(bias_base);
   // The gross-slip residual's filters hold f + m_hat s as it was: they move with the force.
-  newton_residual_.shift(-bias_base);
+  slip_.remove_force_bias(bias_base);
 }
 
 void WrenchAwareController::track_free_drift(const Vec3& residual_base, double dt) {
@@ -359,33 +298,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
   // before the grasp).
   const Vec3 force_residual = cw.f_base + mass_.mass_kg * cw.specific_force_base;
   if (traits.tracks_drift) track_free_drift(force_residual, dt);
-  const SlipParams& sp = params_.slip;
-  slip_residual_N_ = ControllerDiagnostics::NaN;
-  if (sp.detection && traits.gross_slip_check && mass_locked_) {
-    slip_residual_N_ = newton_residual_.update(force_residual, dt, sp.residual_time_constant_s,
-                                               sp.drift_time_constant_s, true);
-    slip_residual_max_N_ = std::max(slip_residual_max_N_, slip_residual_N_);
-    // A payload force that vanished is the loss check's (payload_lost), not slip.
-    const bool still_held = !payload_force_vanished(cw.f_base);
-    gross_slip_s_ =
-        still_held && slip_residual_N_ > gross_residual_limit_N() ? gross_slip_s_ + dt : 0.0;
-    if (gross_slip_s_ >= kGrossSlipDebounce_s) {
-      slip_detected_s_ = time_s_;
-      raise(fault::kPayloadSlipping);
-      return;
-    }
-  }
-  if (sp.detection && traits.creep_check && !creep_checked_) {
-    // The measured wrench: the force drift since the tare is constant over the short window, so
-    // its share of the torque is taken up by the fit's offsets and no mass error enters.
-    tilt_regression_.add(cw.f_base, cw.tau_tcp_base, com_used_.x(), com_used_.y());
-    tilt_fit_ = tilt_regression_.solve(filter_correlation_);
-    creep_window_s_ += dt;
-    if (creep_window_s_ >= sp.creep_window_s) {
-      check_creep();
-      if (phase_ == Phase::kFault) return;
-    }
-  }
+  if (apply(slip_.update(slip_sample(cw, force_residual, dt), traits))) return;
 
   switch (phase_) {
     case Phase::kStartupTare:
@@ -437,7 +350,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       break;
     case Phase::kMassWindow: {
       const auto& mp = params_.mass;
-      lift_recorder_.add(cw.f_base, cw.specific_force_base, dt);
+      slip_.record_lift(cw.f_base, cw.specific_force_base, dt);
       if (phase_time_s_ >= mp.delay_s) {
         if (mass_estimator_.add(cw.f_base, cw.specific_force_base) && mass_.samples == 0)
           mass_window_start_s_ = time_s_;
@@ -461,9 +374,9 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
         com_accumulator_.reset();
         com_filtered_primed_ = false;
         com_window_start_s_ = -1.0;
-        if (sp.detection) {
-          check_lift(force_residual);
-          if (phase_ == Phase::kFault) break;
+        if (slip_.lift_slipped(slip_sample(cw, force_residual, dt))) {
+          raise(fault::kPayloadSlipping);
+          break;
         }
         enter(Phase::kComWindow);
       }
@@ -504,7 +417,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
         begin_release();
       } else if (reached_reference()) {
         if (phase_ == Phase::kPrePlace) {
-          if (!levelled()) break;
+          if (!slip_.levelled(R_target_base_, R_actual_)) break;
           enter(Phase::kPlace);
         } else {
           begin_release();
@@ -516,7 +429,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
         fingers_settled_s_ += dt;
         if (fingers_settled_s_ >= grip.release_settle_s) {
           R_target_base_ = R_start_base_;  // no longer levelling a payload
-          levelling_ = false;
+          slip_.end_levelling();
           enter(Phase::kRetreatLift);
         }
       } else if (phase_time_s_ > grip.release_timeout_s) {
@@ -538,7 +451,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
           mass_ = MassEstimate{};
           mass_std_kg_ = 0.0;
           com_ = ComSolution{};
-          reset_slip();
+          slip_.reset();
           enter(Phase::kApproach);
         } else {
           enter(Phase::kDone);
@@ -583,7 +496,7 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
   if (!initialized_) {
     R_target_base_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
     R_start_base_ = R_target_base_;
-    reset_slip();
+    slip_.reset();
     admittance_.reset(p_tcp_);
     ideal_.reset(p_tcp_);
     conditioner_.reset();
@@ -703,12 +616,7 @@ void WrenchAwareController::fill_output(ControllerOutput& out) const {
   d.com.locked = com_locked_;
   d.com.used_m = com_used_;
   d.placement.place_cmd_base = place_cmd_;
-  d.slip.residual_N = slip_residual_N_;
-  d.slip.residual_max_N = slip_residual_max_N_;
-  d.slip.r_z_m = tilt_fit_.valid ? tilt_fit_.r_z_m : ControllerDiagnostics::NaN;
-  d.slip.r_z_std_m = slip_r_z_std_m_;
-  d.slip.tilt_deg = slip_tilt_deg_;
-  d.slip.detected_s = slip_detected_s_;
+  slip_.fill(d.slip);
 }
 
 }  // namespace wabench::controller

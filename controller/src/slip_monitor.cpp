@@ -4,6 +4,21 @@
 #include <cmath>
 
 namespace wabench::controller {
+namespace {
+
+// Gross slip while carrying holds this long with the payload still held: a dropped payload's
+// filtered force passes from 6 % of its weight gone to half of it in about 30 ms, and is then the
+// loss check's.
+constexpr double kGrossSlipDebounce_s = 0.05;
+// Lift-off: the first sample whose force carries this share of m_hat g; the lift's check begins
+// kLiftCheckDelay_s later (the filtered force still lags the weight's transfer from the table)
+// and its drift is the mean from kLiftSettle_s after lift-off on.
+constexpr double kLiftShare = 0.9;
+constexpr double kLiftCheckDelay_s = 0.08;
+constexpr double kLiftSettle_s = 0.25;
+constexpr double kRadToDeg = 57.29577951308232;
+
+}  // namespace
 
 void NewtonResidual::start(const Vec3& drift) {
   fast_ = drift;
@@ -128,6 +143,141 @@ Vec3 sinking_axis(const Vec3& r_m, const Vec3& up_unit) {
   const Vec3 r_h = r_m - r_m.dot(up_unit) * up_unit;
   const Vec3 a = up_unit.cross(r_h);
   return a.norm() > 0.0 ? Vec3(a.normalized()) : Vec3::Zero();
+}
+
+SlipMonitor::SlipMonitor(const SlipParams& params, const Vec3& gravity_base,
+                         double filter_correlation, double force_noise_std_N, int lift_capacity)
+    : params_(params),
+      gravity_base_(gravity_base),
+      filter_correlation_(filter_correlation),
+      force_noise_std_N_(force_noise_std_N),
+      lift_recorder_(lift_capacity) {}
+
+void SlipMonitor::reset() {
+  lift_recorder_.reset();
+  tilt_regression_.reset();
+  tilt_fit_ = TiltRegression::Result{};
+  creep_window_s_ = 0.0;
+  gross_slip_s_ = 0.0;
+  creep_checked_ = false;
+  levelling_ = false;
+  residual_N_ = kNoValue;
+  residual_max_N_ = 0.0;
+  r_z_std_m_ = kNoValue;
+  tilt_deg_ = kNoValue;
+  detected_s_ = kNoValue;
+}
+
+double SlipMonitor::gross_residual_limit_N(const Sample& s) const {
+  const SlipParams& sp = params_;
+  // Well above the filtered force noise too: 5 sigma of its norm over three axes, as
+  // controller.sensor states it or as the last tare window measured it, whichever is larger.
+  const double stated_N = std::sqrt(3.0 / filter_correlation_) * force_noise_std_N_;
+  const double noise_N = 5.0 * std::max(stated_N, s.tare_force_noise_N);
+  const double payload_weight_N = s.mass_kg * gravity_base_.norm();
+  return std::max({sp.gross_residual_floor_N, sp.gross_residual_share * payload_weight_N, noise_N});
+}
+
+SlipMonitor::Event SlipMonitor::update(const Sample& s, const PhaseTraits& traits) {
+  const SlipParams& sp = params_;
+  Event e;
+  residual_N_ = kNoValue;
+  if (sp.detection && traits.gross_slip_check && s.mass_locked) {
+    residual_N_ = newton_residual_.update(s.force_residual, s.dt, sp.residual_time_constant_s,
+                                          sp.drift_time_constant_s, true);
+    residual_max_N_ = std::max(residual_max_N_, residual_N_);
+    // A payload force that vanished is the loss check's (payload_lost), not slip.
+    gross_slip_s_ =
+        s.payload_held && residual_N_ > gross_residual_limit_N(s) ? gross_slip_s_ + s.dt : 0.0;
+    if (gross_slip_s_ >= kGrossSlipDebounce_s) {
+      detected_s_ = s.time_s;
+      e.slipping = true;
+      return e;
+    }
+  }
+  if (sp.detection && traits.creep_check && !creep_checked_) {
+    // The measured wrench: the force drift since the tare is constant over the short window, so
+    // its share of the torque is taken up by the fit's offsets and no mass error enters.
+    tilt_regression_.add(s.f_base, s.tau_tcp_base, s.com_used_m.x(), s.com_used_m.y());
+    tilt_fit_ = tilt_regression_.solve(filter_correlation_);
+    creep_window_s_ += s.dt;
+    if (creep_window_s_ >= sp.creep_window_s) return check_creep(s);
+  }
+  return e;
+}
+
+// End of the creep window: r_z below the grasped height by more than creep_sigma std means the
+// payload turned about the grasp. Base z is taken as up (the regression's rows are base x, y).
+SlipMonitor::Event SlipMonitor::check_creep(const Sample& s) {
+  const SlipParams& sp = params_;
+  Event e;
+  creep_checked_ = true;
+  if (!tilt_fit_.valid) return e;
+  r_z_std_m_ = std::hypot(tilt_fit_.white_std_m, sp.r_z_model_std_m);
+  if (!sp.com_height_m) return e;  // no grasped height to compare with
+  const double com_height_m = *sp.com_height_m;
+  const Vec3 up = Vec3::UnitZ();
+  const Vec3 r_est(s.com_used_m.x(), s.com_used_m.y(), tilt_fit_.r_z_m);
+  const double tilt_rad = tilt_from_com(r_est, com_height_m, up);
+  tilt_deg_ = tilt_rad * kRadToDeg;
+  if (!(tilt_fit_.r_z_m - com_height_m < -sp.creep_sigma * r_z_std_m_)) return e;
+  e.creep = true;
+  detected_s_ = s.time_s;
+  if (tilt_deg_ > sp.gross_tilt_deg) {
+    e.slipping = true;
+    return e;
+  }
+  if (sp.handling != SlipHandling::kLevel) return e;
+  // Turn tool and payload back by the tilt about the axis the CoM sank about; eq. 17 then takes
+  // the levelled offset.
+  const Mat3 back = Eigen::AngleAxisd(-tilt_rad, sinking_axis(r_est, up)).toRotationMatrix();
+  e.level = true;
+  e.turn_back_base = back;
+  levelling_ = true;
+  e.com_levelled_m = back * r_est;
+  return e;
+}
+
+void SlipMonitor::record_lift(const Vec3& f_base, const Vec3& specific_force_base, double dt) {
+  lift_recorder_.add(f_base, specific_force_base, dt);
+}
+
+// The lift, replayed with the locked mass: a payload that moved in the grasp while the weight
+// came onto it is gross slip.
+bool SlipMonitor::lift_slipped(const Sample& s) {
+  const SlipParams& sp = params_;
+  if (!sp.detection) return false;
+  const LiftRecorder::Check c =
+      lift_recorder_.check(s.mass_kg, gravity_base_, kLiftShare, kLiftCheckDelay_s, kLiftSettle_s,
+                           sp.residual_time_constant_s, sp.drift_time_constant_s);
+  if (c.lift_off_s < 0.0) {
+    // No lift seen in the window (e.g. the weight came on before it): follow from here.
+    newton_residual_.start(s.force_residual);
+    return false;
+  }
+  newton_residual_ = c.residual;
+  residual_N_ = c.max_deviation_N;
+  residual_max_N_ = std::max(residual_max_N_, c.max_deviation_N);
+  if (c.max_deviation_N > gross_residual_limit_N(s)) {
+    detected_s_ = s.time_s;
+    return true;
+  }
+  return false;
+}
+
+bool SlipMonitor::levelled(const Mat3& R_target_base, const Mat3& R_actual_base) const {
+  if (!levelling_) return true;
+  const double error_rad = Eigen::AngleAxisd(R_target_base * R_actual_base.transpose()).angle();
+  return error_rad * kRadToDeg < params_.level_tolerance_deg;
+}
+
+void SlipMonitor::fill(SlipDiagnostics& d) const {
+  d.residual_N = residual_N_;
+  d.residual_max_N = residual_max_N_;
+  d.r_z_m = tilt_fit_.valid ? tilt_fit_.r_z_m : kNoValue;
+  d.r_z_std_m = r_z_std_m_;
+  d.tilt_deg = tilt_deg_;
+  d.detected_s = detected_s_;
 }
 
 }  // namespace wabench::controller

@@ -122,14 +122,15 @@ class WrenchAwareController {
   void track_free_drift(const Vec3& residual_base, double dt);
   /// Removes a force bias [N, base] from the conditioned force from now on.
   void remove_force_bias(const Vec3& bias_base);
-  void reset_slip();
-  void check_lift(const Vec3& force_residual);
-  void check_creep();
-  bool levelled() const;
   double payload_weight_N() const;  // m_hat |g|
   /// The payload force below task.payload_lost_fraction of m_hat |g|: the payload is gone.
   bool payload_force_vanished(const Vec3& f_base) const;
-  double gross_residual_limit_N() const;
+  /// What the slip monitor sees of this step.
+  SlipMonitor::Sample slip_sample(const ConditionedWrench& cw, const Vec3& force_residual,
+                                  double dt) const;
+  /// Raises or reports what the slip monitor saw, and levels the payload when it says so;
+  /// true when it stopped the task (fault).
+  bool apply(const SlipMonitor::Event& e);
   void advance_task(const ControllerInput& in, double dt);
   void fill_output(ControllerOutput& out) const;
 
@@ -191,22 +192,11 @@ class WrenchAwareController {
   Vec3 pre_place_cmd_ = Vec3::Zero();
   Vec3 place_cmd_ = Vec3::Zero();
 
-  // Slip (params_.slip).
-  LiftRecorder lift_recorder_;
-  NewtonResidual newton_residual_;
-  TiltRegression tilt_regression_;
+  // The measured orientation, and the one at the first step (held between payloads).
   Mat3 R_actual_ = Mat3::Identity();
-  Mat3 R_start_base_ = Mat3::Identity();  // orientation at the first step, held between payloads
-  bool levelling_ = false;                // R_target_base_ turned to level the payload
-  double creep_window_s_ = 0.0;           // time in the creep window so far
-  double gross_slip_s_ = 0.0;             // residual above the gross-slip limit, payload held
-  bool creep_checked_ = false;
-  double slip_residual_N_ = ControllerDiagnostics::NaN;
-  double slip_residual_max_N_ = 0.0;
-  TiltRegression::Result tilt_fit_;
-  double slip_r_z_std_m_ = ControllerDiagnostics::NaN;
-  double slip_tilt_deg_ = ControllerDiagnostics::NaN;
-  double slip_detected_s_ = ControllerDiagnostics::NaN;
+  Mat3 R_start_base_ = Mat3::Identity();
+
+  SlipMonitor slip_;  // after filter_correlation_, which it is built from
 };
 
 }  // namespace wabench::controller

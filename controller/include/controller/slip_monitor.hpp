@@ -9,10 +9,18 @@
 /// Creep: a payload turning slowly about the grasp keeps its horizontal CoM offset r_h almost
 /// (r_h changes by r (1 - cos theta)) but its CoM sinks: r_z = r_z0 - |r_h| sin theta. r_z is seen
 /// in the torque of horizontal accelerations, tau_h = r_z x f_h.
+///
+/// SlipMonitor runs both checks for the controller (controller.slip): it owns their state and
+/// says, step by step, what it saw; the controller raises the fault or warning and, when told
+/// to level the payload, turns its orientation target. Real-time safe: no allocation after
+/// construction, no throw.
 
 #include <vector>
 
+#include "controller/diagnostics.hpp"
 #include "controller/math.hpp"
+#include "controller/params.hpp"
+#include "controller/phases.hpp"
 
 namespace wabench::controller {
 
@@ -104,5 +112,81 @@ double tilt_from_com(const Vec3& r_m, double grasped_height_m, const Vec3& up_un
 
 /// The axis the payload turns about when its CoM sinks: up x r_h (unit); zero without r_h.
 Vec3 sinking_axis(const Vec3& r_m, const Vec3& up_unit);
+
+/// Gross slip and creep of the payload in the grasp (controller.slip), from the lift to the end
+/// of the creep window, one layer at a time.
+class SlipMonitor {
+ public:
+  /// What one control step shows the monitor.
+  struct Sample {
+    Vec3 f_base = Vec3::Zero();          ///< conditioned force on the robot [N]
+    Vec3 tau_tcp_base = Vec3::Zero();    ///< conditioned torque about the TCP [N m]
+    Vec3 force_residual = Vec3::Zero();  ///< f + m_hat s [N]
+    double mass_kg = 0.0;                ///< m_hat [kg]
+    bool mass_locked = false;            ///< m_hat locked (the gross check needs it)
+    bool payload_held = false;           ///< the payload force has not vanished
+    double tare_force_noise_N = 0.0;     ///< force noise the last tare window measured [N]
+    Vec3 com_used_m = Vec3::Zero();      ///< CoM estimate eq. 17 uses [m]
+    double time_s = 0.0;                 ///< controller time [s]
+    double dt = 0.0;                     ///< step length [s]
+  };
+  /// What a step saw.
+  struct Event {
+    bool slipping = false;  ///< gross slip, or a tilt above slip.gross_tilt_deg: stop (fault)
+    bool creep = false;     ///< the payload turned in the grasp (warning)
+    /// slip.handling level: turn the orientation target by turn_back_base (to the left of it);
+    /// the levelled CoM offset eq. 17 takes is com_levelled_m.
+    bool level = false;
+    Mat3 turn_back_base = Mat3::Identity();
+    Vec3 com_levelled_m = Vec3::Zero();
+  };
+
+  /// gravity_base [m/s^2]; filter_correlation: filtered samples per independent one;
+  /// force_noise_std_N: controller.sensor's; lift_capacity: samples from the mass window's
+  /// start to its lock.
+  SlipMonitor(const SlipParams& params, const Vec3& gravity_base, double filter_correlation,
+              double force_noise_std_N, int lift_capacity);
+
+  /// A new payload: every check and figure back to its start.
+  void reset();
+  /// One step of the phase `traits` (its gross-slip and creep checks, from the phase table).
+  Event update(const Sample& s, const PhaseTraits& traits);
+  /// One sample of the mass window, kept for the lift's check.
+  void record_lift(const Vec3& f_base, const Vec3& specific_force_base, double dt);
+  /// At the mass lock: the lift replayed with the locked mass; true when the payload moved in
+  /// the grasp as its weight came onto it (gross slip).
+  bool lift_slipped(const Sample& s);
+  /// A force bias removed from the conditioned force [N, base]: the residual's filters move
+  /// with it.
+  void remove_force_bias(const Vec3& bias_base) { newton_residual_.shift(-bias_base); }
+  /// The orientation target is within slip.level_tolerance_deg of the actual (or no levelling).
+  bool levelled(const Mat3& R_target_base, const Mat3& R_actual_base) const;
+  /// The payload released: no longer levelling it.
+  void end_levelling() { levelling_ = false; }
+
+  void fill(SlipDiagnostics& d) const;
+
+ private:
+  double gross_residual_limit_N(const Sample& s) const;
+  Event check_creep(const Sample& s);
+
+  SlipParams params_;
+  Vec3 gravity_base_;
+  double filter_correlation_;
+  double force_noise_std_N_;
+  LiftRecorder lift_recorder_;
+  NewtonResidual newton_residual_;
+  TiltRegression tilt_regression_;
+  TiltRegression::Result tilt_fit_;
+  bool levelling_ = false;       // the orientation target turned to level the payload
+  double creep_window_s_ = 0.0;  // time in the creep window so far
+  double gross_slip_s_ = 0.0;    // residual above the gross-slip limit, payload held
+  bool creep_checked_ = false;
+  double residual_N_ = kNoValue;
+  double residual_max_N_ = 0.0;
+  double r_z_std_m_ = kNoValue;
+  double tilt_deg_ = kNoValue;
+  double detected_s_ = kNoValue;
+};
 
 }  // namespace wabench::controller
