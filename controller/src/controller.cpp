@@ -288,9 +288,174 @@ void WrenchAwareController::lock_com() {
   place_cmd_ = place.p_cmd_base;
 }
 
-void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
-  const auto& task = params_.task;
+// The tare windows (startup, and before the grasp): still for tare_window_s, then the tare.
+void WrenchAwareController::tare_step(double tcp_speed, double dt) {
+  if (!tare_running_) {
+    conditioner_.begin_tare();
+    tare_running_ = true;
+  }
+  if (tcp_speed > params_.conditioning.still_speed_m_per_s) {
+    conditioner_.begin_tare();  // moved: start the still window again
+    tare_still_s_ = 0.0;
+    return;
+  }
+  conditioner_.add_tare_sample();
+  tare_still_s_ += dt;
+  if (tare_still_s_ >= params_.conditioning.tare_window_s) {
+    conditioner_.finish_tare();
+    tare_running_ = false;
+    tare_end_s_ = time_s_;
+    tare_length_s_ = tare_still_s_;
+    if (phase_ == Phase::kStartupTare) {
+      enter(Phase::kToStart);
+    } else {
+      gripper_close_ = true;
+      enter(Phase::kGrasp);
+    }
+  }
+}
+
+void WrenchAwareController::grasp_step(const GripperState& gripper, double dt) {
   const auto& grip = params_.gripper;
+  if (gripper.object_detected && !gripper.moving) {
+    fingers_settled_s_ += dt;
+    if (fingers_settled_s_ >= grip.grasp_settle_s) {
+      mass_estimator_.reset();
+      enter(Phase::kMassWindow);
+    }
+  } else if (phase_time_s_ > grip.grasp_timeout_s) {
+    raise(fault::kGraspFailed);
+  }
+}
+
+// Eq. 8 over the mass window, then its lock, its uncertainty and the lift's slip check.
+void WrenchAwareController::mass_window_step(const ConditionedWrench& cw,
+                                             const Vec3& force_residual, double dt) {
+  const auto& mp = params_.mass;
+  slip_.record_lift(cw.f_base, cw.specific_force_base, dt);
+  if (phase_time_s_ >= mp.delay_s) {
+    if (mass_estimator_.add(cw.f_base, cw.specific_force_base) && mass_.samples == 0)
+      mass_window_start_s_ = time_s_;
+  }
+  mass_ = mass_estimator_.estimate();
+  if (phase_time_s_ >= mp.delay_s + mp.window_s) {
+    if (!mass_.valid || !(mass_.mass_kg > 0.0)) {
+      raise(fault::kMassInvalid);
+      return;
+    }
+    mass_locked_ = true;
+    // Its error: the force drift since the tare along gravity, and the window's white noise.
+    const SensorNoiseParams& sn = params_.sensor;
+    const double window_s = time_s_ - mass_window_start_s_;
+    const double force_var =
+        drift_since_tare_var(sn.force_drift_N_per_sqrt_s, mass_window_start_s_ - tare_end_s_,
+                             window_s, tare_length_s_) +
+        sn.force_noise_std_N * sn.force_noise_std_N * params_.safety.nominal_period_s /
+            std::max(window_s, params_.safety.nominal_period_s);
+    mass_std_kg_ = std::sqrt(force_var) / params_.conditioning.gravity_base_m_per_s2.norm();
+    com_accumulator_.reset();
+    com_filtered_primed_ = false;
+    com_window_start_s_ = -1.0;
+    if (slip_.lift_slipped(slip_sample(cw, force_residual, dt))) {
+      raise(fault::kPayloadSlipping);
+      return;
+    }
+    enter(Phase::kComWindow);
+  }
+}
+
+// Eqs. 14-16 over the CoM window (after the compensation's ramp and com.delay_s), then the lock.
+void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const Vec3& force_residual,
+                                            double dt) {
+  const auto& cp = params_.com;
+  const double ramp = params_.mass.compensation_ramp_s;
+  const double open = ramp + cp.delay_s;
+  if (phase_time_s_ >= open && cw.f_base.norm() >= cp.min_force_N) {
+    if (com_window_start_s_ < 0.0) com_window_start_s_ = time_s_;
+    com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base, force_residual);
+    Vec3 f = cw.f_base;
+    Vec3 tau = cw.tau_tcp_base;
+    if (cp.remove_force_drift) com_accumulator_.unbias(f, tau, cw.lever_base);
+    com_sample_ = single_sample_com(f, tau);
+    if (!com_filtered_primed_) {
+      com_filtered_ = com_sample_;
+      com_filtered_primed_ = true;
+    }
+    com_filtered_ += (dt / (cp.filter_time_constant_s + dt)) * (com_sample_ - com_filtered_);
+    com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift), com_noise_model(),
+                     cp.max_std_m);
+  }
+  if (phase_time_s_ >= open + cp.window_s) {
+    lock_com();
+    enter(Phase::kToMeasurement);
+  }
+}
+
+// Pre-place and place: released on a support met early, else at the corrected place point.
+void WrenchAwareController::place_step(const Vec3& force_residual, double dt) {
+  if (support_contact(force_residual, dt)) {
+    warnings_ |= warning::kReleasedOnContact;
+    begin_release();
+  } else if (reached_reference()) {
+    if (phase_ == Phase::kPrePlace) {
+      if (!slip_.levelled(R_target_base_, R_actual_)) return;
+      enter(Phase::kPlace);
+    } else {
+      begin_release();
+    }
+  }
+}
+
+void WrenchAwareController::release_step(const GripperState& gripper, double dt) {
+  const auto& grip = params_.gripper;
+  if (!gripper.moving && !gripper.object_detected) {
+    fingers_settled_s_ += dt;
+    if (fingers_settled_s_ >= grip.release_settle_s) {
+      R_target_base_ = R_start_base_;  // no longer levelling a payload
+      slip_.end_levelling();
+      enter(Phase::kRetreatLift);
+    }
+  } else if (phase_time_s_ > grip.release_timeout_s) {
+    raise(fault::kReleaseFailed);
+  }
+}
+
+// Back at the pick location: the next layer starts with no estimate, or the task is done.
+void WrenchAwareController::retreat_step() {
+  if (!reached_reference()) return;
+  if (layer_ + 1 < params_.placement.layers) {
+    ++layer_;
+    com_locked_ = false;
+    mass_ = MassEstimate{};
+    mass_std_kg_ = 0.0;
+    com_ = ComSolution{};
+    slip_.reset();
+    enter(Phase::kApproach);
+  } else {
+    enter(Phase::kDone);
+  }
+}
+
+// After every phase's step: a payload lost while carrying, a segment that took too long.
+void WrenchAwareController::check_segment(const ConditionedWrench& cw, double dt) {
+  // While carrying, a vanished payload force means the object is gone.
+  if (phase_traits(phase_).loss_check && mass_.mass_kg > kMinPayloadForLossCheck_kg) {
+    if (payload_force_vanished(cw.f_base)) {
+      payload_lost_s_ += dt;
+      if (payload_lost_s_ >= kPayloadLostDebounce_s) raise(fault::kPayloadLost);
+    } else {
+      payload_lost_s_ = 0.0;
+    }
+  }
+  if (phase_ != Phase::kDone && phase_ != Phase::kFault &&
+      phase_time_s_ > params_.task.segment_timeout_s) {
+    raise(fault::kSegmentTimeout);
+  }
+}
+
+// One step of the task sequence: drift tracking and the slip checks the phase table asks for,
+// then the phase's own step, then the checks every segment has.
+void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
   const double tcp_speed = in.tcp_speed_base.head<3>().norm();
   const ConditionedWrench& cw = conditioner_.last();
   const PhaseTraits& traits = phase_traits(phase_);
@@ -302,32 +467,9 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
 
   switch (phase_) {
     case Phase::kStartupTare:
-    case Phase::kTare: {
-      if (!tare_running_) {
-        conditioner_.begin_tare();
-        tare_running_ = true;
-      }
-      if (tcp_speed > params_.conditioning.still_speed_m_per_s) {
-        conditioner_.begin_tare();  // moved: start the still window again
-        tare_still_s_ = 0.0;
-        break;
-      }
-      conditioner_.add_tare_sample();
-      tare_still_s_ += dt;
-      if (tare_still_s_ >= params_.conditioning.tare_window_s) {
-        conditioner_.finish_tare();
-        tare_running_ = false;
-        tare_end_s_ = time_s_;
-        tare_length_s_ = tare_still_s_;
-        if (phase_ == Phase::kStartupTare) {
-          enter(Phase::kToStart);
-        } else {
-          gripper_close_ = true;
-          enter(Phase::kGrasp);
-        }
-      }
+    case Phase::kTare:
+      tare_step(tcp_speed, dt);
       break;
-    }
     case Phase::kToStart:
       if (reached_reference()) enter(Phase::kApproach);
       break;
@@ -338,103 +480,23 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       if (reached_reference()) enter(Phase::kTare);
       break;
     case Phase::kGrasp:
-      if (in.gripper.object_detected && !in.gripper.moving) {
-        fingers_settled_s_ += dt;
-        if (fingers_settled_s_ >= grip.grasp_settle_s) {
-          mass_estimator_.reset();
-          enter(Phase::kMassWindow);
-        }
-      } else if (phase_time_s_ > grip.grasp_timeout_s) {
-        raise(fault::kGraspFailed);
-      }
+      grasp_step(in.gripper, dt);
       break;
-    case Phase::kMassWindow: {
-      const auto& mp = params_.mass;
-      slip_.record_lift(cw.f_base, cw.specific_force_base, dt);
-      if (phase_time_s_ >= mp.delay_s) {
-        if (mass_estimator_.add(cw.f_base, cw.specific_force_base) && mass_.samples == 0)
-          mass_window_start_s_ = time_s_;
-      }
-      mass_ = mass_estimator_.estimate();
-      if (phase_time_s_ >= mp.delay_s + mp.window_s) {
-        if (!mass_.valid || !(mass_.mass_kg > 0.0)) {
-          raise(fault::kMassInvalid);
-          break;
-        }
-        mass_locked_ = true;
-        // Its error: the force drift since the tare along gravity, and the window's white noise.
-        const SensorNoiseParams& sn = params_.sensor;
-        const double window_s = time_s_ - mass_window_start_s_;
-        const double force_var =
-            drift_since_tare_var(sn.force_drift_N_per_sqrt_s, mass_window_start_s_ - tare_end_s_,
-                                 window_s, tare_length_s_) +
-            sn.force_noise_std_N * sn.force_noise_std_N * params_.safety.nominal_period_s /
-                std::max(window_s, params_.safety.nominal_period_s);
-        mass_std_kg_ = std::sqrt(force_var) / params_.conditioning.gravity_base_m_per_s2.norm();
-        com_accumulator_.reset();
-        com_filtered_primed_ = false;
-        com_window_start_s_ = -1.0;
-        if (slip_.lift_slipped(slip_sample(cw, force_residual, dt))) {
-          raise(fault::kPayloadSlipping);
-          break;
-        }
-        enter(Phase::kComWindow);
-      }
+    case Phase::kMassWindow:
+      mass_window_step(cw, force_residual, dt);
       break;
-    }
-    case Phase::kComWindow: {
-      const auto& cp = params_.com;
-      const double ramp = params_.mass.compensation_ramp_s;
-      const double open = ramp + cp.delay_s;
-      if (phase_time_s_ >= open && cw.f_base.norm() >= cp.min_force_N) {
-        if (com_window_start_s_ < 0.0) com_window_start_s_ = time_s_;
-        com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base, force_residual);
-        Vec3 f = cw.f_base;
-        Vec3 tau = cw.tau_tcp_base;
-        if (cp.remove_force_drift) com_accumulator_.unbias(f, tau, cw.lever_base);
-        com_sample_ = single_sample_com(f, tau);
-        if (!com_filtered_primed_) {
-          com_filtered_ = com_sample_;
-          com_filtered_primed_ = true;
-        }
-        com_filtered_ += (dt / (cp.filter_time_constant_s + dt)) * (com_sample_ - com_filtered_);
-        com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift),
-                         com_noise_model(), cp.max_std_m);
-      }
-      if (phase_time_s_ >= open + cp.window_s) {
-        lock_com();
-        enter(Phase::kToMeasurement);
-      }
+    case Phase::kComWindow:
+      com_window_step(cw, force_residual, dt);
       break;
-    }
     case Phase::kToMeasurement:
       if (reached_reference()) enter(Phase::kPrePlace);
       break;
     case Phase::kPrePlace:
     case Phase::kPlace:
-      if (support_contact(force_residual, dt)) {
-        warnings_ |= warning::kReleasedOnContact;
-        begin_release();
-      } else if (reached_reference()) {
-        if (phase_ == Phase::kPrePlace) {
-          if (!slip_.levelled(R_target_base_, R_actual_)) break;
-          enter(Phase::kPlace);
-        } else {
-          begin_release();
-        }
-      }
+      place_step(force_residual, dt);
       break;
     case Phase::kRelease:
-      if (!in.gripper.moving && !in.gripper.object_detected) {
-        fingers_settled_s_ += dt;
-        if (fingers_settled_s_ >= grip.release_settle_s) {
-          R_target_base_ = R_start_base_;  // no longer levelling a payload
-          slip_.end_levelling();
-          enter(Phase::kRetreatLift);
-        }
-      } else if (phase_time_s_ > grip.release_timeout_s) {
-        raise(fault::kReleaseFailed);
-      }
+      release_step(in.gripper, dt);
       break;
     case Phase::kRetreatLift:
       // Clear of the placed object the task is done; the retreat waypoint is the way back to
@@ -444,37 +506,38 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       }
       break;
     case Phase::kRetreat:
-      if (reached_reference()) {
-        if (layer_ + 1 < params_.placement.layers) {
-          ++layer_;
-          com_locked_ = false;
-          mass_ = MassEstimate{};
-          mass_std_kg_ = 0.0;
-          com_ = ComSolution{};
-          slip_.reset();
-          enter(Phase::kApproach);
-        } else {
-          enter(Phase::kDone);
-        }
-      }
+      retreat_step();
       break;
     case Phase::kDone:
     case Phase::kFault:
       break;
   }
+  check_segment(cw, dt);
+}
 
-  // While carrying, a vanished payload force means the object is gone.
-  if (phase_traits(phase_).loss_check && mass_.mass_kg > kMinPayloadForLossCheck_kg) {
-    if (payload_force_vanished(cw.f_base)) {
-      payload_lost_s_ += dt;
-      if (payload_lost_s_ >= kPayloadLostDebounce_s) raise(fault::kPayloadLost);
-    } else {
-      payload_lost_s_ = 0.0;
-    }
-  }
-  if (phase_ != Phase::kDone && phase_ != Phase::kFault && phase_time_s_ > task.segment_timeout_s) {
-    raise(fault::kSegmentTimeout);
-  }
+// The first step after construction or reset(): its pose is the start, every estimate empty.
+void WrenchAwareController::start(const ControllerInput& in) {
+  R_target_base_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
+  R_start_base_ = R_target_base_;
+  slip_.reset();
+  admittance_.reset(p_tcp_);
+  ideal_.reset(p_tcp_);
+  conditioner_.reset();
+  mass_estimator_.reset();
+  com_accumulator_.reset();
+  mass_ = MassEstimate{};
+  mass_std_kg_ = 0.0;
+  com_ = ComSolution{};
+  mass_locked_ = com_locked_ = gripper_close_ = tare_running_ = false;
+  compensation_gain_ = 0.0;
+  layer_ = 0;
+  time_s_ = 0.0;
+  p_ref_ = p_tcp_;
+  com_used_.setZero();
+  pre_place_cmd_ = params_.task.waypoints.pre_place_m;
+  place_cmd_ = params_.task.waypoints.place_m;
+  enter(Phase::kStartupTare);
+  initialized_ = true;
 }
 
 StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_measured,
@@ -493,29 +556,7 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
 
   p_tcp_ = in.tcp_pose_base.head<3>();
   R_actual_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
-  if (!initialized_) {
-    R_target_base_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
-    R_start_base_ = R_target_base_;
-    slip_.reset();
-    admittance_.reset(p_tcp_);
-    ideal_.reset(p_tcp_);
-    conditioner_.reset();
-    mass_estimator_.reset();
-    com_accumulator_.reset();
-    mass_ = MassEstimate{};
-    mass_std_kg_ = 0.0;
-    com_ = ComSolution{};
-    mass_locked_ = com_locked_ = gripper_close_ = tare_running_ = false;
-    compensation_gain_ = 0.0;
-    layer_ = 0;
-    time_s_ = 0.0;
-    p_ref_ = p_tcp_;
-    com_used_.setZero();
-    pre_place_cmd_ = params_.task.waypoints.pre_place_m;
-    place_cmd_ = params_.task.waypoints.place_m;
-    enter(Phase::kStartupTare);
-    initialized_ = true;
-  }
+  if (!initialized_) start(in);
   // Every timer runs on whole periods of the fixed period, never on the measured dt.
   missed_periods_ += periods - 1;
   const double dt = periods * params_.safety.nominal_period_s;

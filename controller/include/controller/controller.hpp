@@ -113,6 +113,7 @@ class WrenchAwareController {
   Phase phase() const { return phase_; }
 
  private:
+  void start(const ControllerInput& in);
   void enter(Phase phase);
   bool reached_reference();
   bool support_contact(const Vec3& excess_force_base, double dt);
@@ -132,6 +133,15 @@ class WrenchAwareController {
   /// true when it stopped the task (fault).
   bool apply(const SlipMonitor::Event& e);
   void advance_task(const ControllerInput& in, double dt);
+  // The phases' steps (advance_task dispatches on the phase).
+  void tare_step(double tcp_speed, double dt);
+  void grasp_step(const GripperState& gripper, double dt);
+  void mass_window_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
+  void com_window_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
+  void place_step(const Vec3& force_residual, double dt);
+  void release_step(const GripperState& gripper, double dt);
+  void retreat_step();
+  void check_segment(const ConditionedWrench& cw, double dt);
   void fill_output(ControllerOutput& out) const;
 
   ControllerParams params_;
