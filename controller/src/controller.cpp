@@ -138,14 +138,7 @@ void WrenchAwareController::raise(std::uint32_t fault_bits) {
 
 void WrenchAwareController::enter(Phase phase) {
   phase_ = phase;
-  phase_time_s_ = 0.0;
-  settle_timer_s_ = 0.0;
-  settle_window_s_ = 0.0;
-  settled_by_window_ = false;
-  tare_still_s_ = 0.0;
-  fingers_settled_s_ = 0.0;
-  payload_lost_s_ = 0.0;
-  contact_timer_s_ = 0.0;
+  segment_ = Segment{};  // its anchor is set below, once the reference is
   const PhaseTraits& traits = phase_traits(phase);
   if (traits.removes_tracked_drift && free_drift_primed_ &&
       params_.conditioning.drift_tracking_time_constant_s > 0.0) {
@@ -187,7 +180,7 @@ void WrenchAwareController::enter(Phase phase) {
       p_ref_ = w.retreat_m;
       break;
   }
-  settle_anchor_ = admittance_.position();
+  segment_.settle_anchor = admittance_.position();
 }
 
 void WrenchAwareController::remove_force_bias(const Vec3& bias_base) {
@@ -211,7 +204,7 @@ bool WrenchAwareController::reached_reference() {
   const double tolerance_m =
       reach == Reach::kFine ? params_.task.fine_tolerance_m : params_.task.via_tolerance_m;
   if ((p_tcp_ - p_ref_).norm() < tolerance_m) return true;
-  if (settle_timer_s_ >= params_.task.settle_time_s || settled_by_window_) {
+  if (segment_.settle_timer_s >= params_.task.settle_time_s || segment_.settled_by_window) {
     warnings_ |= warning::kSettledOutsideTolerance;
     return true;
   }
@@ -224,8 +217,9 @@ bool WrenchAwareController::support_contact(const Vec3& excess_force_base, doubl
   const TaskParams& task = params_.task;
   if (!task.release_on_contact) return false;
   const Vec3 up = -params_.conditioning.gravity_base_m_per_s2.normalized();
-  contact_timer_s_ = excess_force_base.dot(up) > task.contact_force_N ? contact_timer_s_ + dt : 0.0;
-  return contact_timer_s_ >= task.contact_time_s;
+  segment_.contact_timer_s =
+      excess_force_base.dot(up) > task.contact_force_N ? segment_.contact_timer_s + dt : 0.0;
+  return segment_.contact_timer_s >= task.contact_time_s;
 }
 
 void WrenchAwareController::begin_release() {
@@ -296,16 +290,16 @@ void WrenchAwareController::tare_step(double tcp_speed, double dt) {
   }
   if (tcp_speed > params_.conditioning.still_speed_m_per_s) {
     conditioner_.begin_tare();  // moved: start the still window again
-    tare_still_s_ = 0.0;
+    segment_.tare_still_s = 0.0;
     return;
   }
   conditioner_.add_tare_sample();
-  tare_still_s_ += dt;
-  if (tare_still_s_ >= params_.conditioning.tare_window_s) {
+  segment_.tare_still_s += dt;
+  if (segment_.tare_still_s >= params_.conditioning.tare_window_s) {
     conditioner_.finish_tare();
     tare_running_ = false;
     tare_end_s_ = time_s_;
-    tare_length_s_ = tare_still_s_;
+    tare_length_s_ = segment_.tare_still_s;
     if (phase_ == Phase::kStartupTare) {
       enter(Phase::kToStart);
     } else {
@@ -318,12 +312,12 @@ void WrenchAwareController::tare_step(double tcp_speed, double dt) {
 void WrenchAwareController::grasp_step(const GripperState& gripper, double dt) {
   const auto& grip = params_.gripper;
   if (gripper.object_detected && !gripper.moving) {
-    fingers_settled_s_ += dt;
-    if (fingers_settled_s_ >= grip.grasp_settle_s) {
+    segment_.fingers_settled_s += dt;
+    if (segment_.fingers_settled_s >= grip.grasp_settle_s) {
       mass_estimator_.reset();
       enter(Phase::kMassWindow);
     }
-  } else if (phase_time_s_ > grip.grasp_timeout_s) {
+  } else if (segment_.time_s > grip.grasp_timeout_s) {
     raise(fault::kGraspFailed);
   }
 }
@@ -333,12 +327,12 @@ void WrenchAwareController::mass_window_step(const ConditionedWrench& cw,
                                              const Vec3& force_residual, double dt) {
   const auto& mp = params_.mass;
   slip_.record_lift(cw.f_base, cw.specific_force_base, dt);
-  if (phase_time_s_ >= mp.delay_s) {
+  if (segment_.time_s >= mp.delay_s) {
     if (mass_estimator_.add(cw.f_base, cw.specific_force_base) && mass_.samples == 0)
       mass_window_start_s_ = time_s_;
   }
   mass_ = mass_estimator_.estimate();
-  if (phase_time_s_ >= mp.delay_s + mp.window_s) {
+  if (segment_.time_s >= mp.delay_s + mp.window_s) {
     if (!mass_.valid || !(mass_.mass_kg > 0.0)) {
       raise(fault::kMassInvalid);
       return;
@@ -370,7 +364,7 @@ void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const V
   const auto& cp = params_.com;
   const double ramp = params_.mass.compensation_ramp_s;
   const double open = ramp + cp.delay_s;
-  if (phase_time_s_ >= open && cw.f_base.norm() >= cp.min_force_N) {
+  if (segment_.time_s >= open && cw.f_base.norm() >= cp.min_force_N) {
     if (com_window_start_s_ < 0.0) com_window_start_s_ = time_s_;
     com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base, force_residual);
     Vec3 f = cw.f_base;
@@ -385,7 +379,7 @@ void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const V
     com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift), com_noise_model(),
                      cp.max_std_m);
   }
-  if (phase_time_s_ >= open + cp.window_s) {
+  if (segment_.time_s >= open + cp.window_s) {
     lock_com();
     enter(Phase::kToMeasurement);
   }
@@ -409,13 +403,13 @@ void WrenchAwareController::place_step(const Vec3& force_residual, double dt) {
 void WrenchAwareController::release_step(const GripperState& gripper, double dt) {
   const auto& grip = params_.gripper;
   if (!gripper.moving && !gripper.object_detected) {
-    fingers_settled_s_ += dt;
-    if (fingers_settled_s_ >= grip.release_settle_s) {
+    segment_.fingers_settled_s += dt;
+    if (segment_.fingers_settled_s >= grip.release_settle_s) {
       R_target_base_ = R_start_base_;  // no longer levelling a payload
       slip_.end_levelling();
       enter(Phase::kRetreatLift);
     }
-  } else if (phase_time_s_ > grip.release_timeout_s) {
+  } else if (segment_.time_s > grip.release_timeout_s) {
     raise(fault::kReleaseFailed);
   }
 }
@@ -441,14 +435,14 @@ void WrenchAwareController::check_segment(const ConditionedWrench& cw, double dt
   // While carrying, a vanished payload force means the object is gone.
   if (phase_traits(phase_).loss_check && mass_.mass_kg > kMinPayloadForLossCheck_kg) {
     if (payload_force_vanished(cw.f_base)) {
-      payload_lost_s_ += dt;
-      if (payload_lost_s_ >= kPayloadLostDebounce_s) raise(fault::kPayloadLost);
+      segment_.payload_lost_s += dt;
+      if (segment_.payload_lost_s >= kPayloadLostDebounce_s) raise(fault::kPayloadLost);
     } else {
-      payload_lost_s_ = 0.0;
+      segment_.payload_lost_s = 0.0;
     }
   }
   if (phase_ != Phase::kDone && phase_ != Phase::kFault &&
-      phase_time_s_ > params_.task.segment_timeout_s) {
+      segment_.time_s > params_.task.segment_timeout_s) {
     raise(fault::kSegmentTimeout);
   }
 }
@@ -561,7 +555,7 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
   missed_periods_ += periods - 1;
   const double dt = periods * params_.safety.nominal_period_s;
   time_s_ += dt;
-  phase_time_s_ += dt;
+  segment_.time_s += dt;
 
   const ToolFrames frames = tool_frames(in.tcp_pose_base, params_.tool);
   const ConditionedWrench& cw = conditioner_.update(
@@ -586,19 +580,19 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
 
   const TaskParams& task = params_.task;
   if (admittance_.velocity().norm() < task.settle_speed_m_per_s) {
-    settle_timer_s_ += dt;
+    segment_.settle_timer_s += dt;
   } else {
-    settle_timer_s_ = 0.0;
+    segment_.settle_timer_s = 0.0;
   }
   // Sensor noise keeps the virtual speed up while the net motion stays small: settled also when
   // a window of settle_time_s moved the virtual state less than settle_speed times its length.
-  settle_window_s_ += dt;
-  if (settle_window_s_ >= task.settle_time_s) {
-    const double moved_m = (admittance_.position() - settle_anchor_).norm();
-    settled_by_window_ =
-        settled_by_window_ || moved_m < task.settle_speed_m_per_s * settle_window_s_;
-    settle_anchor_ = admittance_.position();
-    settle_window_s_ = 0.0;
+  segment_.settle_window_s += dt;
+  if (segment_.settle_window_s >= task.settle_time_s) {
+    const double moved_m = (admittance_.position() - segment_.settle_anchor).norm();
+    segment_.settled_by_window = segment_.settled_by_window ||
+                                 moved_m < task.settle_speed_m_per_s * segment_.settle_window_s;
+    segment_.settle_anchor = admittance_.position();
+    segment_.settle_window_s = 0.0;
   }
 
   const bool stopped = phase_ == Phase::kFault || phase_ == Phase::kDone;

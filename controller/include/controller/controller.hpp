@@ -156,15 +156,19 @@ class WrenchAwareController {
   int periods_this_step_ = 0;
   long missed_periods_ = 0;
   double time_s_ = 0.0;
-  double phase_time_s_ = 0.0;
-  double settle_timer_s_ = 0.0;
-  double settle_window_s_ = 0.0;       // net-motion window of the settle test
-  Vec3 settle_anchor_ = Vec3::Zero();  // virtual position at the window's start
-  bool settled_by_window_ = false;
-  double tare_still_s_ = 0.0;       // still for the tare window
-  double fingers_settled_s_ = 0.0;  // fingers stopped after closing or opening
-  double payload_lost_s_ = 0.0;     // payload force below task.payload_lost_fraction
-  double contact_timer_s_ = 0.0;    // support force above task.contact_force_N
+  // The current segment's timers, all reset when a phase begins (enter()).
+  struct Segment {
+    double time_s = 0.0;                // since the phase began
+    double settle_timer_s = 0.0;        // virtual speed below task.settle_speed_m_per_s
+    double settle_window_s = 0.0;       // net-motion window of the settle test
+    Vec3 settle_anchor = Vec3::Zero();  // virtual position at the window's start
+    bool settled_by_window = false;
+    double tare_still_s = 0.0;       // still for the tare window
+    double fingers_settled_s = 0.0;  // fingers stopped after closing or opening
+    double payload_lost_s = 0.0;     // payload force below task.payload_lost_fraction
+    double contact_timer_s = 0.0;    // support force above task.contact_force_N
+  };
+  Segment segment_;
   int layer_ = 0;
   std::uint32_t faults_ = 0;
   std::uint32_t warnings_ = 0;
