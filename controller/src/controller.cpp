@@ -8,19 +8,8 @@ namespace wabench::controller {
 namespace {
 
 constexpr double kPayloadLostDebounce_s = 0.1;
-// Gross slip while carrying holds this long with the payload still held: a dropped payload's
-// filtered force passes from 6 % of its weight gone to half of it in about 30 ms, and is then the
-// loss check's.
-constexpr double kGrossSlipDebounce_s = 0.05;
 constexpr double kMinPayloadForLossCheck_kg = 0.05;
 constexpr double kHorizontalUnobservable = 0.1;  // |u_xy| above this: a horizontal blind spot
-// Lift-off: the first sample whose force carries this share of m_hat g; the lift's check begins
-// kLiftCheckDelay_s later (the filtered force still lags the weight's transfer from the table)
-// and its drift is the mean from kLiftSettle_s after lift-off on.
-constexpr double kLiftShare = 0.9;
-constexpr double kLiftCheckDelay_s = 0.08;
-constexpr double kLiftSettle_s = 0.25;
-constexpr double kRadToDeg = 57.29577951308232;
 
 bool finite_input(const ControllerInput& in) {
   return std::isfinite(in.timestamp_s) && in.q_rad.allFinite() && in.qd_rad_per_s.allFinite() &&
@@ -86,79 +75,12 @@ WrenchAwareController::WrenchAwareController(const ControllerParams& params)
       mass_estimator_(params.mass),
       filter_correlation_(1.0 / butterworth_noise_gain(params.conditioning.filter_cutoff_Hz,
                                                        params.safety.nominal_period_s)),
-      // One sample per step from the mass window's start to its lock.
-      lift_recorder_(static_cast<int>(std::ceil((params.mass.delay_s + params.mass.window_s) /
-                                                params.safety.nominal_period_s)) +
-                     2) {}
-
-void WrenchAwareController::reset_slip() {
-  lift_recorder_.reset();
-  tilt_regression_.reset();
-  tilt_fit_ = TiltRegression::Result{};
-  creep_window_s_ = 0.0;
-  gross_slip_s_ = 0.0;
-  creep_checked_ = false;
-  levelling_ = false;
-  slip_residual_N_ = ControllerDiagnostics::NaN;
-  slip_residual_max_N_ = 0.0;
-  slip_r_z_std_m_ = ControllerDiagnostics::NaN;
-  slip_tilt_deg_ = ControllerDiagnostics::NaN;
-  slip_detected_s_ = ControllerDiagnostics::NaN;
-}
-
-// The lift, replayed with the locked mass: a payload that moved in the grasp while the weight
-// came onto it is gross slip.
-void WrenchAwareController::check_lift(const Vec3& force_residual) {
-  const SlipParams& sp = params_.slip;
-  const LiftRecorder::Check c = lift_recorder_.check(
-      mass_.mass_kg, params_.conditioning.gravity_base_m_per_s2, kLiftShare, kLiftCheckDelay_s,
-      kLiftSettle_s, sp.residual_time_constant_s, sp.drift_time_constant_s);
-  if (c.lift_off_s < 0.0) {
-    // No lift seen in the window (e.g. the weight came on before it): follow from here.
-    newton_residual_.start(force_residual);
-    return;
-  }
-  newton_residual_ = c.residual;
-  slip_residual_N_ = c.max_deviation_N;
-  slip_residual_max_N_ = std::max(slip_residual_max_N_, c.max_deviation_N);
-  if (c.max_deviation_N > gross_residual_limit_N()) {
-    slip_detected_s_ = time_s_;
-    raise(fault::kPayloadSlipping);
-  }
-}
-
-// End of the creep window: r_z below the grasped height by more than creep_sigma std means the
-// payload turned about the grasp. Base z is taken as up (the regression's rows are base x, y).
-void WrenchAwareController::check_creep() {
-  const SlipParams& sp = params_.slip;
-  creep_checked_ = true;
-  if (!tilt_fit_.valid) return;
-  slip_r_z_std_m_ = std::hypot(tilt_fit_.white_std_m, sp.r_z_model_std_m);
-  if (!sp.com_height_m) return;  // no grasped height to compare with
-  const double com_height_m = *sp.com_height_m;
-  const Vec3 up = Vec3::UnitZ();
-  const Vec3 r_est(com_used_.x(), com_used_.y(), tilt_fit_.r_z_m);
-  const double tilt_rad = tilt_from_com(r_est, com_height_m, up);
-  slip_tilt_deg_ = tilt_rad * kRadToDeg;
-  if (!(tilt_fit_.r_z_m - com_height_m < -sp.creep_sigma * slip_r_z_std_m_)) return;
-  warnings_ |= warning::kPayloadSlipping;
-  slip_detected_s_ = time_s_;
-  if (slip_tilt_deg_ > sp.gross_tilt_deg) {
-    raise(fault::kPayloadSlipping);
-    return;
-  }
-  if (sp.handling != SlipHandling::kLevel) return;
-  // Turn tool and payload back by the tilt about the axis the CoM sank about; eq. 17 then takes
-  // the levelled offset.
-  const Mat3 back = Eigen::AngleAxisd(-tilt_rad, sinking_axis(r_est, up)).toRotationMatrix();
-  R_target_base_ = back * R_target_base_;
-  levelling_ = true;
-  com_used_ = back * r_est;
-  const auto place =
-      corrected_placement(params_.task.waypoints.place_m, com_used_, layer_, params_.placement);
-  if (place.clamped) warnings_ |= warning::kCorrectionClamped;
-  place_cmd_ = place.p_cmd_base;
-}
+      // The lift: one sample per step from the mass window's start to its lock.
+      slip_(params.slip, params.conditioning.gravity_base_m_per_s2, filter_correlation_,
+            params.sensor.force_noise_std_N,
+            static_cast<int>(std::ceil((params.mass.delay_s + params.mass.window_s) /
+                                       params.safety.nominal_period_s)) +
+                2) {}
 
 double WrenchAwareController::payload_weight_N() const {
   return mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
@@ -168,20 +90,37 @@ bool WrenchAwareController::payload_force_vanished(const Vec3& f_base) const {
   return f_base.norm() < params_.task.payload_lost_fraction * payload_weight_N();
 }
 
-double WrenchAwareController::gross_residual_limit_N() const {
-  const SlipParams& sp = params_.slip;
-  // Well above the filtered force noise too: 5 sigma of its norm over three axes, as
-  // controller.sensor states it or as the last tare window measured it, whichever is larger.
-  const double stated_N = std::sqrt(3.0 / filter_correlation_) * params_.sensor.force_noise_std_N;
-  const double noise_N = 5.0 * std::max(stated_N, conditioner_.tare_force_noise_N());
-  return std::max(
-      {sp.gross_residual_floor_N, sp.gross_residual_share * payload_weight_N(), noise_N});
+SlipMonitor::Sample WrenchAwareController::slip_sample(const ConditionedWrench& cw,
+                                                       const Vec3& force_residual,
+                                                       double dt) const {
+  SlipMonitor::Sample s;
+  s.f_base = cw.f_base;
+  s.tau_tcp_base = cw.tau_tcp_base;
+  s.force_residual = force_residual;
+  s.mass_kg = mass_.mass_kg;
+  s.mass_locked = mass_locked_;
+  s.payload_held = !payload_force_vanished(cw.f_base);
+  s.tare_force_noise_N = conditioner_.tare_force_noise_N();
+  s.com_used_m = com_used_;
+  s.time_s = time_s_;
+  s.dt = dt;
+  return s;
 }
 
-bool WrenchAwareController::levelled() const {
-  if (!levelling_) return true;
-  const double error_rad = Eigen::AngleAxisd(R_target_base_ * R_actual_.transpose()).angle();
-  return error_rad * kRadToDeg < params_.slip.level_tolerance_deg;
+bool WrenchAwareController::apply(const SlipMonitor::Event& e) {
+  if (e.creep) warnings_ |= warning::kPayloadSlipping;
+  if (e.slipping) {
+    raise(fault::kPayloadSlipping);
+    return true;
+  }
+  if (!e.level) return false;
+  R_target_base_ = e.turn_back_base * R_target_base_;
+  com_used_ = e.com_levelled_m;
+  const auto place =
+      corrected_placement(params_.task.waypoints.place_m, com_used_, layer_, params_.placement);
+  if (place.clamped) warnings_ |= warning::kCorrectionClamped;
+  place_cmd_ = place.p_cmd_base;
+  return false;
 }
 
 void WrenchAwareController::reset() {
@@ -199,14 +138,7 @@ void WrenchAwareController::raise(std::uint32_t fault_bits) {
 
 void WrenchAwareController::enter(Phase phase) {
   phase_ = phase;
-  phase_time_s_ = 0.0;
-  settle_timer_s_ = 0.0;
-  settle_window_s_ = 0.0;
-  settled_by_window_ = false;
-  tare_still_s_ = 0.0;
-  fingers_settled_s_ = 0.0;
-  payload_lost_s_ = 0.0;
-  contact_timer_s_ = 0.0;
+  segment_ = Segment{};  // its anchor is set below, once the reference is
   const PhaseTraits& traits = phase_traits(phase);
   if (traits.removes_tracked_drift && free_drift_primed_ &&
       params_.conditioning.drift_tracking_time_constant_s > 0.0) {
@@ -248,13 +180,13 @@ void WrenchAwareController::enter(Phase phase) {
       p_ref_ = w.retreat_m;
       break;
   }
-  settle_anchor_ = admittance_.position();
+  segment_.settle_anchor = admittance_.position();
 }
 
 void WrenchAwareController::remove_force_bias(const Vec3& bias_base) {
   conditioner_.add_force_bias(bias_base);
   // The gross-slip residual's filters hold f + m_hat s as it was: they move with the force.
-  newton_residual_.shift(-bias_base);
+  slip_.remove_force_bias(bias_base);
 }
 
 void WrenchAwareController::track_free_drift(const Vec3& residual_base, double dt) {
@@ -272,7 +204,7 @@ bool WrenchAwareController::reached_reference() {
   const double tolerance_m =
       reach == Reach::kFine ? params_.task.fine_tolerance_m : params_.task.via_tolerance_m;
   if ((p_tcp_ - p_ref_).norm() < tolerance_m) return true;
-  if (settle_timer_s_ >= params_.task.settle_time_s || settled_by_window_) {
+  if (segment_.settle_timer_s >= params_.task.settle_time_s || segment_.settled_by_window) {
     warnings_ |= warning::kSettledOutsideTolerance;
     return true;
   }
@@ -285,8 +217,9 @@ bool WrenchAwareController::support_contact(const Vec3& excess_force_base, doubl
   const TaskParams& task = params_.task;
   if (!task.release_on_contact) return false;
   const Vec3 up = -params_.conditioning.gravity_base_m_per_s2.normalized();
-  contact_timer_s_ = excess_force_base.dot(up) > task.contact_force_N ? contact_timer_s_ + dt : 0.0;
-  return contact_timer_s_ >= task.contact_time_s;
+  segment_.contact_timer_s =
+      excess_force_base.dot(up) > task.contact_force_N ? segment_.contact_timer_s + dt : 0.0;
+  return segment_.contact_timer_s >= task.contact_time_s;
 }
 
 void WrenchAwareController::begin_release() {
@@ -349,9 +282,174 @@ void WrenchAwareController::lock_com() {
   place_cmd_ = place.p_cmd_base;
 }
 
-void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
-  const auto& task = params_.task;
+// The tare windows (startup, and before the grasp): still for tare_window_s, then the tare.
+void WrenchAwareController::tare_step(double tcp_speed, double dt) {
+  if (!tare_running_) {
+    conditioner_.begin_tare();
+    tare_running_ = true;
+  }
+  if (tcp_speed > params_.conditioning.still_speed_m_per_s) {
+    conditioner_.begin_tare();  // moved: start the still window again
+    segment_.tare_still_s = 0.0;
+    return;
+  }
+  conditioner_.add_tare_sample();
+  segment_.tare_still_s += dt;
+  if (segment_.tare_still_s >= params_.conditioning.tare_window_s) {
+    conditioner_.finish_tare();
+    tare_running_ = false;
+    tare_end_s_ = time_s_;
+    tare_length_s_ = segment_.tare_still_s;
+    if (phase_ == Phase::kStartupTare) {
+      enter(Phase::kToStart);
+    } else {
+      gripper_close_ = true;
+      enter(Phase::kGrasp);
+    }
+  }
+}
+
+void WrenchAwareController::grasp_step(const GripperState& gripper, double dt) {
   const auto& grip = params_.gripper;
+  if (gripper.object_detected && !gripper.moving) {
+    segment_.fingers_settled_s += dt;
+    if (segment_.fingers_settled_s >= grip.grasp_settle_s) {
+      mass_estimator_.reset();
+      enter(Phase::kMassWindow);
+    }
+  } else if (segment_.time_s > grip.grasp_timeout_s) {
+    raise(fault::kGraspFailed);
+  }
+}
+
+// Eq. 8 over the mass window, then its lock, its uncertainty and the lift's slip check.
+void WrenchAwareController::mass_window_step(const ConditionedWrench& cw,
+                                             const Vec3& force_residual, double dt) {
+  const auto& mp = params_.mass;
+  slip_.record_lift(cw.f_base, cw.specific_force_base, dt);
+  if (segment_.time_s >= mp.delay_s) {
+    if (mass_estimator_.add(cw.f_base, cw.specific_force_base) && mass_.samples == 0)
+      mass_window_start_s_ = time_s_;
+  }
+  mass_ = mass_estimator_.estimate();
+  if (segment_.time_s >= mp.delay_s + mp.window_s) {
+    if (!mass_.valid || !(mass_.mass_kg > 0.0)) {
+      raise(fault::kMassInvalid);
+      return;
+    }
+    mass_locked_ = true;
+    // Its error: the force drift since the tare along gravity, and the window's white noise.
+    const SensorNoiseParams& sn = params_.sensor;
+    const double window_s = time_s_ - mass_window_start_s_;
+    const double force_var =
+        drift_since_tare_var(sn.force_drift_N_per_sqrt_s, mass_window_start_s_ - tare_end_s_,
+                             window_s, tare_length_s_) +
+        sn.force_noise_std_N * sn.force_noise_std_N * params_.safety.nominal_period_s /
+            std::max(window_s, params_.safety.nominal_period_s);
+    mass_std_kg_ = std::sqrt(force_var) / params_.conditioning.gravity_base_m_per_s2.norm();
+    com_accumulator_.reset();
+    com_filtered_primed_ = false;
+    com_window_start_s_ = -1.0;
+    if (slip_.lift_slipped(slip_sample(cw, force_residual, dt))) {
+      raise(fault::kPayloadSlipping);
+      return;
+    }
+    enter(Phase::kComWindow);
+  }
+}
+
+// Eqs. 14-16 over the CoM window (after the compensation's ramp and com.delay_s), then the lock.
+void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const Vec3& force_residual,
+                                            double dt) {
+  const auto& cp = params_.com;
+  const double ramp = params_.mass.compensation_ramp_s;
+  const double open = ramp + cp.delay_s;
+  if (segment_.time_s >= open && cw.f_base.norm() >= cp.min_force_N) {
+    if (com_window_start_s_ < 0.0) com_window_start_s_ = time_s_;
+    com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base, force_residual);
+    Vec3 f = cw.f_base;
+    Vec3 tau = cw.tau_tcp_base;
+    if (cp.remove_force_drift) com_accumulator_.unbias(f, tau, cw.lever_base);
+    com_sample_ = single_sample_com(f, tau);
+    if (!com_filtered_primed_) {
+      com_filtered_ = com_sample_;
+      com_filtered_primed_ = true;
+    }
+    com_filtered_ += (dt / (cp.filter_time_constant_s + dt)) * (com_sample_ - com_filtered_);
+    com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift), com_noise_model(),
+                     cp.max_std_m);
+  }
+  if (segment_.time_s >= open + cp.window_s) {
+    lock_com();
+    enter(Phase::kToMeasurement);
+  }
+}
+
+// Pre-place and place: released on a support met early, else at the corrected place point.
+void WrenchAwareController::place_step(const Vec3& force_residual, double dt) {
+  if (support_contact(force_residual, dt)) {
+    warnings_ |= warning::kReleasedOnContact;
+    begin_release();
+  } else if (reached_reference()) {
+    if (phase_ == Phase::kPrePlace) {
+      if (!slip_.levelled(R_target_base_, R_actual_)) return;
+      enter(Phase::kPlace);
+    } else {
+      begin_release();
+    }
+  }
+}
+
+void WrenchAwareController::release_step(const GripperState& gripper, double dt) {
+  const auto& grip = params_.gripper;
+  if (!gripper.moving && !gripper.object_detected) {
+    segment_.fingers_settled_s += dt;
+    if (segment_.fingers_settled_s >= grip.release_settle_s) {
+      R_target_base_ = R_start_base_;  // no longer levelling a payload
+      slip_.end_levelling();
+      enter(Phase::kRetreatLift);
+    }
+  } else if (segment_.time_s > grip.release_timeout_s) {
+    raise(fault::kReleaseFailed);
+  }
+}
+
+// Back at the pick location: the next layer starts with no estimate, or the task is done.
+void WrenchAwareController::retreat_step() {
+  if (!reached_reference()) return;
+  if (layer_ + 1 < params_.placement.layers) {
+    ++layer_;
+    com_locked_ = false;
+    mass_ = MassEstimate{};
+    mass_std_kg_ = 0.0;
+    com_ = ComSolution{};
+    slip_.reset();
+    enter(Phase::kApproach);
+  } else {
+    enter(Phase::kDone);
+  }
+}
+
+// After every phase's step: a payload lost while carrying, a segment that took too long.
+void WrenchAwareController::check_segment(const ConditionedWrench& cw, double dt) {
+  // While carrying, a vanished payload force means the object is gone.
+  if (phase_traits(phase_).loss_check && mass_.mass_kg > kMinPayloadForLossCheck_kg) {
+    if (payload_force_vanished(cw.f_base)) {
+      segment_.payload_lost_s += dt;
+      if (segment_.payload_lost_s >= kPayloadLostDebounce_s) raise(fault::kPayloadLost);
+    } else {
+      segment_.payload_lost_s = 0.0;
+    }
+  }
+  if (phase_ != Phase::kDone && phase_ != Phase::kFault &&
+      segment_.time_s > params_.task.segment_timeout_s) {
+    raise(fault::kSegmentTimeout);
+  }
+}
+
+// One step of the task sequence: drift tracking and the slip checks the phase table asks for,
+// then the phase's own step, then the checks every segment has.
+void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
   const double tcp_speed = in.tcp_speed_base.head<3>().norm();
   const ConditionedWrench& cw = conditioner_.last();
   const PhaseTraits& traits = phase_traits(phase_);
@@ -359,62 +457,13 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
   // before the grasp).
   const Vec3 force_residual = cw.f_base + mass_.mass_kg * cw.specific_force_base;
   if (traits.tracks_drift) track_free_drift(force_residual, dt);
-  const SlipParams& sp = params_.slip;
-  slip_residual_N_ = ControllerDiagnostics::NaN;
-  if (sp.detection && traits.gross_slip_check && mass_locked_) {
-    slip_residual_N_ = newton_residual_.update(force_residual, dt, sp.residual_time_constant_s,
-                                               sp.drift_time_constant_s, true);
-    slip_residual_max_N_ = std::max(slip_residual_max_N_, slip_residual_N_);
-    // A payload force that vanished is the loss check's (payload_lost), not slip.
-    const bool still_held = !payload_force_vanished(cw.f_base);
-    gross_slip_s_ =
-        still_held && slip_residual_N_ > gross_residual_limit_N() ? gross_slip_s_ + dt : 0.0;
-    if (gross_slip_s_ >= kGrossSlipDebounce_s) {
-      slip_detected_s_ = time_s_;
-      raise(fault::kPayloadSlipping);
-      return;
-    }
-  }
-  if (sp.detection && traits.creep_check && !creep_checked_) {
-    // The measured wrench: the force drift since the tare is constant over the short window, so
-    // its share of the torque is taken up by the fit's offsets and no mass error enters.
-    tilt_regression_.add(cw.f_base, cw.tau_tcp_base, com_used_.x(), com_used_.y());
-    tilt_fit_ = tilt_regression_.solve(filter_correlation_);
-    creep_window_s_ += dt;
-    if (creep_window_s_ >= sp.creep_window_s) {
-      check_creep();
-      if (phase_ == Phase::kFault) return;
-    }
-  }
+  if (apply(slip_.update(slip_sample(cw, force_residual, dt), traits))) return;
 
   switch (phase_) {
     case Phase::kStartupTare:
-    case Phase::kTare: {
-      if (!tare_running_) {
-        conditioner_.begin_tare();
-        tare_running_ = true;
-      }
-      if (tcp_speed > params_.conditioning.still_speed_m_per_s) {
-        conditioner_.begin_tare();  // moved: start the still window again
-        tare_still_s_ = 0.0;
-        break;
-      }
-      conditioner_.add_tare_sample();
-      tare_still_s_ += dt;
-      if (tare_still_s_ >= params_.conditioning.tare_window_s) {
-        conditioner_.finish_tare();
-        tare_running_ = false;
-        tare_end_s_ = time_s_;
-        tare_length_s_ = tare_still_s_;
-        if (phase_ == Phase::kStartupTare) {
-          enter(Phase::kToStart);
-        } else {
-          gripper_close_ = true;
-          enter(Phase::kGrasp);
-        }
-      }
+    case Phase::kTare:
+      tare_step(tcp_speed, dt);
       break;
-    }
     case Phase::kToStart:
       if (reached_reference()) enter(Phase::kApproach);
       break;
@@ -425,103 +474,23 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       if (reached_reference()) enter(Phase::kTare);
       break;
     case Phase::kGrasp:
-      if (in.gripper.object_detected && !in.gripper.moving) {
-        fingers_settled_s_ += dt;
-        if (fingers_settled_s_ >= grip.grasp_settle_s) {
-          mass_estimator_.reset();
-          enter(Phase::kMassWindow);
-        }
-      } else if (phase_time_s_ > grip.grasp_timeout_s) {
-        raise(fault::kGraspFailed);
-      }
+      grasp_step(in.gripper, dt);
       break;
-    case Phase::kMassWindow: {
-      const auto& mp = params_.mass;
-      lift_recorder_.add(cw.f_base, cw.specific_force_base, dt);
-      if (phase_time_s_ >= mp.delay_s) {
-        if (mass_estimator_.add(cw.f_base, cw.specific_force_base) && mass_.samples == 0)
-          mass_window_start_s_ = time_s_;
-      }
-      mass_ = mass_estimator_.estimate();
-      if (phase_time_s_ >= mp.delay_s + mp.window_s) {
-        if (!mass_.valid || !(mass_.mass_kg > 0.0)) {
-          raise(fault::kMassInvalid);
-          break;
-        }
-        mass_locked_ = true;
-        // Its error: the force drift since the tare along gravity, and the window's white noise.
-        const SensorNoiseParams& sn = params_.sensor;
-        const double window_s = time_s_ - mass_window_start_s_;
-        const double force_var =
-            drift_since_tare_var(sn.force_drift_N_per_sqrt_s, mass_window_start_s_ - tare_end_s_,
-                                 window_s, tare_length_s_) +
-            sn.force_noise_std_N * sn.force_noise_std_N * params_.safety.nominal_period_s /
-                std::max(window_s, params_.safety.nominal_period_s);
-        mass_std_kg_ = std::sqrt(force_var) / params_.conditioning.gravity_base_m_per_s2.norm();
-        com_accumulator_.reset();
-        com_filtered_primed_ = false;
-        com_window_start_s_ = -1.0;
-        if (sp.detection) {
-          check_lift(force_residual);
-          if (phase_ == Phase::kFault) break;
-        }
-        enter(Phase::kComWindow);
-      }
+    case Phase::kMassWindow:
+      mass_window_step(cw, force_residual, dt);
       break;
-    }
-    case Phase::kComWindow: {
-      const auto& cp = params_.com;
-      const double ramp = params_.mass.compensation_ramp_s;
-      const double open = ramp + cp.delay_s;
-      if (phase_time_s_ >= open && cw.f_base.norm() >= cp.min_force_N) {
-        if (com_window_start_s_ < 0.0) com_window_start_s_ = time_s_;
-        com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base, force_residual);
-        Vec3 f = cw.f_base;
-        Vec3 tau = cw.tau_tcp_base;
-        if (cp.remove_force_drift) com_accumulator_.unbias(f, tau, cw.lever_base);
-        com_sample_ = single_sample_com(f, tau);
-        if (!com_filtered_primed_) {
-          com_filtered_ = com_sample_;
-          com_filtered_primed_ = true;
-        }
-        com_filtered_ += (dt / (cp.filter_time_constant_s + dt)) * (com_sample_ - com_filtered_);
-        com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift),
-                         com_noise_model(), cp.max_std_m);
-      }
-      if (phase_time_s_ >= open + cp.window_s) {
-        lock_com();
-        enter(Phase::kToMeasurement);
-      }
+    case Phase::kComWindow:
+      com_window_step(cw, force_residual, dt);
       break;
-    }
     case Phase::kToMeasurement:
       if (reached_reference()) enter(Phase::kPrePlace);
       break;
     case Phase::kPrePlace:
     case Phase::kPlace:
-      if (support_contact(force_residual, dt)) {
-        warnings_ |= warning::kReleasedOnContact;
-        begin_release();
-      } else if (reached_reference()) {
-        if (phase_ == Phase::kPrePlace) {
-          if (!levelled()) break;
-          enter(Phase::kPlace);
-        } else {
-          begin_release();
-        }
-      }
+      place_step(force_residual, dt);
       break;
     case Phase::kRelease:
-      if (!in.gripper.moving && !in.gripper.object_detected) {
-        fingers_settled_s_ += dt;
-        if (fingers_settled_s_ >= grip.release_settle_s) {
-          R_target_base_ = R_start_base_;  // no longer levelling a payload
-          levelling_ = false;
-          enter(Phase::kRetreatLift);
-        }
-      } else if (phase_time_s_ > grip.release_timeout_s) {
-        raise(fault::kReleaseFailed);
-      }
+      release_step(in.gripper, dt);
       break;
     case Phase::kRetreatLift:
       // Clear of the placed object the task is done; the retreat waypoint is the way back to
@@ -531,37 +500,38 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       }
       break;
     case Phase::kRetreat:
-      if (reached_reference()) {
-        if (layer_ + 1 < params_.placement.layers) {
-          ++layer_;
-          com_locked_ = false;
-          mass_ = MassEstimate{};
-          mass_std_kg_ = 0.0;
-          com_ = ComSolution{};
-          reset_slip();
-          enter(Phase::kApproach);
-        } else {
-          enter(Phase::kDone);
-        }
-      }
+      retreat_step();
       break;
     case Phase::kDone:
     case Phase::kFault:
       break;
   }
+  check_segment(cw, dt);
+}
 
-  // While carrying, a vanished payload force means the object is gone.
-  if (phase_traits(phase_).loss_check && mass_.mass_kg > kMinPayloadForLossCheck_kg) {
-    if (payload_force_vanished(cw.f_base)) {
-      payload_lost_s_ += dt;
-      if (payload_lost_s_ >= kPayloadLostDebounce_s) raise(fault::kPayloadLost);
-    } else {
-      payload_lost_s_ = 0.0;
-    }
-  }
-  if (phase_ != Phase::kDone && phase_ != Phase::kFault && phase_time_s_ > task.segment_timeout_s) {
-    raise(fault::kSegmentTimeout);
-  }
+// The first step after construction or reset(): its pose is the start, every estimate empty.
+void WrenchAwareController::start(const ControllerInput& in) {
+  R_target_base_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
+  R_start_base_ = R_target_base_;
+  slip_.reset();
+  admittance_.reset(p_tcp_);
+  ideal_.reset(p_tcp_);
+  conditioner_.reset();
+  mass_estimator_.reset();
+  com_accumulator_.reset();
+  mass_ = MassEstimate{};
+  mass_std_kg_ = 0.0;
+  com_ = ComSolution{};
+  mass_locked_ = com_locked_ = gripper_close_ = tare_running_ = false;
+  compensation_gain_ = 0.0;
+  layer_ = 0;
+  time_s_ = 0.0;
+  p_ref_ = p_tcp_;
+  com_used_.setZero();
+  pre_place_cmd_ = params_.task.waypoints.pre_place_m;
+  place_cmd_ = params_.task.waypoints.place_m;
+  enter(Phase::kStartupTare);
+  initialized_ = true;
 }
 
 StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_measured,
@@ -580,34 +550,12 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
 
   p_tcp_ = in.tcp_pose_base.head<3>();
   R_actual_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
-  if (!initialized_) {
-    R_target_base_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
-    R_start_base_ = R_target_base_;
-    reset_slip();
-    admittance_.reset(p_tcp_);
-    ideal_.reset(p_tcp_);
-    conditioner_.reset();
-    mass_estimator_.reset();
-    com_accumulator_.reset();
-    mass_ = MassEstimate{};
-    mass_std_kg_ = 0.0;
-    com_ = ComSolution{};
-    mass_locked_ = com_locked_ = gripper_close_ = tare_running_ = false;
-    compensation_gain_ = 0.0;
-    layer_ = 0;
-    time_s_ = 0.0;
-    p_ref_ = p_tcp_;
-    com_used_.setZero();
-    pre_place_cmd_ = params_.task.waypoints.pre_place_m;
-    place_cmd_ = params_.task.waypoints.place_m;
-    enter(Phase::kStartupTare);
-    initialized_ = true;
-  }
+  if (!initialized_) start(in);
   // Every timer runs on whole periods of the fixed period, never on the measured dt.
   missed_periods_ += periods - 1;
   const double dt = periods * params_.safety.nominal_period_s;
   time_s_ += dt;
-  phase_time_s_ += dt;
+  segment_.time_s += dt;
 
   const ToolFrames frames = tool_frames(in.tcp_pose_base, params_.tool);
   const ConditionedWrench& cw = conditioner_.update(
@@ -632,19 +580,19 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
 
   const TaskParams& task = params_.task;
   if (admittance_.velocity().norm() < task.settle_speed_m_per_s) {
-    settle_timer_s_ += dt;
+    segment_.settle_timer_s += dt;
   } else {
-    settle_timer_s_ = 0.0;
+    segment_.settle_timer_s = 0.0;
   }
   // Sensor noise keeps the virtual speed up while the net motion stays small: settled also when
   // a window of settle_time_s moved the virtual state less than settle_speed times its length.
-  settle_window_s_ += dt;
-  if (settle_window_s_ >= task.settle_time_s) {
-    const double moved_m = (admittance_.position() - settle_anchor_).norm();
-    settled_by_window_ =
-        settled_by_window_ || moved_m < task.settle_speed_m_per_s * settle_window_s_;
-    settle_anchor_ = admittance_.position();
-    settle_window_s_ = 0.0;
+  segment_.settle_window_s += dt;
+  if (segment_.settle_window_s >= task.settle_time_s) {
+    const double moved_m = (admittance_.position() - segment_.settle_anchor).norm();
+    segment_.settled_by_window = segment_.settled_by_window ||
+                                 moved_m < task.settle_speed_m_per_s * segment_.settle_window_s;
+    segment_.settle_anchor = admittance_.position();
+    segment_.settle_window_s = 0.0;
   }
 
   const bool stopped = phase_ == Phase::kFault || phase_ == Phase::kDone;
@@ -677,38 +625,33 @@ void WrenchAwareController::fill_output(ControllerOutput& out) const {
   d.time_s = time_s_;
   d.periods_this_step = periods_this_step_;
   d.missed_periods = missed_periods_;
-  d.p_ref_base = p_ref_;
-  d.p_virtual_base = admittance_.position();
-  d.v_virtual_base = admittance_.velocity();
-  d.p_ideal_base = ideal_.position();
-  d.f_base = cw.f_base;
-  d.tau_tcp_base = cw.tau_tcp_base;
-  d.specific_force_base = cw.specific_force_base;
-  d.f_exc_base = f_exc_;
-  d.f_adm_base = f_adm_;
-  d.mass_kg = mass_.mass_kg;
-  d.mass_spread_kg = mass_.spread_kg;
-  d.mass_std_kg = mass_std_kg_;
-  d.mass_samples = mass_.samples;
-  d.mass_locked = mass_locked_;
-  d.com_batch_m = com_.r_m;
-  d.com_filtered_m = com_filtered_;
-  d.com_sample_m = com_sample_;
-  d.com_std_m = com_.samples > 0 ? axis_std(com_covariance(), com_) : Vec3::Zero();
-  d.com_singular_values = com_.singular_values;
-  d.com_condition_number = com_.condition_number;
-  d.com_rank = com_.rank;
-  d.com_unobservable_direction = com_.unobservable_direction;
-  d.com_samples = com_.samples;
-  d.com_locked = com_locked_;
-  d.com_used_m = com_used_;
-  d.place_cmd_base = place_cmd_;
-  d.slip_residual_N = slip_residual_N_;
-  d.slip_residual_max_N = slip_residual_max_N_;
-  d.slip_r_z_m = tilt_fit_.valid ? tilt_fit_.r_z_m : ControllerDiagnostics::NaN;
-  d.slip_r_z_std_m = slip_r_z_std_m_;
-  d.slip_tilt_deg = slip_tilt_deg_;
-  d.slip_detected_s = slip_detected_s_;
+  d.admittance.p_ref_base = p_ref_;
+  d.admittance.p_virtual_base = admittance_.position();
+  d.admittance.v_virtual_base = admittance_.velocity();
+  d.admittance.p_ideal_base = ideal_.position();
+  d.wrench.f_base = cw.f_base;
+  d.wrench.tau_tcp_base = cw.tau_tcp_base;
+  d.wrench.specific_force_base = cw.specific_force_base;
+  d.wrench.f_exc_base = f_exc_;
+  d.wrench.f_adm_base = f_adm_;
+  d.mass.mass_kg = mass_.mass_kg;
+  d.mass.spread_kg = mass_.spread_kg;
+  d.mass.std_kg = mass_std_kg_;
+  d.mass.samples = mass_.samples;
+  d.mass.locked = mass_locked_;
+  d.com.batch_m = com_.r_m;
+  d.com.filtered_m = com_filtered_;
+  d.com.sample_m = com_sample_;
+  d.com.std_m = com_.samples > 0 ? axis_std(com_covariance(), com_) : Vec3::Zero();
+  d.com.singular_values = com_.singular_values;
+  d.com.condition_number = com_.condition_number;
+  d.com.rank = com_.rank;
+  d.com.unobservable_direction = com_.unobservable_direction;
+  d.com.samples = com_.samples;
+  d.com.locked = com_locked_;
+  d.com.used_m = com_used_;
+  d.placement.place_cmd_base = place_cmd_;
+  slip_.fill(d.slip);
 }
 
 }  // namespace wabench::controller

@@ -7,11 +7,11 @@
 /// step() never allocates and never throws.
 
 #include <cstdint>
-#include <limits>
 #include <string>
 
 #include "controller/admittance.hpp"
 #include "controller/com_estimator.hpp"
+#include "controller/diagnostics.hpp"
 #include "controller/mass_estimator.hpp"
 #include "controller/math.hpp"
 #include "controller/params.hpp"
@@ -78,59 +78,11 @@ struct GripperCommand {
   double speed_m_per_s = 0.0;  ///< finger speed
 };
 
-/// What the controller knows, for traces and metrics (never fed back into anything).
-struct ControllerDiagnostics {
-  static constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
-  Phase phase = Phase::kStartupTare;
-  int layer = 0;  ///< n of eq. 18
-  std::uint32_t faults = 0;
-  std::uint32_t warnings = 0;
-  double time_s = 0.0;             ///< controller time: periods stepped x period [s]
-  int periods_this_step = 0;       ///< control periods the last step advanced (1: none missed)
-  long missed_periods = 0;         ///< periods missed since reset() (sum of periods_this_step - 1)
-  Vec3 p_ref_base = Vec3::Zero();  ///< current reference [m]
-  Vec3 p_virtual_base = Vec3::Zero();       ///< admittance state p_a [m]
-  Vec3 v_virtual_base = Vec3::Zero();       ///< admittance state v_a [m/s]
-  Vec3 p_ideal_base = Vec3::Zero();         ///< disturbance-free admittance (F = 0) [m]
-  Vec3 f_base = Vec3::Zero();               ///< conditioned force on the robot [N]
-  Vec3 tau_tcp_base = Vec3::Zero();         ///< conditioned torque about the TCP [N m]
-  Vec3 specific_force_base = Vec3::Zero();  ///< filtered a - g [m/s^2]
-  Vec3 f_exc_base = Vec3::Zero();           ///< F_exc of eq. 9 [N]
-  Vec3 f_adm_base = Vec3::Zero();           ///< admittance input F + F_exc [N]
-  double mass_kg = 0.0;                     ///< current mass estimate (running, then locked)
-  double mass_spread_kg = 0.0;
-  double mass_std_kg = 0.0;  ///< uncertainty of the mass estimate (drift since the tare, noise)
-  int mass_samples = 0;
-  bool mass_locked = false;
-  Vec3 com_batch_m = Vec3::Zero();     ///< running least-squares CoM offset (eq. 15) [m]
-  Vec3 com_filtered_m = Vec3::Zero();  ///< filtered single-sample estimate [m]
-  Vec3 com_sample_m = Vec3::Zero();    ///< single-sample estimate [m]
-  /// Uncertainty of com_batch_m per base axis (controller.com.uncertainty) [m]; NaN on an axis
-  /// an unobservable direction reaches.
-  Vec3 com_std_m = Vec3::Zero();
-  Vec3 com_singular_values = Vec3::Zero();
-  double com_condition_number = 0.0;
-  int com_rank = 0;
-  Vec3 com_unobservable_direction = Vec3::Zero();
-  int com_samples = 0;
-  bool com_locked = false;
-  Vec3 com_used_m = Vec3::Zero();      ///< estimate handed to eq. 17 [m]
-  Vec3 place_cmd_base = Vec3::Zero();  ///< corrected place point of this layer [m]
-  /// |low-passed f + m_hat s - its drift| where gross slip is checked, else NaN [N]; at the mass
-  /// lock the largest over the lift.
-  double slip_residual_N = NaN;
-  double slip_residual_max_N = 0.0;  ///< largest slip_residual_N so far this layer [N]
-  double slip_r_z_m = NaN;           ///< r_z of the creep window, from its first sample on [m]
-  double slip_r_z_std_m = NaN;   ///< its std (the fit's white noise and slip.r_z_model_std_m) [m]
-  double slip_tilt_deg = NaN;    ///< estimated turn of the payload in the grasp [deg]
-  double slip_detected_s = NaN;  ///< controller time slip was detected this layer [s]
-};
-
 struct ControllerOutput {
   Vec6 twist_base = Vec6::Zero();  ///< speedl xd: v [m/s], w [rad/s], base frame
   double accel_m_per_s2 = 0.0;     ///< speedl a
   GripperCommand gripper;
-  ControllerDiagnostics diag;
+  ControllerDiagnostics diag;  ///< controller/diagnostics.hpp
 };
 
 enum class StepStatus { kOk, kDone, kFault };
@@ -161,6 +113,7 @@ class WrenchAwareController {
   Phase phase() const { return phase_; }
 
  private:
+  void start(const ControllerInput& in);
   void enter(Phase phase);
   bool reached_reference();
   bool support_contact(const Vec3& excess_force_base, double dt);
@@ -170,15 +123,25 @@ class WrenchAwareController {
   void track_free_drift(const Vec3& residual_base, double dt);
   /// Removes a force bias [N, base] from the conditioned force from now on.
   void remove_force_bias(const Vec3& bias_base);
-  void reset_slip();
-  void check_lift(const Vec3& force_residual);
-  void check_creep();
-  bool levelled() const;
   double payload_weight_N() const;  // m_hat |g|
   /// The payload force below task.payload_lost_fraction of m_hat |g|: the payload is gone.
   bool payload_force_vanished(const Vec3& f_base) const;
-  double gross_residual_limit_N() const;
+  /// What the slip monitor sees of this step.
+  SlipMonitor::Sample slip_sample(const ConditionedWrench& cw, const Vec3& force_residual,
+                                  double dt) const;
+  /// Raises or reports what the slip monitor saw, and levels the payload when it says so;
+  /// true when it stopped the task (fault).
+  bool apply(const SlipMonitor::Event& e);
   void advance_task(const ControllerInput& in, double dt);
+  // The phases' steps (advance_task dispatches on the phase).
+  void tare_step(double tcp_speed, double dt);
+  void grasp_step(const GripperState& gripper, double dt);
+  void mass_window_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
+  void com_window_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
+  void place_step(const Vec3& force_residual, double dt);
+  void release_step(const GripperState& gripper, double dt);
+  void retreat_step();
+  void check_segment(const ConditionedWrench& cw, double dt);
   void fill_output(ControllerOutput& out) const;
 
   ControllerParams params_;
@@ -193,15 +156,19 @@ class WrenchAwareController {
   int periods_this_step_ = 0;
   long missed_periods_ = 0;
   double time_s_ = 0.0;
-  double phase_time_s_ = 0.0;
-  double settle_timer_s_ = 0.0;
-  double settle_window_s_ = 0.0;       // net-motion window of the settle test
-  Vec3 settle_anchor_ = Vec3::Zero();  // virtual position at the window's start
-  bool settled_by_window_ = false;
-  double tare_still_s_ = 0.0;       // still for the tare window
-  double fingers_settled_s_ = 0.0;  // fingers stopped after closing or opening
-  double payload_lost_s_ = 0.0;     // payload force below task.payload_lost_fraction
-  double contact_timer_s_ = 0.0;    // support force above task.contact_force_N
+  // The current segment's timers, all reset when a phase begins (enter()).
+  struct Segment {
+    double time_s = 0.0;                // since the phase began
+    double settle_timer_s = 0.0;        // virtual speed below task.settle_speed_m_per_s
+    double settle_window_s = 0.0;       // net-motion window of the settle test
+    Vec3 settle_anchor = Vec3::Zero();  // virtual position at the window's start
+    bool settled_by_window = false;
+    double tare_still_s = 0.0;       // still for the tare window
+    double fingers_settled_s = 0.0;  // fingers stopped after closing or opening
+    double payload_lost_s = 0.0;     // payload force below task.payload_lost_fraction
+    double contact_timer_s = 0.0;    // support force above task.contact_force_N
+  };
+  Segment segment_;
   int layer_ = 0;
   std::uint32_t faults_ = 0;
   std::uint32_t warnings_ = 0;
@@ -239,22 +206,11 @@ class WrenchAwareController {
   Vec3 pre_place_cmd_ = Vec3::Zero();
   Vec3 place_cmd_ = Vec3::Zero();
 
-  // Slip (params_.slip).
-  LiftRecorder lift_recorder_;
-  NewtonResidual newton_residual_;
-  TiltRegression tilt_regression_;
+  // The measured orientation, and the one at the first step (held between payloads).
   Mat3 R_actual_ = Mat3::Identity();
-  Mat3 R_start_base_ = Mat3::Identity();  // orientation at the first step, held between payloads
-  bool levelling_ = false;                // R_target_base_ turned to level the payload
-  double creep_window_s_ = 0.0;           // time in the creep window so far
-  double gross_slip_s_ = 0.0;             // residual above the gross-slip limit, payload held
-  bool creep_checked_ = false;
-  double slip_residual_N_ = ControllerDiagnostics::NaN;
-  double slip_residual_max_N_ = 0.0;
-  TiltRegression::Result tilt_fit_;
-  double slip_r_z_std_m_ = ControllerDiagnostics::NaN;
-  double slip_tilt_deg_ = ControllerDiagnostics::NaN;
-  double slip_detected_s_ = ControllerDiagnostics::NaN;
+  Mat3 R_start_base_ = Mat3::Identity();
+
+  SlipMonitor slip_;  // after filter_correlation_, which it is built from
 };
 
 }  // namespace wabench::controller

@@ -21,64 +21,22 @@ bool holding(Phase p) {
 }  // namespace
 
 const std::vector<std::string>& metric_names() {
-  static const std::vector<std::string> names = {"mass_error_kg",
-                                                 "com_error_x_m",
-                                                 "com_error_y_m",
-                                                 "com_error_norm_m",
-                                                 "com_x_rmse_m",
-                                                 "tcp_x_rmse_m",
-                                                 "correction_command_error_m",
-                                                 "release_error_m",
-                                                 "execution_error_m",
-                                                 "release_com_to_line_m",
-                                                 "placed_com_to_line_m",
-                                                 "balanced",
-                                                 "released_on_contact",
-                                                 "transport_sag_m",
-                                                 "slip_rotation_deg",
-                                                 "slip_translation_m",
-                                                 "com_condition_number",
-                                                 "com_std_x_m",
-                                                 "com_std_y_m",
-                                                 "com_rank",
-                                                 "com_z_score_x",
-                                                 "com_z_score_y",
-                                                 "slip_detected",
-                                                 "slip_detected_s",
-                                                 "slip_tilt_estimate_deg",
-                                                 "slip_residual_max_N",
-                                                 "duration_s"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    TrialMetricsRow row;
+    auto add = [&n](const char* name, double&) { n.emplace_back(name); };
+    visit(add, row);
+    return n;
+  }();
   return names;
 }
 
 std::vector<double> metric_values(const TrialMetricsRow& r) {
-  return {r.mass_error_kg,
-          r.com_error_x_m,
-          r.com_error_y_m,
-          r.com_error_norm_m,
-          r.com_x_rmse_m,
-          r.tcp_x_rmse_m,
-          r.correction_command_error_m,
-          r.release_error_m,
-          r.execution_error_m,
-          r.release_com_to_line_m,
-          r.placed_com_to_line_m,
-          r.balanced,
-          r.released_on_contact,
-          r.transport_sag_m,
-          r.slip_rotation_deg,
-          r.slip_translation_m,
-          r.com_condition_number,
-          r.com_std_x_m,
-          r.com_std_y_m,
-          r.com_rank,
-          r.com_z_score_x,
-          r.com_z_score_y,
-          r.slip_detected,
-          r.slip_detected_s,
-          r.slip_tilt_estimate_deg,
-          r.slip_residual_max_N,
-          r.duration_s};
+  std::vector<double> values;
+  values.reserve(metric_names().size());
+  auto add = [&values](const char*, double& value) { values.push_back(value); };
+  visit(add, const_cast<TrialMetricsRow&>(r));  // only reads
+  return values;
 }
 
 std::vector<std::string> layer_metric_names(int layers) {
@@ -126,15 +84,15 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
   if (phase == Phase::kComWindow && last_phase_ != Phase::kComWindow && first_layer) {
     in_interval_ = true;
   }
-  if (in_interval_ && d.com_samples > 0) {
-    const double e = d.com_batch_m.x() - truth.com_from_tcp_base_m.x();
-    const double t = p_tcp.x() - d.p_ideal_base.x();
+  if (in_interval_ && d.com.samples > 0) {
+    const double e = d.com.batch_m.x() - truth.com_from_tcp_base_m.x();
+    const double t = p_tcp.x() - d.admittance.p_ideal_base.x();
     com_se_sum_ += e * e;
     tcp_se_sum_ += t * t;
     ++interval_samples_;
   }
   if (transporting(phase) && truth.payload_held) {
-    sag_m_ = std::max(sag_m_, d.p_ideal_base.z() - p_tcp.z());
+    sag_m_ = std::max(sag_m_, d.admittance.p_ideal_base.z() - p_tcp.z());
   }
   if (holding(phase) && truth.payload_held) {
     slip_rotation_deg_ = std::max(slip_rotation_deg_, truth.slip_rotation_deg);
@@ -143,15 +101,15 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
   if (first_layer) {
     const bool slipping = (d.warnings & controller::warning::kPayloadSlipping) ||
                           (d.faults & controller::fault::kPayloadSlipping);
-    if (slipping && !slip_detected_) slip_detected_s_ = d.slip_detected_s;
+    if (slipping && !slip_detected_) slip_detected_s_ = d.slip.detected_s;
     slip_detected_ = slip_detected_ || slipping;
-    if (std::isfinite(d.slip_tilt_deg)) slip_tilt_estimate_deg_ = d.slip_tilt_deg;
-    slip_residual_max_N_ = std::max(slip_residual_max_N_, d.slip_residual_max_N);
+    if (std::isfinite(d.slip.tilt_deg)) slip_tilt_estimate_deg_ = d.slip.tilt_deg;
+    slip_residual_max_N_ = std::max(slip_residual_max_N_, d.slip.residual_max_N);
   }
   if (phase == Phase::kRelease && last_phase_ != Phase::kRelease) {
     // The moment of release: the fingers are commanded open in this step.
     layer.actual_com_x_m = truth.com_from_tcp_base_m.x();
-    layer.estimated_com_x_m = d.com_used_m.x();
+    layer.estimated_com_x_m = d.com.used_m.x();
     layer.implemented_com_x_m = params_.task.waypoints.place_m.x() - p_tcp.x();
     layer.release_com_to_line_m = std::abs(truth.payload_com_base_m.x() - line_x_m_);
     layer.released = true;
@@ -160,12 +118,12 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
       released0_ = true;
       true_mass_kg_ = truth.payload_mass_kg;
       true_r_ = truth.com_from_tcp_base_m;
-      mass_hat_kg_ = d.mass_kg;
-      r_hat_ = d.com_used_m;
-      condition_ = d.com_condition_number;
-      com_std_ = d.com_std_m;
-      com_rank_ = d.com_rank;
-      place_cmd_ = d.place_cmd_base;
+      mass_hat_kg_ = d.mass.mass_kg;
+      r_hat_ = d.com.used_m;
+      condition_ = d.com.condition_number;
+      com_std_ = d.com.std_m;
+      com_rank_ = d.com.rank;
+      place_cmd_ = d.placement.place_cmd_base;
       release_tcp_ = p_tcp;
     }
   }
