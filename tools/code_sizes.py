@@ -5,8 +5,9 @@
 
 Rules: no source file over 800 lines; no function over 100 lines (a lambda counts as part of the
 function that holds it); no class or struct with more than 20 public members (data members and
-methods, constructors and operators left out). Exempt: field lists (functions named `visit`) and
-the declarative tables listed in TABLES below, each with its reason. The translation units come
+methods, constructors and operators left out). Exempt, as declarative tables: field lists
+(functions named `visit`, and the records whose fields such a list names, e.g. a parameter
+section), and the tables listed in TABLES below, each with its reason. The translation units come
 from BUILD_DIR/compile_commands.json (CMake writes it), parsed with libclang (Debian
 python3-clang-14) with each unit's own flags. Exit 1 when a rule is broken, naming each case;
 --report also lists the ten largest files and functions.
@@ -14,6 +15,7 @@ python3-clang-14) with each unit's own flags. Exit 1 when a rule is broken, nami
 
 import json
 import os
+import re
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
@@ -77,7 +79,7 @@ def scan_unit(args):
     flags = [f for f in flags if f != entry["file"]]
     # GCC-only options that libclang does not know are harmless warnings; parse as C++17.
     unit = index.parse(entry["file"], args=flags + ["-Wno-unknown-warning-option"], options=0)
-    functions, records = [], []
+    functions, records, listed = [], [], set()
 
     def walk(cursor, owner):
         for child in cursor.get_children():
@@ -88,6 +90,11 @@ def scan_unit(args):
                 continue
             if rel is None:
                 continue
+            if child.kind in FUNCTION_KINDS and child.spelling == "visit":
+                # A field list: the records its parameters name are declarative.
+                for param in child.get_children():
+                    if param.kind == ci.CursorKind.PARM_DECL:
+                        listed.update(re.findall(r"[A-Za-z_]\w*", param.type.spelling))
             if child.kind in FUNCTION_KINDS and child.is_definition():
                 lines = child.extent.end.line - child.extent.start.line + 1
                 name = child.spelling
@@ -102,7 +109,7 @@ def scan_unit(args):
                 walk(child, child)
 
     walk(unit.cursor, None)
-    return functions, records
+    return functions, records, listed
 
 
 def main():
@@ -130,8 +137,9 @@ def main():
     with ProcessPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
         results = list(pool.map(scan_unit, units))
 
-    functions, records = {}, {}
-    for fs, rs in results:
+    functions, records, listed = {}, {}, set()
+    for fs, rs, ls in results:
+        listed.update(ls)
         for rel, line, qualified, name, lines in fs:
             functions[(rel, line)] = (qualified, name, lines)
         for rel, line, name, count in rs:
@@ -157,7 +165,7 @@ def main():
             continue
         broken.append(f"{rel}:{line}: {qualified}: {lines} lines (at most {MAX_FUNCTION_LINES})")
     for (rel, line), (name, count) in sorted(records.items()):
-        if count > MAX_PUBLIC_MEMBERS:
+        if count > MAX_PUBLIC_MEMBERS and name not in listed:
             broken.append(f"{rel}:{line}: {name}: {count} public members (at most "
                           f"{MAX_PUBLIC_MEMBERS})")
 

@@ -114,7 +114,7 @@ bool released_on_contact(const RunResult& r) {
 
 TEST(ControllerTask, ReleasesWhereASupportStopsThePayloadInThePlaceSegment) {
   wabench::harness::RigidPlantParams plant;
-  plant.support_tcp_z_m = 0.026;  // 6 mm above the place point, below the pre-place point
+  plant.support.tcp_z_m = 0.026;  // 6 mm above the place point, below the pre-place point
   const auto r = run_task(ctl::ControllerParams{}, plant);
   ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
   EXPECT_EQ(r.phases, kOneLayer);
@@ -127,7 +127,7 @@ TEST(ControllerTask, ReleasesWhereASupportStopsThePayloadInThePlaceSegment) {
 
 TEST(ControllerTask, ReleasesWhereASupportStopsThePayloadOnTheWayToPrePlace) {
   wabench::harness::RigidPlantParams plant;
-  plant.support_tcp_z_m = 0.040;  // above the pre-place point: the place segment never starts
+  plant.support.tcp_z_m = 0.040;  // above the pre-place point: the place segment never starts
   const auto r = run_task(ctl::ControllerParams{}, plant);
   ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
   const auto pre_place = std::find(r.phases.begin(), r.phases.end(), Phase::kPrePlace);
@@ -140,7 +140,7 @@ TEST(ControllerTask, ReleasesWhereASupportStopsThePayloadOnTheWayToPrePlace) {
 
 TEST(ControllerTask, WithoutReleaseOnContactThePlaceSegmentEndsOnlyBySettling) {
   wabench::harness::RigidPlantParams plant;
-  plant.support_tcp_z_m = 0.026;
+  plant.support.tcp_z_m = 0.026;
   const auto on_contact = run_task(ctl::ControllerParams{}, plant);
   ctl::ControllerParams params;
   params.task.release_on_contact = false;

@@ -36,10 +36,10 @@ const controller::ControllerInput& RigidPlant::sense() {
     f_base += f_payload;
     tau_sensor_base += lever.cross(f_payload);
     const bool over_support =
-        (p_.head<2>() - params_.support_xy_m).cwiseAbs().maxCoeff() < params_.support_half_size_m;
-    if (over_support && p_.z() < params_.support_tcp_z_m) {
+        (p_.head<2>() - params_.support.xy_m).cwiseAbs().maxCoeff() < params_.support.half_size_m;
+    if (over_support && p_.z() < params_.support.tcp_z_m) {
       const Vec3 f_support(0.0, 0.0,
-                           params_.support_stiffness_N_per_m * (params_.support_tcp_z_m - p_.z()));
+                           params_.support.stiffness_N_per_m * (params_.support.tcp_z_m - p_.z()));
       f_base += f_support;
       tau_sensor_base += lever.cross(f_support);
     }

@@ -36,11 +36,13 @@ struct RigidPlantParams {
   double accel_noise_std_m_per_s2 = 0.0;
   Vec3 gravity_base_m_per_s2{0.0, 0.0, -9.81};
   /// A support under the held payload: a spring pushing it up at its CoM while the TCP is below
-  /// support_tcp_z_m within support_half_size_m of support_xy_m. None by default.
-  double support_tcp_z_m = -HUGE_VAL;
-  Eigen::Vector2d support_xy_m{-0.215, 0.300};
-  double support_half_size_m = 0.05;
-  double support_stiffness_N_per_m = 2e4;
+  /// support.tcp_z_m within support.half_size_m of support.xy_m. None by default.
+  struct Support {
+    double tcp_z_m = -HUGE_VAL;
+    Eigen::Vector2d xy_m{-0.215, 0.300};
+    double half_size_m = 0.05;
+    double stiffness_N_per_m = 2e4;
+  } support;
   /// The payload falls out of the grasp this long after the fingers closed on it [s]; never by
   /// default.
   double drop_after_grasp_s = HUGE_VAL;
