@@ -179,9 +179,7 @@ ControlCycle::RawStatus ControlCycle::read_package() {
   in_.tcp_speed_base = vec6(f.tcp_speed.get(values_));
   in_.ft_raw_wrench = vec6(f.ft_raw_wrench.get(values_));
   in_.tool_accelerometer_m_per_s2 = vec3(f.tool_accelerometer.get(values_));
-  status_.robot_mode = f.robot_mode.get(values_);
-  status_.safety_mode = f.safety_mode.get(values_);
-  status_.speed_scaling = f.speed_scaling.get(values_);
+  f.status.read(values_, status_);
   status_.echoed_counter = f.echoed_counter.get(values_);
   RawStatus raw;
   raw.runtime_state = f.runtime_state.get(values_);

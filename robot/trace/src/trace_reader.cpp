@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 namespace wabench::trace {
 namespace {
@@ -114,13 +115,26 @@ std::optional<TraceTruth> TraceReader::truth(std::size_t i) const {
 }
 
 std::optional<RobotStatus> TraceReader::robot(std::size_t i) const {
-  if (table_.rows.at(i).at(col("robot_mode")).empty()) return std::nullopt;
+  // The hardware columns are written together: a row has a robot status when the first holds
+  // a value. Each field as its type: a number, a whole number, or 0/1.
+  bool present = true;
+  bool first = true;
   RobotStatus r;
-  r.speed_scaling = num(i, col("speed_scaling"));
-  r.robot_mode = static_cast<int>(integer(i, col("robot_mode")));
-  r.safety_mode = static_cast<int>(integer(i, col("safety_mode")));
-  r.echoed_counter = static_cast<int>(integer(i, col("echoed_counter")));
-  r.program_running = integer(i, col("program_running")) != 0;
+  const auto read = [&](const char* name, auto member, StatusSource, const char*) {
+    using T = std::remove_reference_t<decltype(r.*member)>;
+    const std::size_t c = col(name);
+    if (first) present = !table_.rows.at(i).at(c).empty();
+    first = false;
+    if (!present) return;
+    if constexpr (std::is_same_v<T, bool>)
+      r.*member = integer(i, c) != 0;
+    else if constexpr (std::is_integral_v<T>)
+      r.*member = static_cast<T>(integer(i, c));
+    else
+      r.*member = num(i, c);
+  };
+  visit(read, controller::Fields<RobotStatus>{});
+  if (!present) return std::nullopt;
   return r;
 }
 

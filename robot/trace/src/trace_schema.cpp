@@ -281,18 +281,12 @@ Columns build() {
 
   // Hardware robot status (empty in simulation).
   const auto hw = [](const Sample& s) { return s.robot != nullptr; };
-  optional_number(c, "speed_scaling", "hardware: speed_scaling", hw,
-                  [](const Sample& s) { return s.robot->speed_scaling; });
-  optional_number(c, "robot_mode", "hardware: robot_mode", hw,
-                  [](const Sample& s) { return s.robot->robot_mode; });
-  optional_number(c, "safety_mode", "hardware: safety_mode", hw,
-                  [](const Sample& s) { return s.robot->safety_mode; });
-  optional_number(c, "echoed_counter", "hardware: sequence counter echoed by the robot program", hw,
-                  [](const Sample& s) { return s.robot->echoed_counter; });
-  optional_number(c, "program_running",
-                  "hardware: the robot program executes commands (0/1); before, the runner resets "
-                  "the controller each cycle",
-                  hw, [](const Sample& s) { return s.robot->program_running ? 1.0 : 0.0; });
+  const auto status_column = [&](const char* name, auto member, StatusSource,
+                                 const char* description) {
+    optional_number(c, name, description, hw,
+                    [member](const Sample& s) { return static_cast<double>(s.robot->*member); });
+  };
+  visit(status_column, controller::Fields<RobotStatus>{});
   return c;
 }
 

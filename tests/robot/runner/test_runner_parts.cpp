@@ -1,6 +1,7 @@
 // The runner's parts that test alone: safety supervisor, parameters, the robot program.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -342,8 +343,12 @@ TEST(RegisterMap, ARecipeOfTheTablesTypesBindsAndAMistypedOneIsASetupError) {
   for (const std::string& name : rn::output_recipe_names())
     fields.push_back({name, wabench::rtde::find_output_spec(name)->type});
   const rn::OutputFields bound = rn::bind_outputs(wabench::rtde::Recipe(1, fields));
-  EXPECT_EQ(bound.safety_mode.index(), 8u);
-  fields[9].type = wabench::rtde::FieldType::kInt32;  // runtime_state as INT32
+  const auto names = rn::output_recipe_names();
+  const auto position = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  EXPECT_EQ(bound.runtime_state.index(), position("runtime_state"));
+  fields[position("runtime_state")].type = wabench::rtde::FieldType::kInt32;  // as INT32
   EXPECT_THROW(rn::bind_outputs(wabench::rtde::Recipe(1, fields)), wabench::rtde::BindError);
 }
 

@@ -6,11 +6,14 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "robot/rtde/field_binding.hpp"
 #include "robot/rtde/recipe.hpp"
+#include "robot/trace/trace_schema.hpp"
 
 namespace wabench::runner {
 
@@ -43,6 +46,35 @@ inline constexpr int kProgramStateRegister = 25;   ///< output_int: ProgramState
 inline constexpr int kGripperStatusRegister = 26;  ///< output_int: bit 0 moving, bit 1 object
 inline constexpr int kGripperWidthRegister = 24;   ///< output_double: finger opening [m]
 
+/// The robot-status fields the robot streams under their own RTDE names (trace::RobotStatus's
+/// field list, StatusSource::kRtdeOutput), each bound by its name with its type in the RTDE
+/// field table. Construction lists them (allocates); read() copies their values into a
+/// RobotStatus and does not allocate.
+class StatusFields {
+ public:
+  StatusFields();
+  /// v(name, field) for each, in the list's order, with its BoundField<T>.
+  template <typename V>
+  void visit(V& v) {
+    for (Entry& e : entries_) std::visit([&](auto& field) { v(e.name, field); }, e.field);
+  }
+  /// The bound fields' values of one output package into status.
+  void read(const std::vector<rtde::Value>& values, trace::RobotStatus& status) const {
+    for (const Entry& e : entries_) e.store(e.field, values, status);
+  }
+
+ private:
+  using Field = std::variant<rtde::BoundField<double>, rtde::BoundField<std::int32_t>,
+                             rtde::BoundField<std::uint32_t>>;
+  struct Entry {
+    std::string name;
+    Field field;
+    std::function<void(const Field&, const std::vector<rtde::Value>&, trace::RobotStatus&)> store;
+  };
+  struct Lister;
+  std::vector<Entry> entries_;
+};
+
 /// The runner's output recipe, bound by name and type at setup: what the controller needs, the
 /// robot's status, the echo and the gripper's state.
 struct OutputFields {
@@ -55,10 +87,8 @@ struct OutputFields {
   F<std::array<double, 6>> tcp_speed;
   F<std::array<double, 6>> ft_raw_wrench;
   F<std::array<double, 3>> tool_accelerometer;
-  F<std::int32_t> robot_mode;
-  F<std::int32_t> safety_mode;
+  StatusFields status;
   F<std::uint32_t> runtime_state;
-  F<double> speed_scaling;
   F<std::int32_t> echoed_counter;
   F<std::int32_t> program_state;
   F<std::int32_t> gripper_status;
@@ -90,10 +120,8 @@ void visit_fields(V& v, OutputFields& f) {
   v("actual_TCP_speed", f.tcp_speed);
   v("ft_raw_wrench", f.ft_raw_wrench);
   v("actual_tool_accelerometer", f.tool_accelerometer);
-  v("robot_mode", f.robot_mode);
-  v("safety_mode", f.safety_mode);
+  f.status.visit(v);
   v("runtime_state", f.runtime_state);
-  v("speed_scaling", f.speed_scaling);
   v(reg("output_int_register_", kEchoRegister), f.echoed_counter);
   v(reg("output_int_register_", kProgramStateRegister), f.program_state);
   v(reg("output_int_register_", kGripperStatusRegister), f.gripper_status);

@@ -40,6 +40,28 @@ struct RobotStatus {
   bool program_running = false;
 };
 
+/// Where a RobotStatus field comes from: an RTDE output of the field's own name (the runner's
+/// output recipe holds it, bound by that name and its type in the RTDE field table, and reads it
+/// each cycle), or the runner's own reading of its registers.
+enum class StatusSource { kRtdeOutput, kRunner };
+
+/// RobotStatus's field list, in trace column order: v(column, member, source, description). The
+/// runner's recipe and reading of the kRtdeOutput fields, the trace's hardware columns and their
+/// reading back all come from it.
+template <typename V>
+void visit(V& v, controller::Fields<RobotStatus>) {
+  using R = RobotStatus;
+  using S = StatusSource;
+  v("speed_scaling", &R::speed_scaling, S::kRtdeOutput, "hardware: speed_scaling");
+  v("robot_mode", &R::robot_mode, S::kRtdeOutput, "hardware: robot_mode");
+  v("safety_mode", &R::safety_mode, S::kRtdeOutput, "hardware: safety_mode");
+  v("echoed_counter", &R::echoed_counter, S::kRunner,
+    "hardware: sequence counter echoed by the robot program");
+  v("program_running", &R::program_running, S::kRunner,
+    "hardware: the robot program executes commands (0/1); before, the runner resets the "
+    "controller each cycle");
+}
+
 /// One row's sources; truth and robot may be null.
 struct TraceSample {
   const controller::ControllerInput* input = nullptr;
