@@ -1,5 +1,6 @@
 // Tests of the UR5e model: FK against the DH table worked by hand, the URDF against the DH FK and
-// ur5e.md, the Jacobian against finite differences of FK, DLS, IK round trips, and no allocation.
+// Universal Robots' published link dynamics, the Jacobian against finite differences of FK, DLS,
+// IK round trips, and no allocation.
 //
 // Random tests are seeded: WABENCH_TEST_SEED overrides the seed, WABENCH_TEST_SCALE multiplies
 // the sample counts; every failure message carries the seed.
@@ -394,7 +395,7 @@ TEST_F(Ur5eUrdf, ArmLinkInertialsMatchTheReference) {
     EXPECT_DOUBLE_EQ(in.ixx, e.ixx);
     EXPECT_DOUBLE_EQ(in.iyy, e.iyy);
     EXPECT_DOUBLE_EQ(in.izz, e.izz);
-    // Off-diagonals are small (ur5e.md: the largest is the forearm's ixz, 1.37e-3 kg m^2).
+    // Off-diagonals are small (the published largest is the forearm's ixz, 1.37e-3 kg m^2).
     EXPECT_LE(std::max({std::abs(in.ixy), std::abs(in.ixz), std::abs(in.iyz)}), 1.373e-3);
   }
   // The off-diagonals come from UR's physical_parameters.yaml; spot-check the largest.
@@ -674,7 +675,7 @@ TEST(Ur5eInverseKinematics, SingularPosesAreSolvedAndUnreachableOnesGiveNone) {
 }
 
 TEST(Ur5eInverseKinematics, PaperWaypointsAreReachableWithTheGripperPointingDown) {
-  // ur5e.md, the paper's waypoints (TCP in base [m]); tool z pointing down (-z base).
+  // The paper's waypoints (TCP in base [m]); tool z pointing down (-z base).
   const std::vector<Eigen::Vector3d> waypoints{
       {-0.10, 0.350, 0.300}, {0.000, 0.685, 0.050}, {0.000, 0.680, -0.013}, {0.133, 0.492, 0.2446},
       {-0.30, 0.300, 0.030}, {-0.30, 0.300, 0.020}, {0.000, 0.400, 0.300}};
