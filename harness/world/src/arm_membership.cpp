@@ -18,19 +18,19 @@ void update_arm_membership(WorldState& m) {
     p.body->getCollisionShape()->getAabb(p.body->getWorldTransform(), lo, hi);
     lo -= grow;
     hi += grow;
-    for (const btMultiBodyLinkCollider* c : m.arm_colliders) {
+    for (const btMultiBodyLinkCollider* c : m.bodies.arm_colliders) {
       btVector3 c_lo, c_hi;
       c->getCollisionShape()->getAabb(c->getWorldTransform(), c_lo, c_hi);
       near = near || TestAabbAgainstAabb2(lo, hi, c_lo, c_hi);
     }
   }
-  if (near == m.arm_in_world) return;
+  if (near == m.bodies.arm_in_world) return;
   if (near) {
-    m.world->addMultiBody(m.arm.mb);
+    m.bullet.world->addMultiBody(m.bodies.arm.mb);
   } else {
-    m.world->removeMultiBody(m.arm.mb);
+    m.bullet.world->removeMultiBody(m.bodies.arm.mb);
   }
-  m.arm_in_world = near;
+  m.bodies.arm_in_world = near;
 }
 
 }  // namespace wabench::harness::detail

@@ -14,13 +14,13 @@ constexpr double kCreepEps = 1e-3;
 // the material point L keeps its world place T_old L (its drift from the pad's anchor, which
 // Bullet's anchor correction works off, is kept).
 void keep_pad_anchors(WorldState& m, const btRigidBody& body, const btTransform& T_shift) {
-  const int manifolds = m.dispatcher->getNumManifolds();
+  const int manifolds = m.bullet.dispatcher->getNumManifolds();
   for (int k = 0; k < manifolds; ++k) {
-    btPersistentManifold* mf = m.dispatcher->getManifoldByIndexInternal(k);
+    btPersistentManifold* mf = m.bullet.dispatcher->getManifoldByIndexInternal(k);
     const bool payload_a = mf->getBody0() == &body;
     if (!payload_a && mf->getBody1() != &body) continue;
     const btCollisionObject* other = payload_a ? mf->getBody1() : mf->getBody0();
-    if (other != m.gripper_objects[1] && other != m.gripper_objects[2]) continue;
+    if (other != m.links.gripper_objects[1] && other != m.links.gripper_objects[2]) continue;
     for (int j = 0; j < mf->getNumContacts(); ++j) {
       btManifoldPoint& pt = mf->getContactPoint(j);
       if (payload_a) {
@@ -38,7 +38,7 @@ void creep_step(WorldState& m, const WorldParams& params, const GraspFrame& fram
                 const std::array<PadLoad, 2>& held, double lambda, double dt_s) {
   const double lambda0 = params.creep_onset_load_ratio;
   if (params.creep_rate_gain_rad_per_s <= 0.0 || lambda <= lambda0) return;
-  const double rho = m.pad_mean_radius_m;
+  const double rho = m.links.pad_mean_radius_m;
   const double n_sum = held[0].N + held[1].N;
   const double cap = params.pad_friction * n_sum;
   const Eigen::Vector3d& axis = frame.axis;
@@ -57,7 +57,7 @@ void creep_step(WorldState& m, const WorldParams& params, const GraspFrame& fram
   // Move the payload relative to the pads (quasi-static: its velocity stays the pads'), about
   // the closing axis through the pads' midpoint, and move the pad-payload contact anchors on the
   // payload back by the creep (the contact slid: the anchor stays with the pad).
-  btRigidBody& body = *m.payloads[static_cast<std::size_t>(m.held_payload)].body;
+  btRigidBody& body = *m.payloads[static_cast<std::size_t>(m.contact.held_payload)].body;
   const Eigen::Isometry3d T_old = to_eigen(body.getWorldTransform());
   Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
   D.linear() = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
@@ -67,7 +67,7 @@ void creep_step(WorldState& m, const WorldParams& params, const GraspFrame& fram
   body.setWorldTransform(T_bt);
   body.setCenterOfMassTransform(T_bt);
   keep_pad_anchors(m, body, T_bt.inverse() * to_bt(T_old));
-  m.creep_angle_rad += std::abs(angle);
+  m.contact.creep_angle_rad += std::abs(angle);
 }
 
 }  // namespace wabench::harness::detail

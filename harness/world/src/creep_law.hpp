@@ -17,8 +17,8 @@
 
 namespace wabench::harness::detail {
 
-// One physics step of the creep law on the held payload (WorldState::held_payload) under the
-// pads' loads `held` at load ratio `lambda`; adds the angle turned to creep_angle_rad.
+// One physics step of the creep law on the held payload (WorldState::contact.held_payload) under
+// the pads' loads `held` at load ratio `lambda`; adds the angle turned to creep_angle_rad.
 void creep_step(WorldState& m, const WorldParams& params, const GraspFrame& frame,
                 const std::array<PadLoad, 2>& held, double lambda, double dt_s);
 

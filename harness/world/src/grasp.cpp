@@ -14,8 +14,9 @@ constexpr double kHeldNormalForce = 1.0;
 
 // The pads' closing axis and midpoint; false when the pads' centres coincide.
 bool grasp_frame(const WorldState& m, GraspFrame& frame) {
-  const Eigen::Vector3d pad_c[2] = {m.grip->world_com_pose(m.pad_links[0]).translation(),
-                                    m.grip->world_com_pose(m.pad_links[1]).translation()};
+  const Eigen::Vector3d pad_c[2] = {
+      m.bodies.grip->world_com_pose(m.links.pad_links[0]).translation(),
+      m.bodies.grip->world_com_pose(m.links.pad_links[1]).translation()};
   Eigen::Vector3d axis = pad_c[1] - pad_c[0];
   if (axis.norm() < 1e-9) return false;
   axis.normalize();  // closing axis, left to right
@@ -31,15 +32,15 @@ std::vector<std::array<PadLoad, 2>> pad_loads(const WorldState& m, const GraspFr
   const Eigen::Vector3d& centre = frame.centre;
   const std::size_t n = m.payloads.size();
   std::vector<std::array<PadLoad, 2>> loads(n);
-  const int manifolds = m.dispatcher->getNumManifolds();
+  const int manifolds = m.bullet.dispatcher->getNumManifolds();
   for (int k = 0; k < manifolds; ++k) {
-    const btPersistentManifold* mf = m.dispatcher->getManifoldByIndexInternal(k);
+    const btPersistentManifold* mf = m.bullet.dispatcher->getManifoldByIndexInternal(k);
     const btCollisionObject* a = mf->getBody0();
     const btCollisionObject* b = mf->getBody1();
     int pad = -1;
     bool pad_is_a = false;
     for (int p = 0; p < 2; ++p) {
-      const btCollisionObject* obj = m.gripper_objects[static_cast<std::size_t>(p) + 1];
+      const btCollisionObject* obj = m.links.gripper_objects[static_cast<std::size_t>(p) + 1];
       if (obj == a || obj == b) {
         pad = p;
         pad_is_a = obj == a;
@@ -72,11 +73,11 @@ std::vector<std::array<PadLoad, 2>> pad_loads(const WorldState& m, const GraspFr
 }  // namespace
 
 void grasp_step(WorldState& m, const WorldParams& params, double dt_s) {
-  m.held_payload = -1;
-  if (!m.has_gripper || m.payloads.empty()) return;
+  m.contact.held_payload = -1;
+  if (!m.links.has_gripper || m.payloads.empty()) return;
   GraspFrame frame;
   if (!grasp_frame(m, frame)) return;
-  if (m.stick.active) {
+  if (m.contact.stick.active) {
     hold_rigid_grasp(m, params, frame);
     return;
   }
@@ -85,17 +86,17 @@ void grasp_step(WorldState& m, const WorldParams& params, double dt_s) {
   const std::vector<std::array<PadLoad, 2>> loads = pad_loads(m, frame, dt_s);
   for (std::size_t i = 0; i < loads.size(); ++i) {
     if (loads[i][0].N > kHeldNormalForce && loads[i][1].N > kHeldNormalForce) {
-      m.held_payload = static_cast<int>(i);
+      m.contact.held_payload = static_cast<int>(i);
       break;
     }
   }
-  if (m.held_payload < 0) {
-    m.stick.settle_s = 0.0;
+  if (m.contact.held_payload < 0) {
+    m.contact.stick.settle_s = 0.0;
     return;
   }
-  const std::array<PadLoad, 2>& held = loads[static_cast<std::size_t>(m.held_payload)];
+  const std::array<PadLoad, 2>& held = loads[static_cast<std::size_t>(m.contact.held_payload)];
   const double n_sum = held[0].N + held[1].N;
-  const double lambda = grasp_load_ratio(params.pad_friction, m.pad_mean_radius_m, n_sum,
+  const double lambda = grasp_load_ratio(params.pad_friction, m.links.pad_mean_radius_m, n_sum,
                                          held[0].f + held[1].f, held[0].tau + held[1].tau);
   if (lambda < 0.0) return;
   if (settle_rigid_grasp(m, params, lambda, dt_s)) return;

@@ -39,8 +39,8 @@ inline double grasp_load_ratio(double mu, double rho_m, double n_sum, const Eige
   return std::sqrt(g_tau * g_tau + (f / cap).squaredNorm());
 }
 
-// The grasp stage of one physics step: sets WorldState::held_payload, runs the rigid grasp's
-// switching and the creep law.
+// The grasp stage of one physics step: sets WorldState::contact.held_payload, runs the rigid
+// grasp's switching and the creep law.
 void grasp_step(WorldState& m, const WorldParams& params, double dt_s);
 
 }  // namespace wabench::harness::detail

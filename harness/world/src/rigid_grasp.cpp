@@ -34,19 +34,19 @@ double stick_gap_m(const btRigidBody& body) {
 // contacts are tracked, not solved).
 void stick_payload(WorldState& m, int h) {
   btRigidBody& body = *m.payloads[static_cast<std::size_t>(h)].body;
-  Stick& stick = m.stick;
+  Stick& stick = m.contact.stick;
   stick.active = true;
   stick.payload = h;
-  const btMultiBody& g = *m.grip->mb;
-  m.grip_base_pose = to_eigen(g.getBaseWorldTransform());
-  stick.T_base_com = m.grip_base_pose.inverse() * to_eigen(body.getWorldTransform());
-  for (std::size_t p = 0; p < 2; ++p) stick.pad_hold_m[p] = g.getJointPos(m.pad_links[p]);
+  const btMultiBody& g = *m.bodies.grip->mb;
+  m.bodies.grip_base_pose = to_eigen(g.getBaseWorldTransform());
+  stick.T_base_com = m.bodies.grip_base_pose.inverse() * to_eigen(body.getWorldTransform());
+  for (std::size_t p = 0; p < 2; ++p) stick.pad_hold_m[p] = g.getJointPos(m.links.pad_links[p]);
   stick.prev = rigid_body_state(body);
   stick.flags = body.getCollisionFlags();
   make_static(body);
   body.setCollisionFlags(body.getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
-  m.dispatcher->stuck = &body;
-  m.dispatcher->pads = {m.gripper_objects[1], m.gripper_objects[2]};
+  m.bullet.dispatcher->stuck = &body;
+  m.bullet.dispatcher->pads = {m.links.gripper_objects[1], m.links.gripper_objects[2]};
 }
 
 }  // namespace
@@ -56,10 +56,11 @@ void hold_rigid_grasp(WorldState& m, const WorldParams& params, const GraspFrame
   // squeeze. Below the creep onset the creep law is still, so nothing turns; above it, or with
   // anything near, the contacts take over again.
   const Eigen::Vector3d& axis = frame.axis;
-  m.held_payload = m.stick.payload;
-  const Eigen::Vector3d F = m.stick.force_N;
-  const double tau = (m.stick.torque_com_Nm + (m.stick.com_m - frame.centre).cross(F)).dot(axis);
-  const double lambda = grasp_load_ratio(params.pad_friction, m.pad_mean_radius_m,
+  m.contact.held_payload = m.contact.stick.payload;
+  const Eigen::Vector3d F = m.contact.stick.force_N;
+  const double tau =
+      (m.contact.stick.torque_com_Nm + (m.contact.stick.com_m - frame.centre).cross(F)).dot(axis);
+  const double lambda = grasp_load_ratio(params.pad_friction, m.links.pad_mean_radius_m,
                                          2.0 * params.grip_force_N, F - F.dot(axis) * axis, tau);
   const btRigidBody& body = *m.stuck_body();
   if (lambda < 0.0 || lambda > params.creep_onset_load_ratio ||
@@ -69,48 +70,51 @@ void hold_rigid_grasp(WorldState& m, const WorldParams& params, const GraspFrame
 }
 
 bool settle_rigid_grasp(WorldState& m, const WorldParams& params, double lambda, double dt_s) {
-  if (!params.grasp_stick_switching || !m.split) return false;
+  if (!params.grasp_stick_switching || !m.bodies.split) return false;
   // A grasp that sticks with margin, settled: carried rigidly from here (Stick).
-  const btMultiBody& g = *m.grip->mb;
-  const btRigidBody& body = *m.payloads[static_cast<std::size_t>(m.held_payload)].body;
+  const btMultiBody& g = *m.bodies.grip->mb;
+  const btRigidBody& body = *m.payloads[static_cast<std::size_t>(m.contact.held_payload)].body;
   const Eigen::Vector3d c = to_eigen(body.getCenterOfMassPosition());
   const Eigen::Vector3d v_rigid =
-      m.grip_base_v + m.grip_base_omega.cross(c - m.grip_base_pose.translation());
-  const bool settled =
-      m.gripper.closing && std::abs(g.getJointVel(m.pad_links[0])) < kPadMovingSpeed &&
-      std::abs(g.getJointVel(m.pad_links[1])) < kPadMovingSpeed &&
-      lambda < kStickEnterShare * params.creep_onset_load_ratio &&
-      (to_eigen(body.getLinearVelocity()) - v_rigid).norm() < kSleepSpeed &&
-      (to_eigen(body.getAngularVelocity()) - m.grip_base_omega).norm() < kSleepAngularSpeed &&
-      !collider_near(m, body, false, stick_gap_m(body));
-  m.stick.settle_s = settled ? m.stick.settle_s + dt_s : 0.0;
-  if (m.stick.settle_s >= kStickSettleTime) {
-    stick_payload(m, m.held_payload);
+      m.bodies.grip_base_v +
+      m.bodies.grip_base_omega.cross(c - m.bodies.grip_base_pose.translation());
+  const bool settled = m.gripper.closing &&
+                       std::abs(g.getJointVel(m.links.pad_links[0])) < kPadMovingSpeed &&
+                       std::abs(g.getJointVel(m.links.pad_links[1])) < kPadMovingSpeed &&
+                       lambda < kStickEnterShare * params.creep_onset_load_ratio &&
+                       (to_eigen(body.getLinearVelocity()) - v_rigid).norm() < kSleepSpeed &&
+                       (to_eigen(body.getAngularVelocity()) - m.bodies.grip_base_omega).norm() <
+                           kSleepAngularSpeed &&
+                       !collider_near(m, body, false, stick_gap_m(body));
+  m.contact.stick.settle_s = settled ? m.contact.stick.settle_s + dt_s : 0.0;
+  if (m.contact.stick.settle_s >= kStickSettleTime) {
+    stick_payload(m, m.contact.held_payload);
     return true;
   }
   return false;
 }
 
 void release_rigid_grasp(WorldState& m) {
-  if (!m.stick.active) return;
-  Payload& p = m.payloads[static_cast<std::size_t>(m.stick.payload)];
+  if (!m.contact.stick.active) return;
+  Payload& p = m.payloads[static_cast<std::size_t>(m.contact.stick.payload)];
   make_dynamic(p);
-  p.body->setCollisionFlags(m.stick.flags);
-  m.dispatcher->stuck = nullptr;
-  m.stick.active = false;
-  m.stick.settle_s = 0.0;
+  p.body->setCollisionFlags(m.contact.stick.flags);
+  m.bullet.dispatcher->stuck = nullptr;
+  m.contact.stick.active = false;
+  m.contact.stick.settle_s = 0.0;
 }
 
 void place_stuck_payload(WorldState& m) {
   btRigidBody& body = *m.stuck_body();
-  const Eigen::Isometry3d T = m.grip_base_pose * m.stick.T_base_com;
+  const Eigen::Isometry3d T = m.bodies.grip_base_pose * m.contact.stick.T_base_com;
   const btTransform T_bt = to_bt(T);
   body.setWorldTransform(T_bt);
   body.setInterpolationWorldTransform(T_bt);
   body.setCenterOfMassTransform(T_bt);
   body.setLinearVelocity(to_bt(
-      m.grip_base_v + m.grip_base_omega.cross(T.translation() - m.grip_base_pose.translation())));
-  body.setAngularVelocity(to_bt(m.grip_base_omega));
+      m.bodies.grip_base_v +
+      m.bodies.grip_base_omega.cross(T.translation() - m.bodies.grip_base_pose.translation())));
+  body.setAngularVelocity(to_bt(m.bodies.grip_base_omega));
 }
 
 void carried_payload_load(WorldState& m, const WorldParams& params, const Eigen::Vector3d& g,
@@ -118,20 +122,20 @@ void carried_payload_load(WorldState& m, const WorldParams& params, const Eigen:
                           Eigen::Vector3d& tau_on_gripper) {
   // The stuck payload moves with the gripper: the pads' force on it is its rate of momentum
   // change minus its weight (its pad contacts are not solved); it pushes back on the gripper.
-  const Payload& p = m.payloads[static_cast<std::size_t>(m.stick.payload)];
-  const BodyState& before = m.stick.prev;
+  const Payload& p = m.payloads[static_cast<std::size_t>(m.contact.stick.payload)];
+  const BodyState& before = m.contact.stick.prev;
   const BodyState now = rigid_body_state(*p.body);
   const NetLoad load = net_load(before, now, p.spec.mass_kg, p.inertia_diag_kg_m2, g, dt_s);
   const Eigen::Vector3d& f = load.force_N;
   f_on_gripper += f;  // the payload's wrench on the gripper is -(f, tau)
   tau_on_gripper += load.torque_com_Nm + (before.com_m - origin).cross(f);
-  m.stick.force_N = f;
-  m.stick.torque_com_Nm = load.torque_com_Nm;
-  m.stick.com_m = before.com_m;
-  m.stick.prev = now;
+  m.contact.stick.force_N = f;
+  m.contact.stick.torque_com_Nm = load.torque_com_Nm;
+  m.contact.stick.com_m = before.com_m;
+  m.contact.stick.prev = now;
   // the pads squeeze with the grip force each, plus half the load along the closing axis
-  const Eigen::Vector3d axis = (m.grip->world_com_pose(m.pad_links[1]).translation() -
-                                m.grip->world_com_pose(m.pad_links[0]).translation())
+  const Eigen::Vector3d axis = (m.bodies.grip->world_com_pose(m.links.pad_links[1]).translation() -
+                                m.bodies.grip->world_com_pose(m.links.pad_links[0]).translation())
                                    .normalized();
   const double along = f.dot(axis);
   m.sensor.pad_normal_force_N = {params.grip_force_N + 0.5 * along,

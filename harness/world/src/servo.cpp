@@ -32,14 +32,14 @@ void arm_servo_step(WorldState& m, const WorldParams& params, double dt_s) {
   const double speed_scale = qd.cwiseAbs().maxCoeff() / params.joint_speed_max_rad_s;
   if (speed_scale > 1.0) qd /= speed_scale;
 
-  btMultiBody& arm_mb = *m.arm.mb;
+  btMultiBody& arm_mb = *m.bodies.arm.mb;
   if (params.arm_mode == ArmMode::kMultibody) {
     // The motors aim at the setpoint at the start of the step plus its speed over the step, so
     // the joint lands on the integrated setpoint at the end of it.
     for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
       const Eigen::Index i = static_cast<Eigen::Index>(j);
-      m.arm_motors[j]->setPositionTarget(s.q_setpoint_rad[i], params.servo_position_gain);
-      m.arm_motors[j]->setVelocityTarget(qd[i], 1.0);
+      m.bodies.arm_motors[j]->setPositionTarget(s.q_setpoint_rad[i], params.servo_position_gain);
+      m.bodies.arm_motors[j]->setVelocityTarget(qd[i], 1.0);
     }
   }
   s.q_setpoint_rad += qd * dt_s;
@@ -49,53 +49,54 @@ void arm_servo_step(WorldState& m, const WorldParams& params, double dt_s) {
     // the step's speed, so the dynamic bodies they carry see that speed in the solve.
     for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
       const Eigen::Index i = static_cast<Eigen::Index>(j);
-      arm_mb.setJointPos(m.arm_links[j], s.q_setpoint_rad[i]);
-      arm_mb.setJointVel(m.arm_links[j], qd[i]);
+      arm_mb.setJointPos(m.links.arm_links[j], s.q_setpoint_rad[i]);
+      arm_mb.setJointVel(m.links.arm_links[j], qd[i]);
     }
-    m.arm.update();
-    if (!m.arm_in_world) {
-      arm_mb.updateCollisionObjectWorldTransforms(m.arm.world_to_local, m.arm.local_origin);
+    m.bodies.arm.update();
+    if (!m.bodies.arm_in_world) {
+      arm_mb.updateCollisionObjectWorldTransforms(m.bodies.arm.world_to_local,
+                                                  m.bodies.arm.local_origin);
     }
-    if (m.split) place_split_gripper(m);
+    if (m.bodies.split) place_split_gripper(m);
     update_arm_membership(m);
   }
 }
 
 void gripper_servo_step(WorldState& m, const WorldParams& params, double dt_s) {
-  if (!m.has_gripper) return;
+  if (!m.links.has_gripper) return;
   GripperServo& g = m.gripper;
   // Gripper: the pad setpoint travels at the finger speed; when the pads are blocked the motors
   // saturate at the grip force.
-  const double target = g.closing ? m.pad_upper_m : 0.0;
+  const double target = g.closing ? m.links.pad_upper_m : 0.0;
   const double step = std::clamp(target - g.pad_setpoint_m, -params.finger_speed_m_per_s * dt_s,
                                  params.finger_speed_m_per_s * dt_s);
   g.pad_setpoint_speed_m_per_s = step / dt_s;
   for (std::size_t p = 0; p < 2; ++p) {
-    if (m.stick.active) {  // blocked by the payload: the pads stay where they stopped
-      m.pad_motors[p]->setPositionTarget(m.stick.pad_hold_m[p], 1.0);
-      m.pad_motors[p]->setVelocityTarget(0.0, 1.0);
+    if (m.contact.stick.active) {  // blocked by the payload: the pads stay where they stopped
+      m.bodies.pad_motors[p]->setPositionTarget(m.contact.stick.pad_hold_m[p], 1.0);
+      m.bodies.pad_motors[p]->setVelocityTarget(0.0, 1.0);
     } else {
-      m.pad_motors[p]->setPositionTarget(g.pad_setpoint_m, 1.0);
-      m.pad_motors[p]->setVelocityTarget(g.pad_setpoint_speed_m_per_s, 1.0);
+      m.bodies.pad_motors[p]->setPositionTarget(g.pad_setpoint_m, 1.0);
+      m.bodies.pad_motors[p]->setVelocityTarget(g.pad_setpoint_speed_m_per_s, 1.0);
     }
   }
   g.pad_setpoint_m += step;
 }
 
 void place_split_gripper(WorldState& m) {
-  const BodyState w3 = m.arm.body_state(m.wrist3_link);
+  const BodyState w3 = m.bodies.arm.body_state(m.links.wrist3_link);
   Eigen::Isometry3d T_w3 = Eigen::Isometry3d::Identity();
   T_w3.linear() = w3.R_world_com;
   T_w3.translation() = w3.com_m;
-  const Eigen::Isometry3d T_g = T_w3 * m.T_w3com_gripcom;
-  btMultiBody& g = *m.grip->mb;
-  m.grip_base_pose = T_g;
-  m.grip_base_omega = w3.omega_rad_per_s;
-  m.grip_base_v = w3.v_m_per_s + w3.omega_rad_per_s.cross(T_g.translation() - w3.com_m);
+  const Eigen::Isometry3d T_g = T_w3 * m.links.T_w3com_gripcom;
+  btMultiBody& g = *m.bodies.grip->mb;
+  m.bodies.grip_base_pose = T_g;
+  m.bodies.grip_base_omega = w3.omega_rad_per_s;
+  m.bodies.grip_base_v = w3.v_m_per_s + w3.omega_rad_per_s.cross(T_g.translation() - w3.com_m);
   g.setBaseWorldTransform(to_bt(T_g));
-  g.setBaseOmega(to_bt(m.grip_base_omega));
-  g.setBaseVel(to_bt(m.grip_base_v));
-  if (m.stick.active) place_stuck_payload(m);
+  g.setBaseOmega(to_bt(m.bodies.grip_base_omega));
+  g.setBaseVel(to_bt(m.bodies.grip_base_v));
+  if (m.contact.stick.active) place_stuck_payload(m);
 }
 
 }  // namespace wabench::harness::detail

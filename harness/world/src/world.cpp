@@ -60,21 +60,22 @@ void World::set_speedl(const Vector6d& twist_base, double accel_m_per_s2) {
 
 void World::set_gripper(bool close) {
   detail::WorldState& m = *state_;
-  if (!m.has_gripper || close == m.gripper.closing) return;
+  if (!m.links.has_gripper || close == m.gripper.closing) return;
   detail::release_rigid_grasp(m);
   m.gripper.closing = close;
   // Restart from where the pads are, so an opening gripper lets go at once.
-  const btMultiBody& g = *m.grip->mb;
-  m.gripper.pad_setpoint_m = 0.5 * (g.getJointPos(m.pad_links[0]) + g.getJointPos(m.pad_links[1]));
+  const btMultiBody& g = *m.bodies.grip->mb;
+  m.gripper.pad_setpoint_m =
+      0.5 * (g.getJointPos(m.links.pad_links[0]) + g.getJointPos(m.links.pad_links[1]));
 }
 
 void World::set_gripper(bool close, double grip_force_N) {
   detail::WorldState& m = *state_;
-  if (m.has_gripper && std::isfinite(grip_force_N)) {
+  if (m.links.has_gripper && std::isfinite(grip_force_N)) {
     const double force = std::clamp(grip_force_N, 10.0, 125.0);
     if (force != params_.grip_force_N) detail::release_rigid_grasp(m);
     params_.grip_force_N = force;
-    for (btMultiBodyJointMotor* motor : m.pad_motors) {
+    for (btMultiBodyJointMotor* motor : m.bodies.pad_motors) {
       motor->setMaxAppliedImpulse(params_.grip_force_N * params_.physics_dt_s);
     }
   }
@@ -92,7 +93,7 @@ void World::step_physics() {
   const double dt = params_.physics_dt_s;
   detail::arm_servo_step(m, params_, dt);
   detail::gripper_servo_step(m, params_, dt);
-  m.world->stepSimulation(dt, 0, dt);
+  m.bullet.world->stepSimulation(dt, 0, dt);
   m.update_kinematics();
   detail::update_wrench(m, params_, dt);
   detail::grasp_step(m, params_, dt);
@@ -133,7 +134,8 @@ double World::time_s() const {
 Vector6d World::q_rad() const {
   Vector6d q;
   for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-    q[static_cast<Eigen::Index>(j)] = state_->arm.mb->getJointPos(state_->arm_links[j]);
+    q[static_cast<Eigen::Index>(j)] =
+        state_->bodies.arm.mb->getJointPos(state_->links.arm_links[j]);
   }
   return q;
 }
@@ -141,7 +143,8 @@ Vector6d World::q_rad() const {
 Vector6d World::qd_rad_per_s() const {
   Vector6d qd;
   for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-    qd[static_cast<Eigen::Index>(j)] = state_->arm.mb->getJointVel(state_->arm_links[j]);
+    qd[static_cast<Eigen::Index>(j)] =
+        state_->bodies.arm.mb->getJointVel(state_->links.arm_links[j]);
   }
   return qd;
 }
@@ -159,7 +162,7 @@ Eigen::Isometry3d World::sensor_pose_base() const {
 }
 
 Vector6d World::tcp_twist_base() const {
-  const detail::BodyState s = state_->grip->body_state(state_->flange_link);
+  const detail::BodyState s = state_->bodies.grip->body_state(state_->links.flange_link);
   const Eigen::Vector3d p_tcp = tcp_pose_base().translation();
   Vector6d twist;
   twist.head<3>() = s.v_m_per_s + s.omega_rad_per_s.cross(p_tcp - s.com_m);
@@ -178,19 +181,19 @@ const Eigen::Vector3d& World::specific_force_sensor() const {
 GripperState World::gripper_state() const {
   const detail::WorldState& m = *state_;
   GripperState s;
-  if (!m.has_gripper) return s;
-  const btMultiBody& g = *m.grip->mb;
-  const double q0 = g.getJointPos(m.pad_links[0]);
-  const double q1 = g.getJointPos(m.pad_links[1]);
-  const double speed =
-      std::max(std::abs(g.getJointVel(m.pad_links[0])), std::abs(g.getJointVel(m.pad_links[1])));
-  s.width_m = m.stroke_m - q0 - q1;
+  if (!m.links.has_gripper) return s;
+  const btMultiBody& g = *m.bodies.grip->mb;
+  const double q0 = g.getJointPos(m.links.pad_links[0]);
+  const double q1 = g.getJointPos(m.links.pad_links[1]);
+  const double speed = std::max(std::abs(g.getJointVel(m.links.pad_links[0])),
+                                std::abs(g.getJointVel(m.links.pad_links[1])));
+  s.width_m = m.links.stroke_m - q0 - q1;
   s.closing = m.gripper.closing;
   const double q = 0.5 * (q0 + q1);
   // Like a Robotiq status: stopped on an object (short of fully closed, setpoint ahead), or in
   // motion while the setpoint travels or a pad still moves.
   s.object_detected = m.gripper.closing && speed <= detail::kPadMovingSpeed &&
-                      q < m.pad_upper_m - kPadClosedMargin &&
+                      q < m.links.pad_upper_m - kPadClosedMargin &&
                       m.gripper.pad_setpoint_m > q + kPadClosedMargin;
   s.moving = !s.object_detected &&
              (speed > detail::kPadMovingSpeed || m.gripper.pad_setpoint_speed_m_per_s != 0.0);

@@ -174,21 +174,21 @@ void find_gripper_bodies(const UrdfTree& tree, BuildPlan& plan) {
 
 btCollisionShape* make_shape(WorldState& m, const Body& body, const Eigen::Isometry3d& T_com_body) {
   if (body.boxes.empty()) {
-    m.shapes.push_back(std::make_unique<btSphereShape>(1e-3));  // never collides (mask 0)
-    return m.shapes.back().get();
+    m.bullet.shapes.push_back(std::make_unique<btSphereShape>(1e-3));  // never collides (mask 0)
+    return m.bullet.shapes.back().get();
   }
   const Eigen::Isometry3d T_com_box0 = T_com_body * body.boxes[0].T_body_box;
   if (body.boxes.size() == 1 && T_com_box0.isApprox(Eigen::Isometry3d::Identity(), 1e-12)) {
-    m.shapes.push_back(std::make_unique<btBoxShape>(to_bt(body.boxes[0].half_extents_m)));
-    return m.shapes.back().get();
+    m.bullet.shapes.push_back(std::make_unique<btBoxShape>(to_bt(body.boxes[0].half_extents_m)));
+    return m.bullet.shapes.back().get();
   }
   auto compound = std::make_unique<btCompoundShape>();
   for (const auto& box : body.boxes) {
-    m.shapes.push_back(std::make_unique<btBoxShape>(to_bt(box.half_extents_m)));
-    compound->addChildShape(to_bt(T_com_body * box.T_body_box), m.shapes.back().get());
+    m.bullet.shapes.push_back(std::make_unique<btBoxShape>(to_bt(box.half_extents_m)));
+    compound->addChildShape(to_bt(T_com_body * box.T_body_box), m.bullet.shapes.back().get());
   }
-  m.shapes.push_back(std::move(compound));
-  return m.shapes.back().get();
+  m.bullet.shapes.push_back(std::move(compound));
+  return m.bullet.shapes.back().get();
 }
 
 // A pad's contact face shrunk (the box sides across the closing axis), see pad_footprint_scale;
@@ -204,7 +204,7 @@ void shrink_pad_face(WorldState& m, Body& body, const WorldParams& params) {
       }
     }
   }
-  if (face.size() == 2) m.pad_mean_radius_m = rectangle_mean_radius_m(face[0], face[1]);
+  if (face.size() == 2) m.links.pad_mean_radius_m = rectangle_mean_radius_m(face[0], face[1]);
 }
 
 // One collider for tree body b of multibody mb (link -1 = base). Bullet treats a multibody link
@@ -213,11 +213,11 @@ void shrink_pad_face(WorldState& m, Body& body, const WorldParams& params) {
 void add_collider(WorldState& m, const BuildPlan& plan, const WorldParams& params, btMultiBody& mb,
                   const MultiBodyView& view, int link, int b, bool kinematic_body) {
   const bool is_pad = b == plan.pad_bodies[0] || b == plan.pad_bodies[1];
-  Body body = m.tree.bodies[static_cast<std::size_t>(b)];
+  Body body = m.links.tree.bodies[static_cast<std::size_t>(b)];
   if (is_pad) shrink_pad_face(m, body, params);
   auto collider = std::make_unique<btMultiBodyLinkCollider>(&mb, link);
   collider->setCollisionShape(
-      make_shape(m, body, m.T_body_com[static_cast<std::size_t>(b)].inverse()));
+      make_shape(m, body, m.links.T_body_com[static_cast<std::size_t>(b)].inverse()));
   collider->setWorldTransform(to_bt(view.world_com_pose(link)));
   collider->setActivationState(DISABLE_DEACTIVATION);
   if (is_pad) {
@@ -226,7 +226,7 @@ void add_collider(WorldState& m, const BuildPlan& plan, const WorldParams& param
                                             params.pad_contact_damping_N_s_per_m);
     collider->setCollisionFlags(collider->getCollisionFlags() |
                                 btCollisionObject::CF_HAS_FRICTION_ANCHOR);
-    m.world->addCollisionObject(collider.get(), kGroupPad, kGroupPayload | kGroupStatic);
+    m.bullet.world->addCollisionObject(collider.get(), kGroupPad, kGroupPayload | kGroupStatic);
   } else {
     collider->setFriction(params.table_friction);
     int mask = kGroupPayload | kGroupStatic;
@@ -236,9 +236,9 @@ void add_collider(WorldState& m, const BuildPlan& plan, const WorldParams& param
       mask = body.boxes.empty() ? 0 : kGroupPayload;  // a kinematic body cannot push the table
     }
     if (link < 0 && !kinematic_body) mask = 0;  // the fixed base sits on the table
-    m.world->addCollisionObject(collider.get(), kGroupArm, mask);
-    if (kinematic_body && &mb == m.arm.mb && (mask & kGroupPayload) != 0) {
-      m.arm_colliders.push_back(collider.get());
+    m.bullet.world->addCollisionObject(collider.get(), kGroupArm, mask);
+    if (kinematic_body && &mb == m.bodies.arm.mb && (mask & kGroupPayload) != 0) {
+      m.bodies.arm_colliders.push_back(collider.get());
     }
   }
   if (link < 0) {
@@ -246,21 +246,21 @@ void add_collider(WorldState& m, const BuildPlan& plan, const WorldParams& param
   } else {
     mb.getLink(link).m_collider = collider.get();
   }
-  m.colliders.push_back(std::move(collider));
+  m.bullet.colliders.push_back(std::move(collider));
 }
 
 const btCollisionObject* add_static_box(WorldState& m, const WorldParams& params,
                                         const Eigen::Vector3d& centre,
                                         const Eigen::Vector3d& size) {
-  m.shapes.push_back(std::make_unique<btBoxShape>(to_bt(0.5 * size)));
-  btRigidBody::btRigidBodyConstructionInfo ci(0.0, nullptr, m.shapes.back().get());
+  m.bullet.shapes.push_back(std::make_unique<btBoxShape>(to_bt(0.5 * size)));
+  btRigidBody::btRigidBodyConstructionInfo ci(0.0, nullptr, m.bullet.shapes.back().get());
   ci.m_startWorldTransform.setIdentity();
   ci.m_startWorldTransform.setOrigin(to_bt(centre));
   ci.m_friction = params.table_friction;
   auto body = std::make_unique<btRigidBody>(ci);
-  m.world->addRigidBody(body.get(), kGroupStatic, kGroupArm | kGroupPad | kGroupPayload);
-  m.statics.push_back(std::move(body));
-  return static_cast<const btCollisionObject*>(m.statics.back().get());
+  m.bullet.world->addRigidBody(body.get(), kGroupStatic, kGroupArm | kGroupPad | kGroupPayload);
+  m.bullet.statics.push_back(std::move(body));
+  return static_cast<const btCollisionObject*>(m.bullet.statics.back().get());
 }
 
 }  // namespace
@@ -269,21 +269,21 @@ BuildPlan load_bodies(WorldState& m, const WorldParams& params) {
   TreeOptions tree_options;
   tree_options.keep_fixed_joint = kSensorMountJoint;
   if (!params.gripper_enabled) tree_options.drop_joint = kSensorMountJoint;
-  m.tree = load_urdf_tree(params.urdf_path, tree_options);
-  const auto& bodies = m.tree.bodies;
+  m.links.tree = load_urdf_tree(params.urdf_path, tree_options);
+  const auto& bodies = m.links.tree.bodies;
   BuildPlan plan;
   plan.n_bodies = static_cast<int>(bodies.size());
   plan.kinematic = params.arm_mode == ArmMode::kKinematic;
 
   // Bullet frames: each body's CoM with principal axes.
   plan.inertia_diag.resize(bodies.size());
-  m.T_body_com.resize(bodies.size());
+  m.links.T_body_com.resize(bodies.size());
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     Eigen::Matrix3d R;
     principal_axes(bodies[i].inertia_com_body, R, plan.inertia_diag[i]);
-    m.T_body_com[i] = Eigen::Isometry3d::Identity();
-    m.T_body_com[i].linear() = R;
-    m.T_body_com[i].translation() = bodies[i].com_body_m;
+    m.links.T_body_com[i] = Eigen::Isometry3d::Identity();
+    m.links.T_body_com[i].linear() = R;
+    m.links.T_body_com[i].translation() = bodies[i].com_body_m;
     if (i > 0 && bodies[i].mass_kg <= 0.0) {
       throw std::invalid_argument("URDF body '" + bodies[i].name + "' beyond joint '" +
                                   bodies[i].joint_name + "' has no mass");
@@ -291,10 +291,10 @@ BuildPlan load_bodies(WorldState& m, const WorldParams& params) {
   }
 
   // Where things are (tree body indices).
-  find_arm_bodies(m.tree, plan);
-  if (params.gripper_enabled) find_gripper_bodies(m.tree, plan);
-  m.split = plan.kinematic && params.gripper_enabled;
-  plan.arm_last_body = m.split ? plan.gripper_body - 1 : plan.n_bodies - 1;
+  find_arm_bodies(m.links.tree, plan);
+  if (params.gripper_enabled) find_gripper_bodies(m.links.tree, plan);
+  m.bodies.split = plan.kinematic && params.gripper_enabled;
+  plan.arm_last_body = m.bodies.split ? plan.gripper_body - 1 : plan.n_bodies - 1;
   return plan;
 }
 
@@ -304,14 +304,15 @@ void create_bullet_world(WorldState& m, const WorldParams& params) {
   btDefaultCollisionConstructionInfo pools;
   pools.m_defaultMaxPersistentManifoldPoolSize = 64;
   pools.m_defaultMaxCollisionAlgorithmPoolSize = 64;
-  m.collision_config = std::make_unique<btDefaultCollisionConfiguration>(pools);
-  m.dispatcher = std::make_unique<GraspDispatcher>(m.collision_config.get());
-  m.broadphase = std::make_unique<btDbvtBroadphase>();
-  m.solver = std::make_unique<btMultiBodyConstraintSolver>();
-  m.world = std::make_unique<btMultiBodyDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
-                                                       m.solver.get(), m.collision_config.get());
-  m.world->setGravity(btVector3(0.0, 0.0, -params.gravity_m_per_s2));
-  btContactSolverInfo& info = m.world->getSolverInfo();
+  m.bullet.collision_config = std::make_unique<btDefaultCollisionConfiguration>(pools);
+  m.bullet.dispatcher = std::make_unique<GraspDispatcher>(m.bullet.collision_config.get());
+  m.bullet.broadphase = std::make_unique<btDbvtBroadphase>();
+  m.bullet.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  m.bullet.world = std::make_unique<btMultiBodyDynamicsWorld>(
+      m.bullet.dispatcher.get(), m.bullet.broadphase.get(), m.bullet.solver.get(),
+      m.bullet.collision_config.get());
+  m.bullet.world->setGravity(btVector3(0.0, 0.0, -params.gravity_m_per_s2));
+  btContactSolverInfo& info = m.bullet.world->getSolverInfo();
   info.m_numIterations = params.solver_iterations;
   if (params.articulated_warm_starting) info.m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
   // Bullet stops iterating when the largest squared impulse change of an iteration is below this
@@ -319,71 +320,72 @@ void create_bullet_world(WorldState& m, const WorldParams& params) {
 }
 
 void add_arm(WorldState& m, BuildPlan& plan) {
-  const auto& bodies = m.tree.bodies;
-  const Eigen::Isometry3d T_world_root = m.tree.body_link_pose(kBaseLink).inverse();
-  m.multibodies.push_back(std::make_unique<btMultiBody>(plan.arm_last_body, bodies[0].mass_kg,
-                                                        to_bt(plan.inertia_diag[0]), true, false));
-  btMultiBody& arm_mb = *m.multibodies.back();
-  arm_mb.setBaseWorldTransform(to_bt(T_world_root * m.T_body_com[0]));
-  setup_links(arm_mb, bodies, m.T_body_com, plan.inertia_diag, 0, 1, plan.arm_last_body);
-  for (std::size_t j = 0; j < robot::kNumJoints; ++j) m.arm_links[j] = plan.arm_bodies[j] - 1;
-  m.wrist3_link = plan.wrist3_body - 1;
-  m.world->addMultiBody(&arm_mb);
+  const auto& bodies = m.links.tree.bodies;
+  const Eigen::Isometry3d T_world_root = m.links.tree.body_link_pose(kBaseLink).inverse();
+  m.bullet.multibodies.push_back(std::make_unique<btMultiBody>(
+      plan.arm_last_body, bodies[0].mass_kg, to_bt(plan.inertia_diag[0]), true, false));
+  btMultiBody& arm_mb = *m.bullet.multibodies.back();
+  arm_mb.setBaseWorldTransform(to_bt(T_world_root * m.links.T_body_com[0]));
+  setup_links(arm_mb, bodies, m.links.T_body_com, plan.inertia_diag, 0, 1, plan.arm_last_body);
+  for (std::size_t j = 0; j < robot::kNumJoints; ++j) m.links.arm_links[j] = plan.arm_bodies[j] - 1;
+  m.links.wrist3_link = plan.wrist3_body - 1;
+  m.bullet.world->addMultiBody(&arm_mb);
   plan.arm_mb = &arm_mb;
   plan.grip_mb = &arm_mb;
   plan.grip_root = 0;
 }
 
 void add_split_gripper(WorldState& m, BuildPlan& plan) {
-  if (!m.split) return;
-  const auto& bodies = m.tree.bodies;
+  if (!m.bodies.split) return;
+  const auto& bodies = m.links.tree.bodies;
   const int gripper_body = plan.gripper_body;
   const Body& gripper = bodies[static_cast<std::size_t>(gripper_body)];
-  m.multibodies.push_back(std::make_unique<btMultiBody>(
+  m.bullet.multibodies.push_back(std::make_unique<btMultiBody>(
       plan.n_bodies - 1 - gripper_body, gripper.mass_kg,
       to_bt(plan.inertia_diag[static_cast<std::size_t>(gripper_body)]), false, false));
-  plan.grip_mb = m.multibodies.back().get();
+  plan.grip_mb = m.bullet.multibodies.back().get();
   plan.grip_root = gripper_body;
-  setup_links(*plan.grip_mb, bodies, m.T_body_com, plan.inertia_diag, gripper_body,
+  setup_links(*plan.grip_mb, bodies, m.links.T_body_com, plan.inertia_diag, gripper_body,
               gripper_body + 1, plan.n_bodies - 1);
-  m.T_w3com_gripcom = m.T_body_com[static_cast<std::size_t>(plan.wrist3_body)].inverse() *
-                      gripper.T_parent_body0 * m.T_body_com[static_cast<std::size_t>(gripper_body)];
-  m.world->addMultiBody(plan.grip_mb);
+  m.links.T_w3com_gripcom =
+      m.links.T_body_com[static_cast<std::size_t>(plan.wrist3_body)].inverse() *
+      gripper.T_parent_body0 * m.links.T_body_com[static_cast<std::size_t>(gripper_body)];
+  m.bullet.world->addMultiBody(plan.grip_mb);
 }
 
 void locate_tool_frames(WorldState& m, const BuildPlan& plan, const WorldParams& params) {
-  const auto& bodies = m.tree.bodies;
+  const auto& bodies = m.links.tree.bodies;
   if (params.gripper_enabled) {
     const Body& gripper = bodies[static_cast<std::size_t>(plan.gripper_body)];
     const Body& wrist3 = bodies[static_cast<std::size_t>(plan.wrist3_body)];
-    m.has_gripper = true;
-    m.gripper_link = plan.grip_link(plan.gripper_body);
-    for (std::size_t p = 0; p < 2; ++p) m.pad_links[p] = plan.grip_link(plan.pad_bodies[p]);
-    m.flange_link = m.gripper_link;
-    m.T_flange_sensor = gripper.T_parent_body0.inverse() * wrist3.frames.at(kSensorLink);
-    m.T_flange_tcp = gripper.frames.at(kTcpLink);
-    m.wrench_links = {m.gripper_link, m.pad_links[0], m.pad_links[1]};
+    m.links.has_gripper = true;
+    m.links.gripper_link = plan.grip_link(plan.gripper_body);
+    for (std::size_t p = 0; p < 2; ++p) m.links.pad_links[p] = plan.grip_link(plan.pad_bodies[p]);
+    m.links.flange_link = m.links.gripper_link;
+    m.links.T_flange_sensor = gripper.T_parent_body0.inverse() * wrist3.frames.at(kSensorLink);
+    m.links.T_flange_tcp = gripper.frames.at(kTcpLink);
+    m.links.wrench_links = {m.links.gripper_link, m.links.pad_links[0], m.links.pad_links[1]};
     const Body& left_pad = bodies[static_cast<std::size_t>(plan.pad_bodies[0])];
     const Body& right_pad = bodies[static_cast<std::size_t>(plan.pad_bodies[1])];
-    m.pad_upper_m = left_pad.upper;
+    m.links.pad_upper_m = left_pad.upper;
     // face gap when open: distance between pad centres minus one pad thickness (along closing)
     const double centre_gap =
         (left_pad.T_parent_body0.translation() - right_pad.T_parent_body0.translation()).norm();
     const Eigen::Vector3d half =
         left_pad.boxes.empty() ? Eigen::Vector3d::Zero() : left_pad.boxes[0].half_extents_m;
-    m.stroke_m = centre_gap - 2.0 * half.dot(left_pad.axis_body.cwiseAbs());
-    if (!m.split) {
-      m.feedback = std::make_unique<btMultiBodyJointFeedback>();
-      plan.arm_mb->getLink(m.gripper_link).m_jointFeedback = m.feedback.get();
+    m.links.stroke_m = centre_gap - 2.0 * half.dot(left_pad.axis_body.cwiseAbs());
+    if (!m.bodies.split) {
+      m.bullet.feedback = std::make_unique<btMultiBodyJointFeedback>();
+      plan.arm_mb->getLink(m.links.gripper_link).m_jointFeedback = m.bullet.feedback.get();
     }
   } else {
     // the bare arm: sensor and TCP frames on wrist 3 (the TCP where the gripper would put it)
-    m.flange_link = m.wrist3_link;
-    m.T_flange_sensor = m.tree.body_link_pose(kSensorLink);
-    m.T_flange_tcp = m.T_flange_sensor * robot::gripper_flange_to_tcp();
+    m.links.flange_link = m.links.wrist3_link;
+    m.links.T_flange_sensor = m.links.tree.body_link_pose(kSensorLink);
+    m.links.T_flange_tcp = m.links.T_flange_sensor * robot::gripper_flange_to_tcp();
   }
-  m.wrench_prev.resize(m.wrench_links.size());
-  m.wrench_now.resize(m.wrench_links.size());
+  m.wrench_prev.resize(m.links.wrench_links.size());
+  m.wrench_now.resize(m.links.wrench_links.size());
 }
 
 void set_start_pose(WorldState& m, const BuildPlan& plan, const WorldParams& params) {
@@ -409,8 +411,9 @@ void set_start_pose(WorldState& m, const BuildPlan& plan, const WorldParams& par
   }
   m.servo.q_setpoint_rad = *q0;
   for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-    plan.arm_mb->setJointPos(m.arm_links[j], m.servo.q_setpoint_rad[static_cast<Eigen::Index>(j)]);
-    plan.arm_mb->setJointVel(m.arm_links[j], 0.0);
+    plan.arm_mb->setJointPos(m.links.arm_links[j],
+                             m.servo.q_setpoint_rad[static_cast<Eigen::Index>(j)]);
+    plan.arm_mb->setJointVel(m.links.arm_links[j], 0.0);
   }
 }
 
@@ -419,61 +422,62 @@ void set_pad_start(WorldState& m, BuildPlan& plan, const WorldParams& params) {
   double pad_start_m = 0.0;
   if (spec.start == PayloadStart::kInGripper) {
     // closing axis = the pad axis; the block's y side lies along it
-    pad_start_m = std::max(0.0, 0.5 * (m.stroke_m - spec.size_m.y()) - kPadStartGap);
+    pad_start_m = std::max(0.0, 0.5 * (m.links.stroke_m - spec.size_m.y()) - kPadStartGap);
   }
-  if (m.has_gripper) {
-    for (std::size_t p = 0; p < 2; ++p) plan.grip_mb->setJointPos(m.pad_links[p], pad_start_m);
+  if (m.links.has_gripper) {
+    for (std::size_t p = 0; p < 2; ++p)
+      plan.grip_mb->setJointPos(m.links.pad_links[p], pad_start_m);
   }
   m.gripper.pad_setpoint_m = pad_start_m;
   plan.pad_start_m = pad_start_m;
 }
 
 void attach_views(WorldState& m, const BuildPlan& plan) {
-  m.arm.attach(plan.arm_mb, 0, m.T_body_com);
-  if (m.split) {
-    m.grip_own.attach(plan.grip_mb, plan.grip_root, m.T_body_com);
-    m.grip = &m.grip_own;
+  m.bodies.arm.attach(plan.arm_mb, 0, m.links.T_body_com);
+  if (m.bodies.split) {
+    m.bodies.grip_own.attach(plan.grip_mb, plan.grip_root, m.links.T_body_com);
+    m.bodies.grip = &m.bodies.grip_own;
     place_split_gripper(m);
-    m.grip->update();
+    m.bodies.grip->update();
   }
-  for (auto& body : m.multibodies) {
+  for (auto& body : m.bullet.multibodies) {
     btMultiBody& mb = *body;
-    mb.updateCollisionObjectWorldTransforms(m.arm.world_to_local, m.arm.local_origin);
+    mb.updateCollisionObjectWorldTransforms(m.bodies.arm.world_to_local, m.bodies.arm.local_origin);
   }
-  m.arm.update();  // the call above reused the arm's scratch arrays
+  m.bodies.arm.update();  // the call above reused the arm's scratch arrays
 }
 
 void add_colliders(WorldState& m, const BuildPlan& plan, const WorldParams& params) {
-  const auto& bodies = m.tree.bodies;
+  const auto& bodies = m.links.tree.bodies;
   btMultiBody& arm_mb = *plan.arm_mb;
-  if (plan.kinematic) add_collider(m, plan, params, arm_mb, m.arm, -1, 0, true);
+  if (plan.kinematic) add_collider(m, plan, params, arm_mb, m.bodies.arm, -1, 0, true);
   for (int b = 1; b <= plan.arm_last_body; ++b) {
     const bool arm_body =
         std::find(plan.arm_bodies.begin(), plan.arm_bodies.end(), b) != plan.arm_bodies.end();
     const bool kinematic_body = plan.kinematic && arm_body;
     if (bodies[static_cast<std::size_t>(b)].boxes.empty() && !kinematic_body) continue;
-    add_collider(m, plan, params, arm_mb, m.arm, b - 1, b, kinematic_body);
+    add_collider(m, plan, params, arm_mb, m.bodies.arm, b - 1, b, kinematic_body);
   }
-  if (m.split) {
-    add_collider(m, plan, params, *plan.grip_mb, *m.grip, -1, plan.gripper_body, true);
+  if (m.bodies.split) {
+    add_collider(m, plan, params, *plan.grip_mb, *m.bodies.grip, -1, plan.gripper_body, true);
     for (int b = plan.gripper_body + 1; b < plan.n_bodies; ++b) {
       if (bodies[static_cast<std::size_t>(b)].boxes.empty()) continue;
-      add_collider(m, plan, params, *plan.grip_mb, *m.grip, plan.grip_link(b), b, false);
+      add_collider(m, plan, params, *plan.grip_mb, *m.bodies.grip, plan.grip_link(b), b, false);
     }
   }
-  for (int link : m.wrench_links) {
-    m.gripper_objects.push_back(link < 0 ? plan.grip_mb->getBaseCollider()
-                                         : plan.grip_mb->getLink(link).m_collider);
+  for (int link : m.links.wrench_links) {
+    m.links.gripper_objects.push_back(link < 0 ? plan.grip_mb->getBaseCollider()
+                                               : plan.grip_mb->getLink(link).m_collider);
   }
 }
 
 void add_arm_motors(WorldState& m, const BuildPlan& plan, const WorldParams& params) {
   if (plan.kinematic) return;
-  const auto& bodies = m.tree.bodies;
+  const auto& bodies = m.links.tree.bodies;
   const double dt = params.physics_dt_s;
   // UR-like joint servo: motors with the UR5e torque limits.
   for (std::size_t j = 0; j < robot::kNumJoints; ++j) {
-    const int link = m.arm_links[j];
+    const int link = m.links.arm_links[j];
     const double effort = bodies[static_cast<std::size_t>(plan.arm_bodies[j])].effort > 0.0
                               ? bodies[static_cast<std::size_t>(plan.arm_bodies[j])].effort
                               : robot::kUr5eJointLimits.torque_max_Nm[j];
@@ -481,45 +485,45 @@ void add_arm_motors(WorldState& m, const BuildPlan& plan, const WorldParams& par
     motor->setPositionTarget(m.servo.q_setpoint_rad[static_cast<Eigen::Index>(j)],
                              params.servo_position_gain);
     motor->setVelocityTarget(0.0, 1.0);
-    m.arm_motors[j] = motor.get();
-    m.world->addMultiBodyConstraint(motor.get());
-    m.constraints.push_back(std::move(motor));
+    m.bodies.arm_motors[j] = motor.get();
+    m.bullet.world->addMultiBodyConstraint(motor.get());
+    m.bullet.constraints.push_back(std::move(motor));
   }
 }
 
 void add_gripper_motors(WorldState& m, const BuildPlan& plan, const WorldParams& params) {
-  if (!m.has_gripper) return;
+  if (!m.links.has_gripper) return;
   const double dt = params.physics_dt_s;
   btMultiBody* grip_mb = plan.grip_mb;
   // Gripper: a force-limited motor per pad (each pad squeezes with at most grip_force_N), the
   // pads coupled by a gear (both joint axes point to the centre, so q_left = q_right).
   for (std::size_t p = 0; p < 2; ++p) {
-    const int link = m.pad_links[p];
+    const int link = m.links.pad_links[p];
     auto motor =
         std::make_unique<btMultiBodyJointMotor>(grip_mb, link, 0.0, params.grip_force_N * dt);
     motor->setPositionTarget(plan.pad_start_m, 1.0);
     motor->setVelocityTarget(0.0, 1.0);
-    m.pad_motors[p] = motor.get();
-    m.world->addMultiBodyConstraint(motor.get());
-    m.constraints.push_back(std::move(motor));
-    const Body& pad = m.tree.bodies[static_cast<std::size_t>(plan.pad_bodies[p])];
+    m.bodies.pad_motors[p] = motor.get();
+    m.bullet.world->addMultiBodyConstraint(motor.get());
+    m.bullet.constraints.push_back(std::move(motor));
+    const Body& pad = m.links.tree.bodies[static_cast<std::size_t>(plan.pad_bodies[p])];
     auto limit =
         std::make_unique<btMultiBodyJointLimitConstraint>(grip_mb, link, pad.lower, pad.upper);
-    m.world->addMultiBodyConstraint(limit.get());
-    m.constraints.push_back(std::move(limit));
+    m.bullet.world->addMultiBodyConstraint(limit.get());
+    m.bullet.constraints.push_back(std::move(limit));
   }
   auto gear = std::make_unique<btMultiBodyGearConstraint>(
-      grip_mb, m.pad_links[0], grip_mb, m.pad_links[1], btVector3(0, 0, 0), btVector3(0, 0, 0),
-      btMatrix3x3::getIdentity(), btMatrix3x3::getIdentity());
+      grip_mb, m.links.pad_links[0], grip_mb, m.links.pad_links[1], btVector3(0, 0, 0),
+      btVector3(0, 0, 0), btMatrix3x3::getIdentity(), btMatrix3x3::getIdentity());
   gear->setGearRatio(-1.0);
   gear->setErp(kGearErp);
   gear->setMaxAppliedImpulse(kGearMaxForce * dt);
-  m.world->addMultiBodyConstraint(gear.get());
-  m.constraints.push_back(std::move(gear));
+  m.bullet.world->addMultiBodyConstraint(gear.get());
+  m.bullet.constraints.push_back(std::move(gear));
 }
 
 void add_statics(WorldState& m, const WorldParams& params) {
-  m.table_object = add_static_box(
+  m.bullet.table_object = add_static_box(
       m, params,
       Eigen::Vector3d(params.table_center_xy_base_m.x(), params.table_center_xy_base_m.y(),
                       params.table_top_z_m - 0.5 * params.table_thickness_m),
@@ -527,7 +531,7 @@ void add_statics(WorldState& m, const WorldParams& params) {
                       params.table_thickness_m));
   if (params.bar_enabled) {
     const double h = params.bar_top_z_m - params.table_top_z_m;
-    m.bar_object = add_static_box(
+    m.bullet.bar_object = add_static_box(
         m, params,
         Eigen::Vector3d(params.bar_center_xy_base_m.x(), params.bar_center_xy_base_m.y(),
                         params.table_top_z_m + 0.5 * h),
@@ -536,10 +540,10 @@ void add_statics(WorldState& m, const WorldParams& params) {
 }
 
 void init_sensor(WorldState& m, const WorldParams& params) {
-  for (std::size_t i = 0; i < m.wrench_links.size(); ++i) {
-    m.wrench_prev[i] = m.grip->body_state(m.wrench_links[i]);
+  for (std::size_t i = 0; i < m.links.wrench_links.size(); ++i) {
+    m.wrench_prev[i] = m.bodies.grip->body_state(m.links.wrench_links[i]);
   }
-  m.flange_prev = m.grip->body_state(m.flange_link);
+  m.flange_prev = m.bodies.grip->body_state(m.links.flange_link);
   // At rest the accelerometer reads +g along the axis pointing up.
   m.sensor.specific_force_sensor = m.sensor_pose_base().linear().transpose() *
                                    Eigen::Vector3d(0.0, 0.0, params.gravity_m_per_s2);
@@ -553,7 +557,7 @@ int spawn_payload(WorldState& m, const WorldParams& params, const PayloadSpec& s
     check.validate();  // names the bad payload field
   }
   if (spec.start == PayloadStart::kNone) spec.start = PayloadStart::kOnTable;
-  if (spec.start == PayloadStart::kInGripper && (!m.has_gripper || !m.payloads.empty())) {
+  if (spec.start == PayloadStart::kInGripper && (!m.links.has_gripper || !m.payloads.empty())) {
     throw std::invalid_argument(
         "PayloadSpec.start: kInGripper only for the first payload, with the gripper");
   }
@@ -578,10 +582,10 @@ int spawn_payload(WorldState& m, const WorldParams& params, const PayloadSpec& s
   payload.T_block_com.translation() = c;
 
   auto compound = std::make_unique<btCompoundShape>();
-  m.shapes.push_back(std::make_unique<btBoxShape>(to_bt(half)));
-  compound->addChildShape(to_bt(payload.T_block_com.inverse()), m.shapes.back().get());
+  m.bullet.shapes.push_back(std::make_unique<btBoxShape>(to_bt(half)));
+  compound->addChildShape(to_bt(payload.T_block_com.inverse()), m.bullet.shapes.back().get());
   btCollisionShape* shape = compound.get();
-  m.shapes.push_back(std::move(compound));
+  m.bullet.shapes.push_back(std::move(compound));
 
   Eigen::Isometry3d T_world_block = Eigen::Isometry3d::Identity();
   if (spec.start == PayloadStart::kOnTable) {
@@ -599,8 +603,8 @@ int spawn_payload(WorldState& m, const WorldParams& params, const PayloadSpec& s
   ci.m_angularDamping = 0.0;
   payload.body = std::make_unique<btRigidBody>(ci);
   payload.body->setActivationState(DISABLE_DEACTIVATION);
-  m.world->addRigidBody(payload.body.get(), kGroupPayload,
-                        kGroupArm | kGroupPad | kGroupStatic | kGroupPayload);
+  m.bullet.world->addRigidBody(payload.body.get(), kGroupPayload,
+                               kGroupArm | kGroupPad | kGroupStatic | kGroupPayload);
   m.payloads.push_back(std::move(payload));
   return static_cast<int>(m.payloads.size()) - 1;
 }

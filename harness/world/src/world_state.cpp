@@ -16,13 +16,13 @@ bool collider_near(const WorldState& s, const btRigidBody& body, bool movable_on
   lo -= grow;
   hi += grow;
   const btCollisionObject* stuck = s.stuck_body();
-  const btCollisionObjectArray& objects = s.world->getCollisionObjectArray();
+  const btCollisionObjectArray& objects = s.bullet.world->getCollisionObjectArray();
   for (int i = 0; i < objects.size(); ++i) {
     const btCollisionObject* other = objects[i];
     if (other == &body) continue;
     if (movable_only && other->isStaticObject() && other != stuck) continue;
-    if (!movable_only && std::find(s.gripper_objects.begin(), s.gripper_objects.end(), other) !=
-                             s.gripper_objects.end()) {
+    if (!movable_only && std::find(s.links.gripper_objects.begin(), s.links.gripper_objects.end(),
+                                   other) != s.links.gripper_objects.end()) {
       continue;
     }
     const btBroadphaseProxy* proxy = other->getBroadphaseHandle();

@@ -224,7 +224,28 @@ struct SensorReading {
   std::array<double, 2> pad_normal_force_N{};  // last physics step
 };
 
-struct WorldState {
+// The Bullet objects. Declared in the order they were as WorldState's own members, so they are
+// destroyed in the same order (the world after what is in it goes, before the solver and the
+// dispatcher); WorldState's payloads come after them and go first.
+struct BulletObjects {
+  std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
+  std::unique_ptr<GraspDispatcher> dispatcher;
+  std::unique_ptr<btBroadphaseInterface> broadphase;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::vector<std::unique_ptr<btMultiBody>> multibodies;  // added to the world
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
+  std::unique_ptr<btMultiBodyJointFeedback> feedback;
+  std::vector<std::unique_ptr<btRigidBody>> statics;
+  const btCollisionObject* bar_object = nullptr;
+  const btCollisionObject* table_object = nullptr;
+};
+
+// The model's bodies: the URDF tree, which links are the arm's and the gripper's parts, the
+// sensor and TCP frames, and the gripper's dimensions.
+struct BodyLinks {
   UrdfTree tree;
   std::vector<Eigen::Isometry3d> T_body_com;  // per tree body: its Bullet (CoM, principal) frame
   // Arm links index arm.mb. The gripper's links index grip->mb: the same multibody in multibody
@@ -240,45 +261,50 @@ struct WorldState {
   Eigen::Isometry3d T_flange_tcp = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_w3com_gripcom = Eigen::Isometry3d::Identity();  // split gripper base pose
   std::vector<int> wrench_links;  // bodies beyond the sensor: gripper body, pads
-  double pad_upper_m = 0.0;
-  double stroke_m = 0.0;  // pad face gap at q = 0
-
-  std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
-  std::unique_ptr<GraspDispatcher> dispatcher;
-  std::unique_ptr<btBroadphaseInterface> broadphase;
-  std::unique_ptr<btMultiBodyConstraintSolver> solver;
-  std::unique_ptr<btMultiBodyDynamicsWorld> world;
-  std::vector<std::unique_ptr<btMultiBody>> multibodies;  // added to the world
-  std::vector<std::unique_ptr<btCollisionShape>> shapes;
-  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
-  // Kinematic arm: its colliders that payloads can touch, and whether the arm multibody is in
-  // the Bullet world (arm_membership.hpp).
-  std::vector<btMultiBodyLinkCollider*> arm_colliders;
-  bool arm_in_world = true;
-  std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
-  std::array<btMultiBodyJointMotor*, robot::kNumJoints> arm_motors{};
-  std::array<btMultiBodyJointMotor*, 2> pad_motors{};
-  std::unique_ptr<btMultiBodyJointFeedback> feedback;
-  std::vector<std::unique_ptr<btRigidBody>> statics;
-  double next_rest_snapshot_s = kRestWindow;
-  std::vector<Payload> payloads;
   std::vector<const btCollisionObject*> gripper_objects;  // colliders of wrench_links
-  const btCollisionObject* bar_object = nullptr;
-  const btCollisionObject* table_object = nullptr;
+  double pad_upper_m = 0.0;
+  double stroke_m = 0.0;           // pad face gap at q = 0
   double pad_mean_radius_m = 0.0;  // rho_bar of the real (URDF) pad face
-  int held_payload = -1;           // last physics step
-  double creep_angle_rad = 0.0;    // total turned by the creep law
+};
 
-  Stick stick;
-  // the split gripper's base after place_split_gripper: CoM pose, velocity, angular velocity
-  Eigen::Isometry3d grip_base_pose = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d grip_base_v = Eigen::Vector3d::Zero();
-  Eigen::Vector3d grip_base_omega = Eigen::Vector3d::Zero();
+// The arm's and the gripper's multibodies: their kinematics views, motors, the kinematic arm's
+// membership of the Bullet world, and the split gripper's base.
+struct MultiBodies {
+  MultiBodies() = default;
+  MultiBodies(const MultiBodies&) = delete;  // grip may point at arm
+  MultiBodies& operator=(const MultiBodies&) = delete;
 
   MultiBodyView arm;
   MultiBodyView grip_own;
   MultiBodyView* grip = &arm;
   bool split = false;
+  // the split gripper's base after place_split_gripper: CoM pose, velocity, angular velocity
+  Eigen::Isometry3d grip_base_pose = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d grip_base_v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d grip_base_omega = Eigen::Vector3d::Zero();
+  // Kinematic arm: its colliders that payloads can touch, and whether the arm multibody is in
+  // the Bullet world (arm_membership.hpp).
+  std::vector<btMultiBodyLinkCollider*> arm_colliders;
+  bool arm_in_world = true;
+  std::array<btMultiBodyJointMotor*, robot::kNumJoints> arm_motors{};
+  std::array<btMultiBodyJointMotor*, 2> pad_motors{};
+};
+
+// The contact modes' and the creep law's state: the rigidly carried grasp, which payload the
+// pads hold, how far the creep law has turned it.
+struct ContactModes {
+  Stick stick;
+  int held_payload = -1;         // last physics step
+  double creep_angle_rad = 0.0;  // total turned by the creep law
+};
+
+struct WorldState {
+  BulletObjects bullet;  // first: destroyed last, after the payloads' bodies
+  BodyLinks links;
+  MultiBodies bodies;
+  double next_rest_snapshot_s = kRestWindow;
+  std::vector<Payload> payloads;
+  ContactModes contact;
 
   ArmServo servo;
   GripperServo gripper;
@@ -295,28 +321,30 @@ struct WorldState {
   // Takes everything out of the Bullet world before it goes, also when the World constructor
   // threw half-way (the World destructor does not run then).
   ~WorldState() {
-    if (!world) return;
-    for (auto& p : payloads) world->removeRigidBody(p.body.get());
-    for (auto& body : statics) world->removeRigidBody(body.get());
-    for (auto& c : constraints) world->removeMultiBodyConstraint(c.get());
-    for (auto& c : colliders) world->removeCollisionObject(c.get());
-    for (auto& body : multibodies) world->removeMultiBody(body.get());
+    if (!bullet.world) return;
+    for (auto& p : payloads) bullet.world->removeRigidBody(p.body.get());
+    for (auto& body : bullet.statics) bullet.world->removeRigidBody(body.get());
+    for (auto& c : bullet.constraints) bullet.world->removeMultiBodyConstraint(c.get());
+    for (auto& c : bullet.colliders) bullet.world->removeCollisionObject(c.get());
+    for (auto& body : bullet.multibodies) bullet.world->removeMultiBody(body.get());
   }
 
   void update_kinematics() {
-    if (arm_in_world) arm.update();
-    if (split) grip->update();
+    if (bodies.arm_in_world) bodies.arm.update();
+    if (bodies.split) bodies.grip->update();
   }
   // true sensor and TCP poses in base, from the physics
   Eigen::Isometry3d sensor_pose_base() const {
-    return grip->world_body_pose(flange_link) * T_flange_sensor;
+    return bodies.grip->world_body_pose(links.flange_link) * links.T_flange_sensor;
   }
   Eigen::Isometry3d tcp_pose_base() const {
-    return grip->world_body_pose(flange_link) * T_flange_tcp;
+    return bodies.grip->world_body_pose(links.flange_link) * links.T_flange_tcp;
   }
   // the rigidly carried payload's body, or null
   btRigidBody* stuck_body() const {
-    return stick.active ? payloads[static_cast<std::size_t>(stick.payload)].body.get() : nullptr;
+    return contact.stick.active
+               ? payloads[static_cast<std::size_t>(contact.stick.payload)].body.get()
+               : nullptr;
   }
 };
 

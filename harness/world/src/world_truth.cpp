@@ -54,20 +54,20 @@ PayloadContacts payload_contacts(const detail::WorldState& m) {
   auto toucher = [&](const btPersistentManifold& mf, const btCollisionObject* self) {
     return mf.getBody0() == self ? mf.getBody1() : mf.getBody0();
   };
-  const int manifolds = m.dispatcher->getNumManifolds();
+  const int manifolds = m.bullet.dispatcher->getNumManifolds();
   for (int k = 0; k < manifolds; ++k) {
-    const btPersistentManifold* mf = m.dispatcher->getManifoldByIndexInternal(k);
+    const btPersistentManifold* mf = m.bullet.dispatcher->getManifoldByIndexInternal(k);
     if (!touching(*mf)) continue;
     for (int i = 0; i < n; ++i) {
       const btCollisionObject* self = m.payloads[static_cast<std::size_t>(i)].body.get();
       if (mf->getBody0() != self && mf->getBody1() != self) continue;
       const btCollisionObject* other = toucher(*mf, self);
       const std::size_t si = static_cast<std::size_t>(i);
-      if (other == m.bar_object) {
+      if (other == m.bullet.bar_object) {
         c.on_bar[si] = 1;
-      } else if (other == m.table_object ||
-                 std::find(m.gripper_objects.begin(), m.gripper_objects.end(), other) !=
-                     m.gripper_objects.end()) {
+      } else if (other == m.bullet.table_object ||
+                 std::find(m.links.gripper_objects.begin(), m.links.gripper_objects.end(), other) !=
+                     m.links.gripper_objects.end()) {
         c.on_table_or_gripper[si] = 1;
       } else {
         for (int o = 0; o < n; ++o) {
@@ -104,10 +104,11 @@ PayloadTruth WorldTruth::payload_truth(int id) const {
   const Payload& p = m.payloads[static_cast<std::size_t>(id)];
   const Eigen::Isometry3d T_world_com = to_eigen(p.body->getWorldTransform());
   t.T_base_block = T_world_com * p.T_block_com.inverse();
-  Eigen::Isometry3d T_world_pads = m.grip->world_body_pose(m.flange_link);
-  if (m.has_gripper) {
-    T_world_pads.translation() = 0.5 * (m.grip->world_com_pose(m.pad_links[0]).translation() +
-                                        m.grip->world_com_pose(m.pad_links[1]).translation());
+  Eigen::Isometry3d T_world_pads = m.bodies.grip->world_body_pose(m.links.flange_link);
+  if (m.links.has_gripper) {
+    T_world_pads.translation() =
+        0.5 * (m.bodies.grip->world_com_pose(m.links.pad_links[0]).translation() +
+               m.bodies.grip->world_com_pose(m.links.pad_links[1]).translation());
   }
   t.T_pads_block = T_world_pads.inverse() * t.T_base_block;
   t.com_base_m = T_world_com.translation();
@@ -125,15 +126,15 @@ const std::array<double, 2>& WorldTruth::pad_normal_forces() const {
 }
 
 int WorldTruth::held_payload() const {
-  return state_->held_payload;
+  return state_->contact.held_payload;
 }
 
 double WorldTruth::creep_angle_rad() const {
-  return state_->creep_angle_rad;
+  return state_->contact.creep_angle_rad;
 }
 
 bool WorldTruth::grasp_rigid() const {
-  return state_->stick.active;
+  return state_->contact.stick.active;
 }
 
 bool WorldTruth::payload_asleep(int id) const {
@@ -145,7 +146,7 @@ bool WorldTruth::payload_asleep(int id) const {
 bool WorldTruth::resting_on_support(int id, double tolerance_deg) const {
   const detail::WorldState& m = *state_;
   const int n = static_cast<int>(m.payloads.size());
-  if (id < 0 || id >= n || !m.bar_object) return false;
+  if (id < 0 || id >= n || !m.bullet.bar_object) return false;
   // supported[i]: i rests on the bar, directly or through a stack; filled from the bar up
   std::vector<char> supported(static_cast<std::size_t>(n), 0);
   // contacts of each payload: bar, table, gripper, other payloads (and which one lies below)
@@ -169,22 +170,23 @@ bool WorldTruth::resting_on_support(int id, double tolerance_deg) const {
 std::vector<MassPoint> WorldTruth::gripper_mass_points() const {
   const detail::WorldState& m = *state_;
   std::vector<MassPoint> out;
-  for (int link : m.wrench_links) {
-    out.push_back({m.grip->mass(link), m.grip->world_com_pose(link).translation()});
+  for (int link : m.links.wrench_links) {
+    out.push_back({m.bodies.grip->mass(link), m.bodies.grip->world_com_pose(link).translation()});
   }
   return out;
 }
 
 Vector6d WorldTruth::joint_feedback_wrench_sensor() const {
   const detail::WorldState& m = *state_;
-  if (!m.feedback) return Vector6d::Zero();
+  if (!m.bullet.feedback) return Vector6d::Zero();
   // Bullet: the spatial force across the sensor-mount joint in the gripper's CoM frame (top =
   // force, bottom = moment about the CoM), robot on gripper; on the robot it is the opposite.
-  const Eigen::Vector3d f_com = to_eigen(m.feedback->m_reactionForces.m_topVec);
-  const Eigen::Vector3d tau_com = to_eigen(m.feedback->m_reactionForces.m_bottomVec);
+  const Eigen::Vector3d f_com = to_eigen(m.bullet.feedback->m_reactionForces.m_topVec);
+  const Eigen::Vector3d tau_com = to_eigen(m.bullet.feedback->m_reactionForces.m_bottomVec);
   const Eigen::Isometry3d T_com_sensor =
-      m.T_body_com[static_cast<std::size_t>(m.grip->tree_body(m.gripper_link))].inverse() *
-      m.T_flange_sensor;
+      m.links.T_body_com[static_cast<std::size_t>(m.bodies.grip->tree_body(m.links.gripper_link))]
+          .inverse() *
+      m.links.T_flange_sensor;
   // moment about the sensor origin, CoM axes
   const Eigen::Vector3d tau_sensor_com = tau_com + (-T_com_sensor.translation()).cross(f_com);
   Vector6d w;

@@ -15,19 +15,20 @@ void subtract_contact_forces(WorldState& m, const Eigen::Vector3d& origin, doubl
                              Eigen::Vector3d& f_on_gripper, Eigen::Vector3d& tau_on_gripper) {
   const btCollisionObject* stuck = m.stuck_body();
   std::array<double, 2>& pad_normal_force_N = m.sensor.pad_normal_force_N;
-  const int manifolds = m.dispatcher->getNumManifolds();
+  const int manifolds = m.bullet.dispatcher->getNumManifolds();
   for (int k = 0; k < manifolds; ++k) {
-    const btPersistentManifold* manifold = m.dispatcher->getManifoldByIndexInternal(k);
+    const btPersistentManifold* manifold = m.bullet.dispatcher->getManifoldByIndexInternal(k);
     const btCollisionObject* a = manifold->getBody0();
     const btCollisionObject* b = manifold->getBody1();
     if (stuck && (a == stuck || b == stuck)) continue;  // tracked, not solved
-    const bool on_a =
-        std::find(m.gripper_objects.begin(), m.gripper_objects.end(), a) != m.gripper_objects.end();
-    const bool on_b =
-        std::find(m.gripper_objects.begin(), m.gripper_objects.end(), b) != m.gripper_objects.end();
+    const bool on_a = std::find(m.links.gripper_objects.begin(), m.links.gripper_objects.end(),
+                                a) != m.links.gripper_objects.end();
+    const bool on_b = std::find(m.links.gripper_objects.begin(), m.links.gripper_objects.end(),
+                                b) != m.links.gripper_objects.end();
     if (on_a == on_b) continue;  // not touching the gripper, or internal to it
     const btCollisionObject* mine = on_a ? a : b;
-    const int pad = mine == m.gripper_objects[1] ? 0 : (mine == m.gripper_objects[2] ? 1 : -1);
+    const int pad =
+        mine == m.links.gripper_objects[1] ? 0 : (mine == m.links.gripper_objects[2] ? 1 : -1);
     for (int j = 0; j < manifold->getNumContacts(); ++j) {
       const btManifoldPoint& pt = manifold->getContactPoint(j);
       if (pad >= 0) pad_normal_force_N[static_cast<std::size_t>(pad)] += pt.m_appliedImpulse / dt_s;
@@ -51,15 +52,15 @@ void subtract_contact_forces(WorldState& m, const Eigen::Vector3d& origin, doubl
 }  // namespace
 
 void update_wrench(WorldState& m, const WorldParams& params, double dt_s) {
-  const MultiBodyView& view = *m.grip;
+  const MultiBodyView& view = *m.bodies.grip;
   const Eigen::Vector3d g(0.0, 0.0, -params.gravity_m_per_s2);
   const Eigen::Isometry3d T_com_sensor =
-      m.T_body_com[static_cast<std::size_t>(view.tree_body(m.flange_link))].inverse() *
-      m.T_flange_sensor;
+      m.links.T_body_com[static_cast<std::size_t>(view.tree_body(m.links.flange_link))].inverse() *
+      m.links.T_flange_sensor;
 
   // Specific force of the sensor origin (a material point of the flange).
   const BodyState f0 = m.flange_prev;
-  const BodyState f1 = view.body_state(m.flange_link);
+  const BodyState f1 = view.body_state(m.links.flange_link);
   const Eigen::Vector3d lever0 = f0.R_world_com * T_com_sensor.translation();
   const Eigen::Vector3d lever1 = f1.R_world_com * T_com_sensor.translation();
   const Eigen::Vector3d v0 = f0.v_m_per_s + f0.omega_rad_per_s.cross(lever0);
@@ -67,7 +68,7 @@ void update_wrench(WorldState& m, const WorldParams& params, double dt_s) {
   const Eigen::Matrix3d R_world_sensor1 = f1.R_world_com * T_com_sensor.linear();
   m.sensor.specific_force_sensor = R_world_sensor1.transpose() * ((v1 - v0) / dt_s - g);
   m.flange_prev = f1;
-  if (m.wrench_links.empty()) return;
+  if (m.links.wrench_links.empty()) return;
 
   // Lever arms about the sensor origin where the forces acted: the start of the step.
   const Eigen::Vector3d origin = f0.com_m + lever0;
@@ -75,8 +76,8 @@ void update_wrench(WorldState& m, const WorldParams& params, double dt_s) {
   // of the gripper bodies minus gravity minus the contact forces on them.
   Eigen::Vector3d f_on_gripper = Eigen::Vector3d::Zero();
   Eigen::Vector3d tau_on_gripper = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < m.wrench_links.size(); ++i) {
-    const int link = m.wrench_links[i];
+  for (std::size_t i = 0; i < m.links.wrench_links.size(); ++i) {
+    const int link = m.links.wrench_links[i];
     m.wrench_now[i] = view.body_state(link);
     const BodyState& before = m.wrench_prev[i];
     const BodyState& now = m.wrench_now[i];
@@ -85,7 +86,7 @@ void update_wrench(WorldState& m, const WorldParams& params, double dt_s) {
     tau_on_gripper += load.torque_com_Nm + (before.com_m - origin).cross(load.force_N);
   }
   m.sensor.pad_normal_force_N = {0.0, 0.0};
-  if (m.stick.active) {
+  if (m.contact.stick.active) {
     carried_payload_load(m, params, g, origin, dt_s, f_on_gripper, tau_on_gripper);
   }
   subtract_contact_forces(m, origin, dt_s, f_on_gripper, tau_on_gripper);
