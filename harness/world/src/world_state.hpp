@@ -248,15 +248,15 @@ struct BulletObjects {
 struct BodyLinks {
   UrdfTree tree;
   std::vector<Eigen::Isometry3d> T_body_com;  // per tree body: its Bullet (CoM, principal) frame
-  // Arm links index arm.mb. The gripper's links index grip->mb: the same multibody in multibody
-  // mode; in kinematic mode the gripper is a multibody of its own whose kinematic base (the
-  // gripper body) we move with the flange, so contact rows span 8 instead of 14 coordinates.
+  // Arm links index bodies.arm.mb. The gripper's links index bodies.grip->mb: the same multibody in
+  // multibody mode; in kinematic mode the gripper is a multibody of its own whose kinematic base
+  // (the gripper body) we move with the flange, so contact rows span 8 instead of 14 coordinates.
   std::array<int, robot::kNumJoints> arm_links{};
-  int wrist3_link = -1;   // in arm.mb
-  int gripper_link = -1;  // in grip->mb; -1 is the base there
+  int wrist3_link = -1;   // in bodies.arm.mb
+  int gripper_link = -1;  // in bodies.grip->mb; -1 is the base there
   bool has_gripper = false;
   std::array<int, 2> pad_links{{-1, -1}};
-  int flange_link = -1;  // in grip->mb: carries the sensor and TCP frames
+  int flange_link = -1;  // in bodies.grip->mb: carries the sensor and TCP frames
   Eigen::Isometry3d T_flange_sensor = Eigen::Isometry3d::Identity();  // flange_link's body frame
   Eigen::Isometry3d T_flange_tcp = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_w3com_gripcom = Eigen::Isometry3d::Identity();  // split gripper base pose

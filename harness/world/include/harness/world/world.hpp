@@ -132,9 +132,10 @@ class WorldTruth {
   bool grasp_rigid() const;
   /// whether payload `id` sleeps (WorldParams::sleep_resting_payloads); false out of range
   bool payload_asleep(int id) const;
-  /// Physics verdict of a placement. True when payload `id` (a) is at rest: CoM speed below
-  /// 5 mm/s and angular speed below 0.05 rad/s; (b) is level: the angle between its block z axis
-  /// and base z is below tolerance_deg; (c) touches (contact distance below 1 mm) neither the
+  /// Physics verdict of a placement. True when payload `id` (a) is at rest: it moved less than
+  /// 1 mm and 0.01 rad since a pose snapshot 0.5-1 s old (before two snapshots exist: CoM speed
+  /// below 5 mm/s and angular speed below 0.05 rad/s); (b) is level: the angle between its block z
+  /// axis and base z is below tolerance_deg; (c) touches (contact distance below 1 mm) neither the
   /// table nor the gripper; and (d) touches the support bar, or touches a payload whose centre is
   /// lower and which itself satisfies (a)-(d) (a stack standing on the bar). False without a bar
   /// or for an id out of range. Uses the contacts of the last physics step.

@@ -126,13 +126,14 @@ struct WorldParams {
   double creep_max_rate_rad_per_s = 0.5;
   /// Contact-state switching of a sticking grasp (kinematic arm only): once the held payload's
   /// load ratio (the creep law's lambda) has stayed below 0.9 x creep_onset_load_ratio for 50 ms,
-  /// the pads still and the payload moving with them, and nothing but the pads within 1 cm of
-  /// it, the payload is carried rigidly by the gripper (its pad contacts tracked but not solved;
-  /// the pads hold where they stopped). Each step its load on the pads follows from its motion
-  /// (Newton-Euler) and gives lambda with the normal force the motors' squeeze, 2 grip_force_N;
-  /// the contacts resume, warm-started with their last impulses, when lambda passes the creep
-  /// onset, anything comes within 1 cm, or the gripper is commanded. Below the onset the creep
-  /// law turns nothing, so the grasp is the same; the solver's rows for eight pad contacts go.
+  /// the pads still and the payload moving with them, and nothing but the pads within 1 mm plus
+  /// the way its corners go in 20 ms of its bounding box, the payload is carried rigidly by the
+  /// gripper (its pad contacts tracked but not solved; the pads hold where they stopped). Each step
+  /// its load on the pads follows from its motion (Newton-Euler) and gives lambda with the normal
+  /// force the motors' squeeze, 2 grip_force_N; the contacts resume, warm-started with their last
+  /// impulses, when lambda passes the creep onset, anything comes that near, or the gripper is
+  /// commanded. Below the onset the creep law turns nothing, so the grasp is the same; the solver's
+  /// rows for eight pad contacts go.
   bool grasp_stick_switching = true;
   /// A payload that has rested for 0.5 s (below 1 mm/s and 5 mrad/s; 50 ms if it has not moved
   /// since it was spawned at rest) with no movable collider (pad, arm link, awake payload)
