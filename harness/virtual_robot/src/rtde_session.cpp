@@ -51,12 +51,12 @@ bool peer_hung_up(const rtde::TcpSocket& socket) {
 // Sending, under the lock
 
 void VirtualUr5eServer::Impl::flush_locked(Session& s, Clock::time_point now) {
-  while (!s.closing && s.out_sent < s.out.size()) {
+  while (!s.closing && s.send.out_sent < s.send.out.size()) {
     // Never block under the lock: a full socket keeps its bytes for the next cycle.
-    const ssize_t n = ::send(s.socket.fd(), s.out.data() + s.out_sent, s.out.size() - s.out_sent,
-                             MSG_NOSIGNAL | MSG_DONTWAIT);
+    const ssize_t n = ::send(s.socket.fd(), s.send.out.data() + s.send.out_sent,
+                             s.send.out.size() - s.send.out_sent, MSG_NOSIGNAL | MSG_DONTWAIT);
     if (n > 0) {
-      s.out_sent += static_cast<std::size_t>(n);
+      s.send.out_sent += static_cast<std::size_t>(n);
     } else if (n < 0 && errno == EINTR) {
       continue;
     } else if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
@@ -66,16 +66,16 @@ void VirtualUr5eServer::Impl::flush_locked(Session& s, Clock::time_point now) {
       close_session_locked(s);
     }
   }
-  if (s.out_sent >= s.out.size()) {
-    s.out.clear();  // keeps its capacity
-    s.out_sent = 0;
-    s.blocked = false;
+  if (s.send.out_sent >= s.send.out.size()) {
+    s.send.out.clear();  // keeps its capacity
+    s.send.out_sent = 0;
+    s.send.blocked = false;
     return;
   }
-  if (!s.blocked) {
-    s.blocked = true;
-    s.blocked_since = now;
-  } else if (now - s.blocked_since > options_.slow_client_timeout && !s.closing) {
+  if (!s.send.blocked) {
+    s.send.blocked = true;
+    s.send.blocked_since = now;
+  } else if (now - s.send.blocked_since > options_.slow_client_timeout && !s.closing) {
     log("client " + s.socket.peer() + " stopped reading; disconnecting it");
     close_session_locked(s);
   }
@@ -85,7 +85,7 @@ void VirtualUr5eServer::Impl::send_locked(Session& s, const std::vector<std::uin
   if (s.closing) {
     return;
   }
-  s.out.insert(s.out.end(), bytes.begin(), bytes.end());
+  s.send.out.insert(s.send.out.end(), bytes.begin(), bytes.end());
   flush_locked(s, Clock::now());
 }
 
@@ -102,11 +102,11 @@ void VirtualUr5eServer::Impl::broadcast_text_locked(const std::string& message,
 // stream stops before the socket is shut down, so a client that sees the close and connects
 // again finds its registers free. The session thread wakes on the shutdown and finishes.
 void VirtualUr5eServer::Impl::close_session_locked(Session& s) {
-  for (auto it = input_owner_.begin(); it != input_owner_.end();) {
-    it = it->second == s.id ? input_owner_.erase(it) : std::next(it);
+  for (auto it = inputs_.owner.begin(); it != inputs_.owner.end();) {
+    it = it->second == s.id ? inputs_.owner.erase(it) : std::next(it);
   }
-  if (s.started) {
-    s.started = false;
+  if (s.outputs.started) {
+    s.outputs.started = false;
     --stats_.streaming_clients;
   }
   s.closing = true;
@@ -208,16 +208,16 @@ void VirtualUr5eServer::Impl::session_loop(Session& s) {
 }
 
 void VirtualUr5eServer::Impl::handle_package(Session& s, ByteSpan package) {
-  s.reply.clear();
+  s.receive.reply.clear();
   switch (rtde::package_type(package)) {
     case PackageType::kRequestProtocolVersion: {
       const auto request = rtde::ProtocolVersionRequest::decode(package);
-      rtde::ProtocolVersionReply{request.version == rtde::kProtocolVersion}.encode(s.reply);
+      rtde::ProtocolVersionReply{request.version == rtde::kProtocolVersion}.encode(s.receive.reply);
       break;
     }
     case PackageType::kGetUrcontrolVersion:
       rtde::UrcontrolVersionRequest::decode(package);
-      options_.version.encode(s.reply);
+      options_.version.encode(s.receive.reply);
       break;
     case PackageType::kTextMessage: {
       const auto message = rtde::TextMessage::decode(package);
@@ -234,26 +234,26 @@ void VirtualUr5eServer::Impl::handle_package(Session& s, ByteSpan package) {
     case PackageType::kControlPackageStart: {
       rtde::StartRequest::decode(package);
       const std::lock_guard<std::mutex> lock(mutex_);
-      const bool ok = s.output_recipe.has_value() && !refuse_start_;
-      if (ok && !s.started && !s.closing) {
-        s.started = true;
-        s.countdown = 0;
+      const bool ok = s.outputs.recipe.has_value() && !faults_.refuse_start;
+      if (ok && !s.outputs.started && !s.closing) {
+        s.outputs.started = true;
+        s.outputs.countdown = 0;
         ++stats_.streaming_clients;
       }
-      rtde::StartReply{ok}.encode(s.reply);
-      send_locked(s, s.reply);
+      rtde::StartReply{ok}.encode(s.receive.reply);
+      send_locked(s, s.receive.reply);
       cv_.notify_all();
       return;
     }
     case PackageType::kControlPackagePause: {
       rtde::PauseRequest::decode(package);
       const std::lock_guard<std::mutex> lock(mutex_);
-      if (s.started) {
-        s.started = false;
+      if (s.outputs.started) {
+        s.outputs.started = false;
         --stats_.streaming_clients;
       }
-      rtde::PauseReply{true}.encode(s.reply);
-      send_locked(s, s.reply);
+      rtde::PauseReply{true}.encode(s.receive.reply);
+      send_locked(s, s.receive.reply);
       cv_.notify_all();
       return;
     }
@@ -265,7 +265,7 @@ void VirtualUr5eServer::Impl::handle_package(Session& s, ByteSpan package) {
                                 std::to_string(static_cast<unsigned>(rtde::package_type(package))));
   }
   const std::lock_guard<std::mutex> lock(mutex_);
-  send_locked(s, s.reply);
+  send_locked(s, s.receive.reply);
 }
 
 void VirtualUr5eServer::Impl::setup_outputs(Session& s, ByteSpan package) {
@@ -281,7 +281,7 @@ void VirtualUr5eServer::Impl::setup_outputs(Session& s, ByteSpan package) {
   for (const std::string& name : request.names) {
     std::optional<OutputField> f =
         find_output_field(name, {options_.version.major, options_.version.minor});
-    if (!rate_ok || not_found_outputs_.count(name) != 0) {
+    if (!rate_ok || faults_.not_found_outputs.count(name) != 0) {
       f.reset();
     }
     if (!f) {
@@ -299,25 +299,25 @@ void VirtualUr5eServer::Impl::setup_outputs(Session& s, ByteSpan package) {
     rtde::TextMessage{truncated("output frequency " + std::to_string(request.frequency_hz) +
                                 " Hz refused: must be in (0, 500]"),
                       kSource, rtde::MessageLevel::kError}
-        .encode(s.reply);
+        .encode(s.receive.reply);
   }
-  reply.encode(s.reply);
+  reply.encode(s.receive.reply);
   if (usable) {
-    s.output_recipe.emplace(reply.recipe_id, std::move(recipe_fields));
-    s.output_fields = std::move(fields);
-    s.output_values = s.output_recipe->default_values();
-    s.period_cycles =
+    s.outputs.recipe.emplace(reply.recipe_id, std::move(recipe_fields));
+    s.outputs.fields = std::move(fields);
+    s.outputs.values = s.outputs.recipe->default_values();
+    s.outputs.period_cycles =
         std::max(1, static_cast<int>(std::lround(kMaxFrequency_hz / request.frequency_hz)));
-    s.countdown = 0;
+    s.outputs.countdown = 0;
   } else {
     // An unusable recipe cannot be started; a running stream stops.
-    s.output_recipe.reset();
-    if (s.started) {
-      s.started = false;
+    s.outputs.recipe.reset();
+    if (s.outputs.started) {
+      s.outputs.started = false;
       --stats_.streaming_clients;
     }
   }
-  send_locked(s, s.reply);
+  send_locked(s, s.receive.reply);
 }
 
 void VirtualUr5eServer::Impl::setup_inputs(Session& s, ByteSpan package) {
@@ -328,7 +328,7 @@ void VirtualUr5eServer::Impl::setup_inputs(Session& s, ByteSpan package) {
   const std::lock_guard<std::mutex> lock(mutex_);
   close_hung_up_sessions_locked(s);
   // A closing session claims nothing: its registers were released when it was closed.
-  bool usable = !request.names.empty() && s.next_input_id <= 255 && !s.closing;
+  bool usable = !request.names.empty() && s.receive.next_input_id <= 255 && !s.closing;
   for (const std::string& name : request.names) {
     const std::optional<InputField> f = find_input_field(name);
     if (!f) {
@@ -336,10 +336,10 @@ void VirtualUr5eServer::Impl::setup_inputs(Session& s, ByteSpan package) {
       usable = false;
       continue;
     }
-    const auto owner = input_owner_.find(name);
-    const bool in_use = in_use_inputs_.count(name) != 0 ||
+    const auto owner = inputs_.owner.find(name);
+    const bool in_use = faults_.in_use_inputs.count(name) != 0 ||
                         (options_.fieldbus_owns_low_registers && is_fieldbus_input(*f)) ||
-                        (owner != input_owner_.end() && owner->second != s.id);
+                        (owner != inputs_.owner.end() && owner->second != s.id);
     if (in_use) {
       reply.types.push_back(FieldType::kInUse);
       usable = false;
@@ -350,32 +350,32 @@ void VirtualUr5eServer::Impl::setup_inputs(Session& s, ByteSpan package) {
     recipe_fields.push_back({name, f->type});
   }
   if (usable) {
-    reply.recipe_id = static_cast<std::uint8_t>(s.next_input_id++);
+    reply.recipe_id = static_cast<std::uint8_t>(s.receive.next_input_id++);
     for (const rtde::RecipeField& f : recipe_fields) {
-      input_owner_[f.name] = s.id;
+      inputs_.owner[f.name] = s.id;
     }
-    s.input_recipes.push_back(
+    s.receive.input_recipes.push_back(
         {rtde::Recipe(reply.recipe_id, std::move(recipe_fields)), std::move(fields)});
   } else {
     reply.recipe_id = 0;
   }
-  reply.encode(s.reply);
-  send_locked(s, s.reply);
+  reply.encode(s.receive.reply);
+  send_locked(s, s.receive.reply);
 }
 
 void VirtualUr5eServer::Impl::apply_inputs(Session& s, ByteSpan package) {
   const rtde::DataPackageView view = rtde::DataPackageView::decode(package);
-  for (const server::InputRecipe& r : s.input_recipes) {
+  for (const server::InputRecipe& r : s.receive.input_recipes) {
     if (r.recipe.id() != view.recipe_id) {
       continue;
     }
-    r.recipe.decode(package, s.input_values);  // outside the lock: session-owned buffers
+    r.recipe.decode(package, s.receive.input_values);  // outside the lock: session-owned buffers
     const std::lock_guard<std::mutex> lock(mutex_);
     if (s.closing) {
       return;  // released: the registers may belong to another client by now
     }
     for (std::size_t i = 0; i < r.fields.size(); ++i) {
-      apply_input(r.fields[i], s.input_values[i], inputs_);
+      apply_input(r.fields[i], s.receive.input_values[i], inputs_.registers);
     }
     ++stats_.inputs_received;
     return;

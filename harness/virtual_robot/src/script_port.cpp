@@ -60,13 +60,13 @@ void VirtualUr5eServer::Impl::handle_upload(const std::string& text) {
   ProgramParse parse = parse_wabench_program(text);
   const std::lock_guard<std::mutex> lock(mutex_);
   if (parse.program) {
-    pending_program_ = std::move(parse.program);
-    abort_program_ = false;
+    requests_.pending_program = std::move(parse.program);
+    requests_.abort_program = false;
     ++stats_.programs_started;
     log("program wabench_speedl accepted");
   } else {
-    pending_program_.reset();
-    abort_program_ = true;
+    requests_.pending_program.reset();
+    requests_.abort_program = true;
     ++stats_.programs_refused;
     stats_.last_refusal = parse.error;
     const std::string message = "script refused: " + parse.error;

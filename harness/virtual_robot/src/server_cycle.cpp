@@ -66,7 +66,7 @@ void VirtualUr5eServer::Impl::run_cycle() {
   }
   const server::ProgramChange change = advance_program(requests);
   backend_.step_cycle();
-  snapshot_ = backend_.snapshot();
+  cycle_.snapshot = backend_.snapshot();
   const double t = backend_.timestamp_s();
 
   CycleRecord record;
@@ -77,28 +77,28 @@ void VirtualUr5eServer::Impl::run_cycle() {
   if (options_.on_cycle) {
     record.timestamp_s = t;
     record.inputs = &requests.in;
-    record.snapshot = &snapshot_;
+    record.snapshot = &cycle_.snapshot;
     record.protective_stop = requests.pstop;
     options_.on_cycle(record);
   }
 }
 
 void VirtualUr5eServer::Impl::take_requests_locked(server::CycleRequests& r) {
-  r.in = inputs_;  // inputs that arrived before this cycle take effect in it
-  if (pending_program_) {
-    r.new_program = std::move(pending_program_);
-    pending_program_.reset();
+  r.in = inputs_.registers;  // inputs that arrived before this cycle take effect in it
+  if (requests_.pending_program) {
+    r.new_program = std::move(requests_.pending_program);
+    requests_.pending_program.reset();
   }
-  r.abort = std::exchange(abort_program_, false);
-  if (std::exchange(pstop_requested_, false) && !pstop_active_) {
-    pstop_active_ = true;
+  r.abort = std::exchange(requests_.abort_program, false);
+  if (std::exchange(requests_.pstop_requested, false) && !faults_.pstop_active) {
+    faults_.pstop_active = true;
     r.pstop_begins = true;
   }
-  if (std::exchange(pstop_clear_requested_, false) && pstop_active_) {
-    pstop_active_ = false;
+  if (std::exchange(requests_.pstop_clear_requested, false) && faults_.pstop_active) {
+    faults_.pstop_active = false;
     r.pstop_ends = true;
   }
-  r.pstop = pstop_active_;
+  r.pstop = faults_.pstop_active;
 }
 
 // The robot-side program's life in this cycle: ended by an upload, started after its delay,
@@ -107,32 +107,33 @@ server::ProgramChange VirtualUr5eServer::Impl::advance_program(server::CycleRequ
   server::ProgramChange change;
   if (r.abort || r.new_program) {
     // An upload ends the running program first, as on a UR.
-    starting_.reset();
-    if (program_) {
-      program_.reset();
-      backend_.command_stop(last_stop_decel_m_per_s2_);
+    cycle_.starting.reset();
+    if (cycle_.program) {
+      cycle_.program.reset();
+      backend_.command_stop(cycle_.last_stop_decel_m_per_s2);
       change.status = ProgramStatus::kNone;
     }
   }
   if (r.new_program) {
-    starting_ = std::move(r.new_program);
-    start_countdown_ =
+    cycle_.starting = std::move(r.new_program);
+    cycle_.start_countdown =
         std::chrono::duration_cast<std::chrono::microseconds>(options_.program_start_delay) /
         kPeriod;
   }
-  if (starting_ && start_countdown_-- <= 0) {
-    program_.emplace(*starting_, options_.rest);
-    last_stop_decel_m_per_s2_ = starting_->stop_decel_m_per_s2;
-    starting_.reset();
+  if (cycle_.starting && cycle_.start_countdown-- <= 0) {
+    cycle_.program.emplace(*cycle_.starting, options_.rest);
+    cycle_.last_stop_decel_m_per_s2 = cycle_.starting->stop_decel_m_per_s2;
+    cycle_.starting.reset();
     change.status = ProgramStatus::kRunning;
   }
   if (r.pstop) {
     // The program is paused; the arm brakes and holds.
     backend_.command_stop(options_.protective_stop_decel_m_per_s2);
-  } else if (program_) {
-    const ProgramEvent event = program_->step(r.in, snapshot_, backend_, outputs_);
+  } else if (cycle_.program) {
+    const ProgramEvent event =
+        cycle_.program->step(r.in, cycle_.snapshot, backend_, cycle_.outputs);
     if (event != ProgramEvent::kRunning) {
-      program_.reset();
+      cycle_.program.reset();
       if (event == ProgramEvent::kEnded) {
         change.status = ProgramStatus::kEnded;
       } else {
@@ -176,9 +177,9 @@ void VirtualUr5eServer::Impl::finish_cycle_locked(const server::CycleRequests& r
 Frame VirtualUr5eServer::Impl::frame_locked(double t, bool pstop, Clock::time_point start) const {
   Frame frame;
   frame.timestamp_s = t;
-  frame.snapshot = &snapshot_;
-  frame.outputs = &outputs_;
-  frame.inputs = &inputs_.values;
+  frame.snapshot = &cycle_.snapshot;
+  frame.outputs = &cycle_.outputs;
+  frame.inputs = &inputs_.registers.values;
   const bool running = stats_.program == ProgramStatus::kRunning;
   frame.safety_mode = pstop ? kSafetyProtectiveStop : kSafetyNormal;
   if (running) {
@@ -201,41 +202,41 @@ void VirtualUr5eServer::Impl::publish_locked(const Frame& frame, Clock::time_poi
     if (s.closing) {
       continue;
     }
-    if (s.started && s.output_recipe) {
-      if (s.countdown > 0) {
-        --s.countdown;
+    if (s.outputs.started && s.outputs.recipe) {
+      if (s.outputs.countdown > 0) {
+        --s.outputs.countdown;
       } else {
-        s.countdown = s.period_cycles - 1;
-        if (s.drop_remaining > 0) {
-          --s.drop_remaining;
+        s.outputs.countdown = s.outputs.period_cycles - 1;
+        if (s.faults.drop_remaining > 0) {
+          --s.faults.drop_remaining;
           ++stats_.packages_dropped;
         } else {
-          for (std::size_t i = 0; i < s.output_fields.size(); ++i) {
-            fill_value(s.output_fields[i], frame, s.output_values[i]);
+          for (std::size_t i = 0; i < s.outputs.fields.size(); ++i) {
+            fill_value(s.outputs.fields[i], frame, s.outputs.values[i]);
           }
-          if (s.delay_remaining > 0 || !s.delayed.empty()) {
+          if (s.faults.delay_remaining > 0 || !s.faults.delayed.empty()) {
             server::DelayedPackage d;
             d.release = now;
-            if (s.delay_remaining > 0) {
-              --s.delay_remaining;
-              d.release += s.delay;
+            if (s.faults.delay_remaining > 0) {
+              --s.faults.delay_remaining;
+              d.release += s.faults.delay;
             }
-            s.output_recipe->encode(s.output_values, d.bytes);
-            s.delayed.push_back(std::move(d));
-          } else if (s.out_sent < s.out.size()) {
+            s.outputs.recipe->encode(s.outputs.values, d.bytes);
+            s.faults.delayed.push_back(std::move(d));
+          } else if (s.send.out_sent < s.send.out.size()) {
             ++stats_.packages_skipped;  // the client is not reading: never queue or resend
           } else {
-            s.output_recipe->encode(s.output_values, s.out);
+            s.outputs.recipe->encode(s.outputs.values, s.send.out);
             ++stats_.packages_sent;
           }
         }
       }
     }
     // Delayed packages leave in order once the first one is due.
-    while (!s.delayed.empty() && s.delayed.front().release <= now) {
-      const std::vector<std::uint8_t>& bytes = s.delayed.front().bytes;
-      s.out.insert(s.out.end(), bytes.begin(), bytes.end());
-      s.delayed.pop_front();
+    while (!s.faults.delayed.empty() && s.faults.delayed.front().release <= now) {
+      const std::vector<std::uint8_t>& bytes = s.faults.delayed.front().bytes;
+      s.send.out.insert(s.send.out.end(), bytes.begin(), bytes.end());
+      s.faults.delayed.pop_front();
       ++stats_.packages_sent;
     }
     flush_locked(s, now);

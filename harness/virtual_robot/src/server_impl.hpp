@@ -54,6 +54,42 @@ struct DelayedPackage {
   std::vector<std::uint8_t> bytes;
 };
 
+// A session's output stream: its recipe, the values it sends and its rate (locked).
+struct SessionOutputs {
+  std::optional<rtde::Recipe> recipe;
+  std::vector<OutputField> fields;
+  std::vector<rtde::Value> values;
+  int period_cycles = 1;
+  int countdown = 0;
+  bool started = false;
+};
+
+// The non-blocking send path: bytes queued for the socket and how long it has refused them
+// (locked).
+struct SendQueue {
+  std::vector<std::uint8_t> out;  // complete packages not yet written to the socket
+  std::size_t out_sent = 0;
+  bool blocked = false;
+  Clock::time_point blocked_since;
+};
+
+// Packages dropped or held back by fault injection (locked).
+struct SessionFaults {
+  std::deque<DelayedPackage> delayed;
+  int drop_remaining = 0;
+  int delay_remaining = 0;
+  Clock::duration delay{};
+};
+
+// The receiving side: input recipes, their decode buffer and the reply buffer (session thread
+// only).
+struct SessionReceive {
+  std::vector<InputRecipe> input_recipes;
+  std::vector<rtde::Value> input_values;
+  std::vector<std::uint8_t> reply;
+  int next_input_id = 1;
+};
+
 // One RTDE connection. Fields marked (locked) are guarded by Impl::mutex_; the rest belong to
 // the session's own thread.
 struct Session {
@@ -62,28 +98,11 @@ struct Session {
   std::thread thread;
   std::atomic<bool> done{false};
 
-  // (locked)
-  std::optional<rtde::Recipe> output_recipe;
-  std::vector<OutputField> output_fields;
-  std::vector<rtde::Value> output_values;
-  int period_cycles = 1;
-  int countdown = 0;
-  bool started = false;
-  bool closing = false;           // shut down: nothing more is sent, inputs released
-  std::vector<std::uint8_t> out;  // complete packages not yet written to the socket
-  std::size_t out_sent = 0;
-  bool blocked = false;
-  Clock::time_point blocked_since;
-  std::deque<DelayedPackage> delayed;
-  int drop_remaining = 0;
-  int delay_remaining = 0;
-  Clock::duration delay{};
-
-  // session thread only
-  std::vector<InputRecipe> input_recipes;
-  std::vector<rtde::Value> input_values;
-  std::vector<std::uint8_t> reply;
-  int next_input_id = 1;
+  SessionOutputs outputs;  // (locked)
+  bool closing = false;    // (locked) shut down: nothing more is sent, inputs released
+  SendQueue send;          // (locked)
+  SessionFaults faults;    // (locked)
+  SessionReceive receive;  // session thread only
 };
 
 // What the cycle takes from the other threads at its start, under the lock.
@@ -102,6 +121,51 @@ struct ProgramChange {
   std::string text;  // a warning for every client and the log; empty: none
 };
 
+// The bound port numbers (the options may ask for port 0).
+struct Ports {
+  std::uint16_t rtde = 0;
+  std::uint16_t script = 0;
+};
+
+// The server's threads, joined by Impl::stop().
+struct Threads {
+  std::thread cycle;
+  std::thread rtde;
+  std::thread script;
+};
+
+// The input registers the clients write and which session owns each (locked).
+struct ClientInputs {
+  InputRegisters registers;
+  std::map<std::string, int, std::less<>> owner;  // input name -> session id
+};
+
+// Injected faults in force (locked); pstop_active is set and cleared by the cycle.
+struct InjectedFaults {
+  std::set<std::string, std::less<>> not_found_outputs;
+  std::set<std::string, std::less<>> in_use_inputs;
+  bool pstop_active = false;
+  bool refuse_start = false;
+};
+
+// What the other threads ask of the cycle, taken at its start (locked).
+struct PendingRequests {
+  bool pstop_requested = false;
+  bool pstop_clear_requested = false;
+  std::optional<WabenchProgram> pending_program;
+  bool abort_program = false;
+};
+
+// The cycle thread's own state: the running program and what it reads and writes.
+struct CycleState {
+  std::optional<RegisterProgram> program;
+  std::optional<WabenchProgram> starting;  // uploaded, waiting out program_start_delay
+  long long start_countdown = 0;
+  RegisterBank outputs;
+  RobotSnapshot snapshot;
+  double last_stop_decel_m_per_s2 = 0.0;
+};
+
 }  // namespace wabench::harness::server
 
 namespace wabench::harness {
@@ -113,7 +177,31 @@ struct VirtualUr5eServer::Impl {
   Impl(RobotBackend& backend, VirtualUr5eOptions options);
   void stop();
   void log(const std::string& line) const;
+  void close_session_locked(Session& s);  // rtde_session.cpp
 
+  RobotBackend& backend_;
+  const VirtualUr5eOptions options_;
+  rtde::TcpListener rtde_listener_;
+  rtde::TcpListener script_listener_;
+  const server::Ports ports_;
+  std::atomic<bool> stop_{false};
+  server::Threads threads_;
+  std::once_flag stopped_;
+
+  mutable std::mutex mutex_;  // guards everything below up to the cycle-thread section
+  mutable std::condition_variable cv_;
+  std::vector<std::shared_ptr<Session>> sessions_;
+  int next_session_id_ = 1;
+  server::ClientInputs inputs_;
+  server::InjectedFaults faults_;
+  server::PendingRequests requests_;
+  ServerStats stats_;
+
+  // cycle thread only
+  server::CycleState cycle_;
+
+ private:
+  // The threads' work, entered from the constructor.
   // Cycle thread (server_cycle.cpp).
   void cycle_loop();
   void run_cycle();
@@ -136,48 +224,11 @@ struct VirtualUr5eServer::Impl {
   void flush_locked(Session& s, Clock::time_point now);
   void send_locked(Session& s, const std::vector<std::uint8_t>& bytes);
   void broadcast_text_locked(const std::string& message, rtde::MessageLevel level);
-  void close_session_locked(Session& s);
   void close_hung_up_sessions_locked(const Session& except);
 
   // Script port (script_port.cpp).
   void script_loop();
   void handle_upload(const std::string& text);
-
-  RobotBackend& backend_;
-  const VirtualUr5eOptions options_;
-  rtde::TcpListener rtde_listener_;
-  rtde::TcpListener script_listener_;
-  const std::uint16_t rtde_port_;
-  const std::uint16_t script_port_;
-  std::atomic<bool> stop_{false};
-  std::thread cycle_thread_;
-  std::thread rtde_thread_;
-  std::thread script_thread_;
-  std::once_flag stopped_;
-
-  mutable std::mutex mutex_;  // guards everything below up to the cycle-thread section
-  mutable std::condition_variable cv_;
-  std::vector<std::shared_ptr<Session>> sessions_;
-  int next_session_id_ = 1;
-  InputRegisters inputs_;
-  std::map<std::string, int, std::less<>> input_owner_;  // input name -> session id
-  std::set<std::string, std::less<>> not_found_outputs_;
-  std::set<std::string, std::less<>> in_use_inputs_;
-  bool pstop_requested_ = false;
-  bool pstop_clear_requested_ = false;
-  bool pstop_active_ = false;
-  bool refuse_start_ = false;
-  std::optional<WabenchProgram> pending_program_;
-  bool abort_program_ = false;
-  ServerStats stats_;
-
-  // cycle thread only
-  std::optional<RegisterProgram> program_;
-  std::optional<WabenchProgram> starting_;  // uploaded, waiting out program_start_delay
-  long long start_countdown_ = 0;
-  RegisterBank outputs_;
-  RobotSnapshot snapshot_;
-  double last_stop_decel_m_per_s2_ = 0.0;
 };
 
 }  // namespace wabench::harness

@@ -34,12 +34,11 @@ VirtualUr5eServer::Impl::Impl(RobotBackend& backend, VirtualUr5eOptions options)
       options_(std::move(options)),
       rtde_listener_(bind_port("RTDE port", options_.rtde_port)),
       script_listener_(bind_port("script port", options_.script_port)),
-      rtde_port_(rtde_listener_.port()),
-      script_port_(script_listener_.port()) {
-  snapshot_ = backend_.snapshot();
-  cycle_thread_ = std::thread([this] { cycle_loop(); });
-  rtde_thread_ = std::thread([this] { rtde_accept_loop(); });
-  script_thread_ = std::thread([this] { script_loop(); });
+      ports_{rtde_listener_.port(), script_listener_.port()} {
+  cycle_.snapshot = backend_.snapshot();
+  threads_.cycle = std::thread([this] { cycle_loop(); });
+  threads_.rtde = std::thread([this] { rtde_accept_loop(); });
+  threads_.script = std::thread([this] { script_loop(); });
 }
 
 void VirtualUr5eServer::Impl::stop() {
@@ -51,9 +50,9 @@ void VirtualUr5eServer::Impl::stop() {
         close_session_locked(*s);  // the shutdown wakes the session thread's poll at once
       }
     }
-    cycle_thread_.join();
-    script_thread_.join();
-    rtde_thread_.join();  // joins the session threads on its way out
+    threads_.cycle.join();
+    threads_.script.join();
+    threads_.rtde.join();  // joins the session threads on its way out
     cv_.notify_all();
   });
 }
@@ -81,11 +80,11 @@ void VirtualUr5eServer::stop() {
 }
 
 std::uint16_t VirtualUr5eServer::rtde_port() const {
-  return impl_->rtde_port_;
+  return impl_->ports_.rtde;
 }
 
 std::uint16_t VirtualUr5eServer::script_port() const {
-  return impl_->script_port_;
+  return impl_->ports_.script;
 }
 
 ServerStats VirtualUr5eServer::stats() const {
@@ -102,15 +101,15 @@ bool VirtualUr5eServer::wait_until(const std::function<bool(const ServerStats&)>
 void VirtualUr5eServer::drop_next_packages(int count) {
   const std::lock_guard<std::mutex> lock(impl_->mutex_);
   for (const auto& s : impl_->sessions_) {
-    s->drop_remaining += std::max(count, 0);
+    s->faults.drop_remaining += std::max(count, 0);
   }
 }
 
 void VirtualUr5eServer::delay_next_packages(std::chrono::milliseconds delay, int count) {
   const std::lock_guard<std::mutex> lock(impl_->mutex_);
   for (const auto& s : impl_->sessions_) {
-    s->delay_remaining = std::max(count, 0);
-    s->delay = std::max(delay, std::chrono::milliseconds{0});
+    s->faults.delay_remaining = std::max(count, 0);
+    s->faults.delay = std::max(delay, std::chrono::milliseconds{0});
   }
 }
 
@@ -124,50 +123,50 @@ void VirtualUr5eServer::disconnect_clients() {
 
 void VirtualUr5eServer::protective_stop() {
   const std::lock_guard<std::mutex> lock(impl_->mutex_);
-  impl_->pstop_requested_ = true;
-  impl_->pstop_clear_requested_ = false;
+  impl_->requests_.pstop_requested = true;
+  impl_->requests_.pstop_clear_requested = false;
 }
 
 void VirtualUr5eServer::clear_protective_stop() {
   const std::lock_guard<std::mutex> lock(impl_->mutex_);
-  impl_->pstop_requested_ = false;
-  impl_->pstop_clear_requested_ = true;
+  impl_->requests_.pstop_requested = false;
+  impl_->requests_.pstop_clear_requested = true;
 }
 
 void VirtualUr5eServer::set_output_not_found(const std::string& name, bool enabled) {
   const std::lock_guard<std::mutex> lock(impl_->mutex_);
   if (enabled) {
-    impl_->not_found_outputs_.insert(name);
+    impl_->faults_.not_found_outputs.insert(name);
   } else {
-    impl_->not_found_outputs_.erase(name);
+    impl_->faults_.not_found_outputs.erase(name);
   }
 }
 
 void VirtualUr5eServer::set_input_in_use(const std::string& name, bool enabled) {
   const std::lock_guard<std::mutex> lock(impl_->mutex_);
   if (enabled) {
-    impl_->in_use_inputs_.insert(name);
+    impl_->faults_.in_use_inputs.insert(name);
   } else {
-    impl_->in_use_inputs_.erase(name);
+    impl_->faults_.in_use_inputs.erase(name);
   }
 }
 
 void VirtualUr5eServer::set_refuse_start(bool enabled) {
   const std::lock_guard<std::mutex> lock(impl_->mutex_);
-  impl_->refuse_start_ = enabled;
+  impl_->faults_.refuse_start = enabled;
 }
 
 void VirtualUr5eServer::clear_faults() {
   const std::lock_guard<std::mutex> lock(impl_->mutex_);
-  impl_->refuse_start_ = false;
+  impl_->faults_.refuse_start = false;
   for (const auto& s : impl_->sessions_) {
-    s->drop_remaining = 0;
-    s->delay_remaining = 0;
+    s->faults.drop_remaining = 0;
+    s->faults.delay_remaining = 0;
   }
-  impl_->not_found_outputs_.clear();
-  impl_->in_use_inputs_.clear();
-  impl_->pstop_requested_ = false;
-  impl_->pstop_clear_requested_ = true;
+  impl_->faults_.not_found_outputs.clear();
+  impl_->faults_.in_use_inputs.clear();
+  impl_->requests_.pstop_requested = false;
+  impl_->requests_.pstop_clear_requested = true;
 }
 
 }  // namespace wabench::harness
