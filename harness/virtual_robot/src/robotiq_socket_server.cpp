@@ -34,6 +34,38 @@ struct Connection {
   std::atomic<bool> done{false};
 };
 
+// The registers a client writes.
+struct GripperRegisters {
+  int act = 0;
+  int gto = 0;
+  int atr = 0;
+  int ard = 0;
+  int pos_request = 0;
+  int speed = 255;
+  int force = 255;
+};
+
+// The gripper's status registers and the motion they follow.
+struct GripperStatus {
+  int sta = gripper::kStaReset;
+  int activation_left = 0;
+  int fault = 0;
+  int pre = 0;        // published with the snapshot
+  int cycle_pre = 0;  // the request this cycle started with
+  int obj = gripper::kObjMoving;
+  int position = 0;
+  bool motion = false;   // a request reached the simulation
+  bool closing = false;  // ... and it closes
+};
+
+// Mailbox to the cycle thread: the latest motion request a client made.
+struct CycleMailbox {
+  bool pending = false;
+  int pending_pos = 0;
+  int pending_speed = 0;
+  int pending_force = 0;
+};
+
 }  // namespace
 
 struct RobotiqSocketServer::Impl {
@@ -64,29 +96,9 @@ struct RobotiqSocketServer::Impl {
   mutable std::mutex mutex;  // guards everything below
   std::vector<std::shared_ptr<Connection>> connections;
   long long answered = 0;
-  // Registers a client writes.
-  int act = 0;
-  int gto = 0;
-  int atr = 0;
-  int ard = 0;
-  int pos_request = 0;
-  int speed = 255;
-  int force = 255;
-  // Status.
-  int sta = gripper::kStaReset;
-  int activation_left = 0;
-  int fault = 0;
-  int pre = 0;        // published with the snapshot
-  int cycle_pre = 0;  // the request this cycle started with
-  int obj = gripper::kObjMoving;
-  int position = 0;
-  bool motion = false;   // a request reached the simulation
-  bool closing = false;  // ... and it closes
-  // Mailbox to the cycle thread.
-  bool pending = false;
-  int pending_pos = 0;
-  int pending_speed = 0;
-  int pending_force = 0;
+  GripperRegisters registers;  // what the clients write
+  GripperStatus status;        // what the clients read
+  CycleMailbox mailbox;        // a motion request for the cycle thread
 };
 
 void RobotiqSocketServer::Impl::accept_loop() {
@@ -176,14 +188,14 @@ std::string RobotiqSocketServer::Impl::answer(std::string_view line) {
   for (std::size_t i = 0; i < request.set_count; ++i) {
     if (write_register_locked(request.sets[i])) go_request = true;
   }
-  if (go_request && gto == 1) {
-    if (sta != gripper::kStaActive) {
-      fault = act == 1 ? kFaultActivationPending : kFaultNotActivated;
+  if (go_request && registers.gto == 1) {
+    if (status.sta != gripper::kStaActive) {
+      status.fault = registers.act == 1 ? kFaultActivationPending : kFaultNotActivated;
     } else {
-      pending = true;
-      pending_pos = pos_request;
-      pending_speed = speed;
-      pending_force = force;
+      mailbox.pending = true;
+      mailbox.pending_pos = registers.pos_request;
+      mailbox.pending_speed = registers.speed;
+      mailbox.pending_force = registers.force;
     }
   }
   return std::string(gripper::kAckText);
@@ -193,27 +205,27 @@ std::string RobotiqSocketServer::Impl::answer(std::string_view line) {
 int RobotiqSocketServer::Impl::register_value_locked(RobotiqVar var) const {
   switch (var) {
     case RobotiqVar::kAct:
-      return act;
+      return registers.act;
     case RobotiqVar::kGto:
-      return gto;
+      return registers.gto;
     case RobotiqVar::kAtr:
-      return atr;
+      return registers.atr;
     case RobotiqVar::kArd:
-      return ard;
+      return registers.ard;
     case RobotiqVar::kPos:
-      return position;
+      return status.position;
     case RobotiqVar::kSpe:
-      return speed;
+      return registers.speed;
     case RobotiqVar::kFor:
-      return force;
+      return registers.force;
     case RobotiqVar::kPre:
-      return pre;
+      return status.pre;
     case RobotiqVar::kObj:
-      return obj;
+      return status.obj;
     case RobotiqVar::kSta:
-      return sta;
+      return status.sta;
     case RobotiqVar::kFlt:
-      return fault;
+      return status.fault;
   }
   return 0;
 }
@@ -224,33 +236,33 @@ bool RobotiqSocketServer::Impl::write_register_locked(const gripper::SetPair& p)
   switch (p.var) {
     case RobotiqVar::kAct:
       if (bit == 0) {
-        sta = gripper::kStaReset;
-        activation_left = 0;
-        fault = 0;
-      } else if (sta == gripper::kStaReset) {
-        sta = gripper::kStaActivating;
-        activation_left = std::max(options.activation_cycles, 1);
-        fault = 0;
+        status.sta = gripper::kStaReset;
+        status.activation_left = 0;
+        status.fault = 0;
+      } else if (status.sta == gripper::kStaReset) {
+        status.sta = gripper::kStaActivating;
+        status.activation_left = std::max(options.activation_cycles, 1);
+        status.fault = 0;
       }
-      act = bit;
+      registers.act = bit;
       return false;
     case RobotiqVar::kGto:
-      gto = bit;
+      registers.gto = bit;
       return true;
     case RobotiqVar::kAtr:
-      atr = bit;
+      registers.atr = bit;
       return false;
     case RobotiqVar::kArd:
-      ard = bit;
+      registers.ard = bit;
       return false;
     case RobotiqVar::kPos:
-      pos_request = p.value;
+      registers.pos_request = p.value;
       return true;
     case RobotiqVar::kSpe:
-      speed = p.value;
+      registers.speed = p.value;
       return true;
     case RobotiqVar::kFor:
-      force = p.value;
+      registers.force = p.value;
       return true;
     case RobotiqVar::kPre:
     case RobotiqVar::kObj:
@@ -289,17 +301,18 @@ void RobotiqSocketServer::step_cycle() {
   int force = 0;
   {
     const std::lock_guard<std::mutex> lock(m.mutex);
-    if (m.sta == gripper::kStaActivating && --m.activation_left <= 0) m.sta = gripper::kStaActive;
-    if (m.pending) {
-      m.pending = false;
+    if (m.status.sta == gripper::kStaActivating && --m.status.activation_left <= 0)
+      m.status.sta = gripper::kStaActive;
+    if (m.mailbox.pending) {
+      m.mailbox.pending = false;
       apply = true;
-      pos = m.pending_pos;
-      spe = m.pending_speed;
-      force = m.pending_force;
-      m.motion = true;
-      m.closing = pos >= kPosHalf;
+      pos = m.mailbox.pending_pos;
+      spe = m.mailbox.pending_speed;
+      force = m.mailbox.pending_force;
+      m.status.motion = true;
+      m.status.closing = pos >= kPosHalf;
     }
-    m.cycle_pre = m.pos_request;
+    m.status.cycle_pre = m.registers.pos_request;
   }
   if (apply) {
     m.simulation.command_gripper(pos >= kPosHalf, m.options.max_force_N * force / 255.0,
@@ -318,14 +331,14 @@ RobotSnapshot RobotiqSocketServer::snapshot() {
   const double open = m.options.open_width_m;
   const double counts = std::round(255.0 * (open - s.gripper_width_m) / open);
   const std::lock_guard<std::mutex> lock(m.mutex);
-  m.position = static_cast<int>(std::clamp(counts, 0.0, 255.0));
-  m.pre = m.cycle_pre;
-  if (m.gto == 0 || !m.motion || s.gripper_moving) {
-    m.obj = gripper::kObjMoving;
+  m.status.position = static_cast<int>(std::clamp(counts, 0.0, 255.0));
+  m.status.pre = m.status.cycle_pre;
+  if (m.registers.gto == 0 || !m.status.motion || s.gripper_moving) {
+    m.status.obj = gripper::kObjMoving;
   } else if (s.gripper_object_detected) {
-    m.obj = m.closing ? gripper::kObjContactClosing : gripper::kObjContactOpening;
+    m.status.obj = m.status.closing ? gripper::kObjContactClosing : gripper::kObjContactOpening;
   } else {
-    m.obj = gripper::kObjAtPosition;
+    m.status.obj = gripper::kObjAtPosition;
   }
   return s;
 }
@@ -345,13 +358,13 @@ void RobotiqSocketServer::command_gripper(bool close, double force_N, double spe
     return static_cast<int>(std::clamp(std::round(255.0 * v / full), 0.0, 255.0));
   };
   const std::lock_guard<std::mutex> lock(m.mutex);
-  m.pos_request = close ? 255 : 0;
-  m.force = counts(force_N, m.options.max_force_N);
-  m.speed = counts(speed_m_per_s, m.options.max_speed_m_per_s);
-  m.gto = 1;
-  m.motion = true;
-  m.closing = close;
-  m.pending = false;  // the program's command is the latest
+  m.registers.pos_request = close ? 255 : 0;
+  m.registers.force = counts(force_N, m.options.max_force_N);
+  m.registers.speed = counts(speed_m_per_s, m.options.max_speed_m_per_s);
+  m.registers.gto = 1;
+  m.status.motion = true;
+  m.status.closing = close;
+  m.mailbox.pending = false;  // the program's command is the latest
 }
 
 std::uint16_t RobotiqSocketServer::port() const {
@@ -372,7 +385,7 @@ long long RobotiqSocketServer::requests() const {
 
 void RobotiqSocketServer::inject_fault(int code) {
   const std::lock_guard<std::mutex> lock(impl_->mutex);
-  impl_->fault = code;
+  impl_->status.fault = code;
 }
 
 void RobotiqSocketServer::disconnect_clients() {
