@@ -7,6 +7,13 @@ if(NOT WABENCH_PYTHON3)
   message(STATUS "tests/tools: no python3 found, plot tests not registered")
   return()
 endif()
+# The size rules of the product code (tools/code_sizes.py, libclang from python3-clang-14) over
+# this build's compile_commands.json.
+add_test(NAME code_sizes COMMAND ${WABENCH_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/code_sizes.py
+                                 ${CMAKE_BINARY_DIR})
+set_tests_properties(code_sizes PROPERTIES LABELS structure PASS_REGULAR_EXPRESSION
+                     "every size rule holds")
+
 execute_process(COMMAND ${WABENCH_PYTHON3} -c "import matplotlib, numpy"
                 RESULT_VARIABLE wabench_plot_deps OUTPUT_QUIET ERROR_QUIET)
 if(NOT wabench_plot_deps EQUAL 0)
