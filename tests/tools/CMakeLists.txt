@@ -8,10 +8,11 @@ if(NOT WABENCH_PYTHON3)
   return()
 endif()
 # The size rules of the product code (tools/code_sizes.py, libclang from python3-clang-14) over
-# this build's compile_commands.json.
+# this build's compile_commands.json; alone, since it keeps both cores busy for a minute and the
+# real-time tests beside it would see stalls.
 add_test(NAME code_sizes COMMAND ${WABENCH_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/code_sizes.py
                                  ${CMAKE_BINARY_DIR})
-set_tests_properties(code_sizes PROPERTIES LABELS structure PASS_REGULAR_EXPRESSION
+set_tests_properties(code_sizes PROPERTIES LABELS structure RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION
                      "every size rule holds")
 
 execute_process(COMMAND ${WABENCH_PYTHON3} -c "import matplotlib, numpy"
