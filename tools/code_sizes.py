@@ -16,6 +16,7 @@ python3-clang-14) with each unit's own flags. Exit 1 when a rule is broken, nami
 import json
 import os
 import re
+import shlex
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
@@ -130,7 +131,6 @@ def main():
     units = []
     for entry in commands:
         if "arguments" not in entry:
-            import shlex
             entry["arguments"] = shlex.split(entry["command"])
         if product_file(root, entry["file"]):
             units.append((root, entry))

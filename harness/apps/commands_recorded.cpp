@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "command.hpp"
+#include "controller/number_text.hpp"
 #include "harness/hardware/robot_run.hpp"
 #include "harness/noise/sensor_noise.hpp"
 #include "robot/config/json_fields.hpp"
-#include "table_number.hpp"
 
 namespace wabench::apps {
 namespace {
@@ -20,11 +20,12 @@ namespace {
 namespace hs = harness;
 namespace fs = std::filesystem;
 using config::ConfigError;
+using controller::table_number_text;
 
 // The metrics of one trial, as a run folder's trials.csv holds them.
 void print_trial(const std::string& label, const hs::TrialResult& r) {
   const auto& m = r.metrics;
-  const auto mm = [](double v) { return table_number(1e3 * v); };
+  const auto mm = [](double v) { return table_number_text(1e3 * v); };
   std::printf(
       "%s: status %s, mass error %s g, CoM error (%s, %s) mm (std %s, %s), correction command "
       "error %s mm, execution error %s mm, release CoM to line %s mm, sag %s mm, balanced %s, "
@@ -33,7 +34,7 @@ void print_trial(const std::string& label, const hs::TrialResult& r) {
       mm(m.com_error_y_m).c_str(), mm(m.com_std_x_m).c_str(), mm(m.com_std_y_m).c_str(),
       mm(m.correction_command_error_m).c_str(), mm(m.execution_error_m).c_str(),
       mm(m.release_com_to_line_m).c_str(), mm(m.transport_sag_m).c_str(),
-      table_number(m.balanced).c_str(), table_number(m.slip_detected).c_str());
+      table_number_text(m.balanced).c_str(), table_number_text(m.slip_detected).c_str());
 }
 
 class SensorNoiseCommand final : public Command {

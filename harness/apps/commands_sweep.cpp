@@ -17,7 +17,6 @@
 #include "harness/hardware/robot_run.hpp"
 #include "harness/sweep/compare.hpp"
 #include "robot/config/json_fields.hpp"
-#include "table_number.hpp"
 #include "trial_sweep.hpp"
 
 namespace wabench::apps {
@@ -26,6 +25,7 @@ namespace {
 namespace hs = harness;
 namespace fs = std::filesystem;
 using config::ConfigError;
+using controller::table_number_text;
 using nlohmann::json;
 
 // SIGTERM (what SLURM sends on preemption, requeue and time limit) and SIGINT stop a sweep
@@ -337,9 +337,9 @@ class CompareCommand final : public Command {
       print_table(c);
     for (const auto& r : regressions) {
       std::fprintf(stderr, "regression: %s changed by %s (limit %s) in cell %s, p = %s\n",
-                   r.rule.metric.c_str(), table_number(r.difference).c_str(),
-                   table_number(r.rule.delta).c_str(), r.axes.dump().c_str(),
-                   table_number(r.p_value).c_str());
+                   r.rule.metric.c_str(), table_number_text(r.difference).c_str(),
+                   table_number_text(r.rule.delta).c_str(), r.axes.dump().c_str(),
+                   table_number_text(r.p_value).c_str());
     }
     return regressions.empty() ? 0 : 1;
   }
@@ -352,13 +352,14 @@ class CompareCommand final : public Command {
       std::printf("  %-28s %5s %11s %5s %11s %11s %24s %9s\n", "metric", "n_A", "mean_A", "n_B",
                   "mean_B", "B-A", "95 % CI of B-A", "p");
       for (const auto& m : cell.metrics) {
-        const std::string ci = m.welch.valid ? "[" + table_number(m.welch.ci95_low) + ", " +
-                                                   table_number(m.welch.ci95_high) + "]"
+        const std::string ci = m.welch.valid ? "[" + table_number_text(m.welch.ci95_low) + ", " +
+                                                   table_number_text(m.welch.ci95_high) + "]"
                                              : "-";
         std::printf("  %-28s %5d %11s %5d %11s %11s %24s %9s\n", m.metric.c_str(), m.a.count,
-                    table_number(m.a.mean).c_str(), m.b.count, table_number(m.b.mean).c_str(),
-                    table_number(m.b.mean - m.a.mean).c_str(), ci.c_str(),
-                    m.welch.valid ? table_number(m.welch.p_value).c_str() : "-");
+                    table_number_text(m.a.mean).c_str(), m.b.count,
+                    table_number_text(m.b.mean).c_str(),
+                    table_number_text(m.b.mean - m.a.mean).c_str(), ci.c_str(),
+                    m.welch.valid ? table_number_text(m.welch.p_value).c_str() : "-");
       }
     }
     for (const auto& axes : c.only_in_a) std::printf("only in A: cell %s\n", axes.dump().c_str());

@@ -1,8 +1,7 @@
 #pragma once
 /// Numbers as text, one place for every form the project prints. Each form is named by what it
-/// writes; a caller picks the form, and what it shows for NaN or inf is the caller's (a "-" in a
-/// table, an empty CSV field). Allocates; for messages, tables and result rows, never the
-/// control loop.
+/// writes, what it shows for NaN and inf included. Allocates; for messages, tables and result rows,
+/// never the control loop.
 ///
 /// - number_text(v): the shortest text that reads back to the same double ("0.04", not
 ///   "0.040000000000000001"), as std::to_chars writes it; "nan", "inf", "-inf" likewise.
@@ -11,6 +10,8 @@
 /// - number_text_significant(v, n): printf's "%.<n>g" (0.45 x 0.04 = 0.018000000000000002
 ///   gives "0.018" at 6).
 /// - number_text_fixed(v, n): printf's "%.<n>f".
+/// - table_number_text(v): a cell of a printed table (wabench's summaries, the twin's rows): 4
+///   significant digits, "-" for NaN and inf.
 /// The printf forms write at most 31 characters (a longer text is cut there).
 
 #include <charconv>
@@ -40,6 +41,10 @@ inline std::string number_text_fixed(double v, int decimals) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return buf;
+}
+
+inline std::string table_number_text(double v) {
+  return std::isfinite(v) ? number_text_significant(v, 4) : std::string("-");
 }
 
 }  // namespace wabench::controller

@@ -301,10 +301,7 @@ nlohmann::json to_json(const TwinReport& r) {
 }
 
 std::string format_twin_table(const TwinReport& r) {
-  const auto num = [](double v) {
-    if (!std::isfinite(v)) return std::string("-");
-    return controller::number_text_significant(v, 4);
-  };
+  const auto num = controller::table_number_text;
   std::string out;
   char line[512];
   std::snprintf(line, sizeof line, "%-62s %11s %11s %11s %10s %5s  %s\n", "row", "run", "twin",
