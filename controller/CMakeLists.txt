@@ -2,6 +2,7 @@
 add_library(controller STATIC
   src/admittance.cpp
   src/com_estimator.cpp
+  src/sensor_check.cpp
   src/slip_monitor.cpp
   src/controller.cpp
   src/mass_estimator.cpp

@@ -100,15 +100,25 @@ ComSolution solve_com(const ComNormalEquations& system, const ComNoiseModel& noi
   const int dof = std::max(1, 3 * system.count - numerical_rank - system.extra_parameters);
   s.residual_rms_Nm = std::sqrt(rss / dof);
 
+  const double residual_var = s.residual_rms_Nm * s.residual_rms_Nm * noise.filter_correlation;
+  const double lever_var = noise.lever_std_Nm * noise.lever_std_Nm;
   const double sigma =
-      std::max(noise.white_std_Nm, s.residual_rms_Nm * std::sqrt(noise.filter_correlation));
+      std::max(noise.white_std_Nm, std::sqrt(std::max(0.0, residual_var - lever_var)));
   s.noise_std_Nm = sigma;
   // A constant torque bias d moves r by P A^T d = P [sum f]x d (A_k^T = [f_k]x).
   const Mat3 bias_map = skew(system.sum_f);
   const double bias_var = noise.torque_bias_std_Nm * noise.torque_bias_std_Nm;
-  // Variance along u_i: sigma^2 / lambda_i + bias_var |[sum f]x^T u_i|^2 / lambda_i^2.
+  // The lever noise's share along u_i: what the force's change over the window gives of lambda_i.
+  Vec3 lever_share = Vec3::Zero();
+  for (int i = 0; i < 3 && lever_var > 0.0; ++i) {
+    const double mean_part =
+        (system.sum_f.squaredNorm() - std::pow(system.sum_f.dot(u.col(i)), 2)) / system.count;
+    lever_share[i] = lambda[i] > 0.0 ? std::clamp(1.0 - mean_part / lambda[i], 0.0, 1.0) : 1.0;
+  }
+  // Variance along u_i: (sigma^2 + lever share) / lambda_i + bias_var |[sum f]x^T u_i|^2 /
+  // lambda_i^2.
   const auto direction_var = [&](int i) {
-    return sigma * sigma / lambda[i] +
+    return (sigma * sigma + lever_var * lever_share[i]) / lambda[i] +
            bias_var * (bias_map.transpose() * u.col(i)).squaredNorm() / (lambda[i] * lambda[i]);
   };
   int rank = 0;
@@ -116,9 +126,13 @@ ComSolution solve_com(const ComNormalEquations& system, const ComNoiseModel& noi
   s.rank = rank;
   s.r_m = partial_solve(u, lambda, system.atb, rank);
   Mat3 p = Mat3::Zero();
-  for (int i = 0; i < rank; ++i) p += u.col(i) * u.col(i).transpose() / lambda[i];
+  Mat3 p_lever = Mat3::Zero();
+  for (int i = 0; i < rank; ++i) {
+    p += u.col(i) * u.col(i).transpose() / lambda[i];
+    p_lever += lever_share[i] * u.col(i) * u.col(i).transpose() / lambda[i];
+  }
   const Mat3 pb = p * bias_map;
-  s.covariance_m2 = sigma * sigma * p + bias_var * pb * pb.transpose();
+  s.covariance_m2 = sigma * sigma * p + lever_var * p_lever + bias_var * pb * pb.transpose();
   // Singular to working precision is singular: rounding leaves a tiny last singular value.
   s.condition_number = numerical_rank == 3 ? s.singular_values[0] / s.singular_values[2]
                                            : std::numeric_limits<double>::infinity();

@@ -63,8 +63,9 @@ std::string describe_faults(std::uint32_t faults) {
 std::string describe_warnings(std::uint32_t warnings) {
   static const char* const kNames[] = {
       "com_unobservable",    "correction_clamped",  "settled_outside_tolerance", "speed_limited",
-      "released_on_contact", "com_poorly_observed", "payload_slipping"};
-  return join_bits(warnings, kNames, 7);
+      "released_on_contact", "com_poorly_observed", "payload_slipping",
+      "sensor_noisier_than_configured"};
+  return join_bits(warnings, kNames, 8);
 }
 
 WrenchAwareController::WrenchAwareController(const ControllerParams& params)
@@ -80,7 +81,8 @@ WrenchAwareController::WrenchAwareController(const ControllerParams& params)
             params.sensor.force_noise_std_N,
             static_cast<int>(std::ceil((params.mass.delay_s + params.mass.window_s) /
                                        params.safety.nominal_period_s)) +
-                2) {}
+                2),
+      sensor_check_(params.sensor, params.sensor.use_measured, 1 + params.placement.layers) {}
 
 double WrenchAwareController::payload_weight_N() const {
   return mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
@@ -235,17 +237,33 @@ ComNoiseModel WrenchAwareController::com_noise_model() const {
     m.white_std_Nm = params_.com.torque_noise_floor_Nm;
     return m;
   }
-  const SensorNoiseParams& sn = params_.sensor;
+  const SensorNoiseParams& sn = sensor_check_.effective();
   // The torque about the TCP carries the sensor's torque noise and its force noise times the
-  // lever it was moved by.
+  // lever it was moved by. With the window's force bias removed (com.remove_force_drift) the
+  // lever term's mean over the window goes with it (ComNoiseModel::lever_std_Nm): force noise of
+  // 3.5 N then moves r_y by 0.4 mm, where 3.5 N x 0.2 m taken as torque noise would be 2.6 mm.
   const double lever_m = com_accumulator_.mean_lever().norm();
-  m.white_std_Nm = std::sqrt(sn.torque_noise_std_Nm * sn.torque_noise_std_Nm +
-                             lever_m * lever_m * sn.force_noise_std_N * sn.force_noise_std_N);
+  const double lever_noise_Nm = lever_m * sn.force_noise_std_N;
+  if (params_.com.remove_force_drift) {
+    m.white_std_Nm = sn.torque_noise_std_Nm;
+    m.lever_std_Nm = lever_noise_Nm;
+  } else {
+    m.white_std_Nm = std::hypot(sn.torque_noise_std_Nm, lever_noise_Nm);
+  }
   m.filter_correlation = filter_correlation_;
   const double window_s = com_window_start_s_ >= 0.0 ? time_s_ - com_window_start_s_ : 0.0;
-  m.torque_bias_std_Nm = std::sqrt(drift_since_tare_var(
-      sn.torque_drift_Nm_per_sqrt_s, com_window_start_s_ - tare_end_s_, window_s, tare_length_s_));
+  // A torque bias constant over the window: the drift since the tare, and the tare's own error
+  // (its mean over tare_samples_ of white noise).
+  m.torque_bias_std_Nm = std::sqrt(
+      drift_since_tare_var(sn.torque_drift_Nm_per_sqrt_s, com_window_start_s_ - tare_end_s_,
+                           window_s, tare_length_s_) +
+      tare_mean_var(sn.torque_noise_std_Nm));
   return m;
+}
+
+double WrenchAwareController::tare_mean_var(double white_std) const {
+  const double samples = std::max(1.0, tare_length_s_ / params_.safety.nominal_period_s);
+  return white_std * white_std / samples;
 }
 
 // The mass error rescales r: r_hat = r m / m_hat (the window's forces are m_hat s), so it adds
@@ -300,6 +318,8 @@ void WrenchAwareController::tare_step(double tcp_speed, double dt) {
     tare_running_ = false;
     tare_end_s_ = time_s_;
     tare_length_s_ = segment_.tare_still_s;
+    sensor_check_.add_tare(conditioner_.last_tare(), tare_end_s_, tare_length_s_);
+    if (sensor_check_.exceeded() != 0) warnings_ |= warning::kSensorNoisierThanConfigured;
     if (phase_ == Phase::kStartupTare) {
       enter(Phase::kToStart);
     } else {
@@ -338,12 +358,14 @@ void WrenchAwareController::mass_window_step(const ConditionedWrench& cw,
       return;
     }
     mass_locked_ = true;
-    // Its error: the force drift since the tare along gravity, and the window's white noise.
-    const SensorNoiseParams& sn = params_.sensor;
+    // Its error: the force drift since the tare along gravity, the tare's own error and the
+    // window's white noise.
+    const SensorNoiseParams& sn = sensor_check_.effective();
     const double window_s = time_s_ - mass_window_start_s_;
     const double force_var =
         drift_since_tare_var(sn.force_drift_N_per_sqrt_s, mass_window_start_s_ - tare_end_s_,
                              window_s, tare_length_s_) +
+        tare_mean_var(sn.force_noise_std_N) +
         sn.force_noise_std_N * sn.force_noise_std_N * params_.safety.nominal_period_s /
             std::max(window_s, params_.safety.nominal_period_s);
     mass_std_kg_ = std::sqrt(force_var) / params_.conditioning.gravity_base_m_per_s2.norm();
@@ -514,6 +536,7 @@ void WrenchAwareController::start(const ControllerInput& in) {
   R_target_base_ = rotation_from_rotvec(in.tcp_pose_base.tail<3>());
   R_start_base_ = R_target_base_;
   slip_.reset();
+  sensor_check_.reset();
   admittance_.reset(p_tcp_);
   ideal_.reset(p_tcp_);
   conditioner_.reset();
@@ -652,6 +675,7 @@ void WrenchAwareController::fill_output(ControllerOutput& out) const {
   d.com.used_m = com_used_;
   d.placement.place_cmd_base = place_cmd_;
   slip_.fill(d.slip);
+  sensor_check_.fill(d.sensor);
 }
 
 }  // namespace wabench::controller

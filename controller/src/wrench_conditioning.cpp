@@ -1,5 +1,6 @@
 #include "controller/wrench_conditioning.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace wabench::controller {
@@ -22,7 +23,12 @@ WrenchConditioner::WrenchConditioner(const ConditioningParams& conditioning, con
       tool_(tool),
       period_s_(period_s),
       wrench_filter_(conditioning.filter_cutoff_Hz, period_s),
-      accel_filter_(conditioning.filter_cutoff_Hz, period_s) {}
+      accel_filter_(conditioning.filter_cutoff_Hz, period_s),
+      settle_cycles_(static_cast<long>(std::ceil(1.5 / (conditioning.filter_cutoff_Hz * period_s)))) {
+  const auto capacity = static_cast<std::size_t>(std::ceil(conditioning.tare_window_s / period_s)) + 2;
+  tare_diffs_.reserve(capacity);
+  scratch_.reserve(capacity);
+}
 
 void WrenchConditioner::reset() {
   wrench_filter_.clear();
@@ -33,6 +39,11 @@ void WrenchConditioner::reset() {
   tare_force_sq_sum_.setZero();
   tare_count_ = 0;
   tare_force_noise_N_ = 0.0;
+  tare_diffs_.clear();
+  tare_measured_sum_.setZero();
+  tare_measured_count_ = 0;
+  cycles_since_reset_ = 0;
+  last_tare_ = TareMeasurement{};
   have_prev_velocity_ = false;
   out_ = ConditionedWrench{};
 }
@@ -71,6 +82,8 @@ const ConditionedWrench& WrenchConditioner::update(const Vec6& raw_wrench,
     wrench_filter_.update(wrench_sensor);
     accel_filter_.update(specific_force_sensor);
   }
+  last_raw_sensor_ = wrench_sensor;
+  cycles_since_reset_ += periods;
   const Vec6& w = wrench_filter_.update(wrench_sensor);
   const Vec3& s_sensor = accel_filter_.update(specific_force_sensor);
   last_filtered_minus_tool_ = w - tool_model_sensor(s_sensor);
@@ -90,16 +103,50 @@ void WrenchConditioner::begin_tare() {
   tare_sum_.setZero();
   tare_force_sq_sum_.setZero();
   tare_count_ = 0;
+  tare_diffs_.clear();
+  tare_measured_sum_.setZero();
+  tare_measured_count_ = 0;
 }
 
 void WrenchConditioner::add_tare_sample() {
   tare_sum_ += last_filtered_minus_tool_;
   tare_force_sq_sum_ += last_filtered_minus_tool_.head<3>().cwiseAbs2();
   ++tare_count_;
+  if (cycles_since_reset_ <= settle_cycles_) return;
+  if (tare_measured_count_ > 0 && tare_diffs_.size() < tare_diffs_.capacity())
+    tare_diffs_.push_back(last_raw_sensor_ - tare_prev_raw_);
+  tare_prev_raw_ = last_raw_sensor_;
+  tare_measured_sum_ += last_filtered_minus_tool_;
+  ++tare_measured_count_;
 }
 
 void WrenchConditioner::add_force_bias(const Vec3& bias_base) {
   bias_sensor_.head<3>() += last_R_base_sensor_.transpose() * bias_base;
+}
+
+// Median of d^2 over the window: 2 sigma^2 x 0.4549 (the median of a chi-square of one degree)
+// for white noise; then the mean of d^2 / 2 over the d within 5 sigma of it.
+int WrenchConditioner::white_noise_std(int component, double& std_out) {
+  constexpr double kChiSquare1Median = 0.45494;
+  constexpr double kKeepSigma = 5.0;
+  std_out = 0.0;
+  if (tare_diffs_.empty()) return 0;
+  scratch_.clear();
+  for (const Vec6& d : tare_diffs_) scratch_.push_back(d[component] * d[component]);
+  const auto mid = scratch_.begin() + static_cast<std::ptrdiff_t>(scratch_.size() / 2);
+  std::nth_element(scratch_.begin(), mid, scratch_.end());
+  const double first_var = *mid / (2.0 * kChiSquare1Median);
+  const double limit_sq = kKeepSigma * kKeepSigma * 2.0 * first_var;
+  double sum = 0.0;
+  int kept = 0;
+  for (const Vec6& d : tare_diffs_) {
+    const double d2 = d[component] * d[component];
+    if (d2 > limit_sq) continue;
+    sum += d2;
+    ++kept;
+  }
+  if (kept > 0) std_out = std::sqrt(sum / (2.0 * kept));
+  return kept;
 }
 
 bool WrenchConditioner::finish_tare() {
@@ -108,6 +155,14 @@ bool WrenchConditioner::finish_tare() {
   bias_sensor_ = tare_sum_ / n;
   const Vec3 mean = bias_sensor_.head<3>();
   tare_force_noise_N_ = std::sqrt((tare_force_sq_sum_ / n - mean.cwiseAbs2()).cwiseMax(0.0).sum());
+  last_tare_.mean =
+      tare_measured_count_ > 0 ? Vec6(tare_measured_sum_ / tare_measured_count_) : Vec6::Zero();
+  last_tare_.samples = tare_measured_count_;
+  last_tare_.differences = tare_diffs_.empty() ? 0 : static_cast<int>(tare_diffs_.size());
+  for (int c = 0; c < 6; ++c) {
+    const auto kept = white_noise_std(c, last_tare_.white_std[c]);
+    last_tare_.differences = std::min(last_tare_.differences, kept);
+  }
   return true;
 }
 

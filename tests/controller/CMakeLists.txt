@@ -3,6 +3,7 @@ wabench_add_test(test_controller
   test_com_estimator.cpp
   test_mass_and_conditioning.cpp
   test_placement.cpp
+  test_sensor_check.cpp
   test_slip_monitor.cpp
   test_controller.cpp)
 target_link_libraries(test_controller PRIVATE controller rigid_plant)

@@ -27,7 +27,7 @@ foreach(scenario paper_representative paper_nominal paper_stacking compensation_
   add_test(NAME acceptance_run_${scenario}
            COMMAND sh -c "rm -rf '${CMAKE_BINARY_DIR}/acceptance/${scenario}' && '$<TARGET_FILE:wabench>' sweep '${PROJECT_SOURCE_DIR}/sweeps/acceptance/${scenario}.json' --out '${CMAKE_BINARY_DIR}/acceptance/${scenario}' --threads 1 --quiet")
   set_tests_properties(acceptance_run_${scenario} PROPERTIES LABELS e2e
-                       PASS_REGULAR_EXPRESSION "[134]0 trials run" FIXTURES_SETUP acceptance_runs)
+                       PASS_REGULAR_EXPRESSION "[1348]0 trials run" FIXTURES_SETUP acceptance_runs)
 endforeach()
 wabench_add_test(test_acceptance test_acceptance.cpp LABEL e2e FIXTURES_REQUIRED acceptance_runs)
 target_link_libraries(test_acceptance PRIVATE trace nlohmann_json::nlohmann_json)

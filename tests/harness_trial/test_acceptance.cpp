@@ -114,23 +114,37 @@ TEST(Acceptance, WithoutCompensationThePayloadSagsByItsWeightOverTheStiffness) {
 
 // The std the controller reports with its CoM estimate is its error's: over 40 seeds the error
 // lies within two reported sigma as often as a calibrated Gaussian's (0.954), and the rms error
-// (bias included) matches the rms reported std. Measured at these seeds: within 2 sigma 0.95 (x)
-// and 0.975 (y), rms error / std 0.90 and 0.89. Bounds: 40 trials give the share a binomial std
-// of 3.3 % and the ratio a relative std of 11 %, so [0.85, 1] and [0.75, 1.3] hold a calibrated
-// std while a white-noise-only one (19-67x too small) fails both.
+// (bias included) matches the rms reported std, with the ur5e sensor as configured and with
+// one 35x noisier than configured (preset high; the tare windows measure it). Bounds: 40 trials
+// give the share a binomial std of 3.3 % and the ratio a relative std of 11 %, so [0.85, 1] and
+// [0.75, 1.3] hold a calibrated std while the configured noise alone (the high sensor's x
+// ratio 1.97 over 200 seeds) or a white-noise-only std (19-67x too small) fail. The warning
+// sensor_noisier_than_configured: in every high trial, in at most 2 of the 40 ur5e ones (1 %
+// expected).
 TEST(Acceptance, ReportedComStdIsCalibrated) {
   const std::string dir = std::string(WABENCH_ACCEPTANCE_DIR) + "/com_calibration";
   std::ifstream in(dir + "/summary.json");
   ASSERT_TRUE(in) << dir;
-  const auto cell = nlohmann::json::parse(in).at("cells").at(0);
-  ASSERT_EQ(cell.at("count").get<int>(), 40);
-  for (const char* axis : {"x", "y"}) {
-    const double within = cell.at(std::string("within_2sigma_") + axis).get<double>();
-    const double ratio = cell.at(std::string("com_rms_error_over_std_") + axis).get<double>();
-    EXPECT_GE(within, 0.85) << axis;
-    EXPECT_GT(ratio, 0.75) << axis;
-    EXPECT_LT(ratio, 1.3) << axis;
-    std::printf("%s: within 2 sigma %.3f, rms error / reported std %.3f\n", axis, within, ratio);
+  const auto cells = nlohmann::json::parse(in).at("cells");
+  ASSERT_EQ(cells.size(), 2u);
+  for (const auto& cell : cells) {
+    const std::string preset = cell.at("axes").at("sensor.preset").get<std::string>();
+    ASSERT_EQ(cell.at("count").get<int>(), 40) << preset;
+    for (const char* axis : {"x", "y"}) {
+      const double within = cell.at(std::string("within_2sigma_") + axis).get<double>();
+      const double ratio = cell.at(std::string("com_rms_error_over_std_") + axis).get<double>();
+      EXPECT_GE(within, 0.85) << preset << " " << axis;
+      EXPECT_GT(ratio, 0.75) << preset << " " << axis;
+      EXPECT_LT(ratio, 1.3) << preset << " " << axis;
+      std::printf("%s %s: within 2 sigma %.3f, rms error / reported std %.3f\n", preset.c_str(),
+                  axis, within, ratio);
+    }
+    const double warned = cell.at("metrics").at("sensor_noisier").at("mean").get<double>();
+    if (preset == "high") {
+      EXPECT_EQ(warned, 1.0);
+    } else {
+      EXPECT_LE(warned, 2.0 / 40.0) << preset;
+    }
   }
 }
 

@@ -25,8 +25,15 @@ struct ComNoiseModel {
   /// scales the residual of the filtered samples back to raw-sample noise.
   double filter_correlation = 1.0;
   /// Standard deviation of a torque bias constant over the window: the sensor's torque drift
-  /// since the last tare [N m].
+  /// since the last tare and the tare's own error [N m].
   double torque_bias_std_Nm = 0.0;
+  /// Force noise times the lever, per raw sample, when the window's force bias is removed [N m]
+  /// (else it is part of white_std_Nm). Removing the bias takes its mean over the window out, so
+  /// it reaches r only through the force's change over the window: along u_i its variance is
+  /// lever_std^2 (1 - lambda_mean,i / lambda_i) / lambda_i, lambda_mean,i the share of lambda_i
+  /// the window's mean force gives. The residual carries it whole, so it is taken off the
+  /// residual before the residual may widen sigma.
+  double lever_std_Nm = 0.0;
 };
 
 /// Sums of one CoM window, one sample at a time, in O(1) memory whatever its length; real-time

@@ -17,6 +17,7 @@
 #include "controller/params.hpp"
 #include "controller/phases.hpp"
 #include "controller/placement.hpp"
+#include "controller/sensor_check.hpp"
 #include "controller/slip_monitor.hpp"
 #include "controller/wrench_conditioning.hpp"
 
@@ -48,6 +49,9 @@ constexpr std::uint32_t kReleasedOnContact = 1u << 4;  ///< released where a sup
 constexpr std::uint32_t kComPoorlyObserved = 1u << 5;
 /// The payload turned in the grasp (creep): its CoM sank (slip.creep_sigma).
 constexpr std::uint32_t kPayloadSlipping = 1u << 6;
+/// A tare window measured the sensor's white noise or drift above controller.sensor, beyond its
+/// sampling spread (diagnostics sensor.exceeded names the components; controller/sensor_check.hpp).
+constexpr std::uint32_t kSensorNoisierThanConfigured = 1u << 7;
 }  // namespace warning
 
 /// "non_finite_input|force_limit" etc.; allocates, for logs and reports only.
@@ -182,6 +186,8 @@ class WrenchAwareController {
 
   // The noise the CoM window's torques carry (com_noise_model) and the mass's share of r's error.
   ComNoiseModel com_noise_model() const;
+  /// Variance of the last tare's mean from white noise of this std per sample.
+  double tare_mean_var(double white_std) const;
   Mat3 com_covariance() const;
 
   double filter_correlation_ = 1.0;  // filtered samples per independent one
@@ -211,6 +217,7 @@ class WrenchAwareController {
   Mat3 R_start_base_ = Mat3::Identity();
 
   SlipMonitor slip_;  // after filter_correlation_, which it is built from
+  SensorCheck sensor_check_;
 };
 
 }  // namespace wabench::controller

@@ -159,6 +159,33 @@ void visit(V& v, Fields<SlipDiagnostics>) {
     "controller time slip was detected this layer, else empty [s]");
 }
 
+/// The sensor as the tare windows measured it (SensorCheck), sensor frame axes.
+struct SensorDiagnostics {
+  Vec3 force_noise_N = Vec3::Constant(kNoValue);    ///< white force noise per sample, last tare
+  Vec3 torque_noise_Nm = Vec3::Constant(kNoValue);  ///< white torque noise per sample, last tare
+  Vec3 force_drift_N_per_sqrt_s = Vec3::Constant(kNoValue);     ///< from successive tares
+  Vec3 torque_drift_Nm_per_sqrt_s = Vec3::Constant(kNoValue);   ///< from successive tares
+  std::uint32_t exceeded = 0;  ///< components above controller.sensor (sensor_component bits)
+};
+
+template <typename V>
+void visit(V& v, Fields<SensorDiagnostics>) {
+  using D = SensorDiagnostics;
+  v("sensor_force_noise", &D::force_noise_N, "_N",
+    "white force noise per raw sample the last tare window measured, sensor frame; empty before "
+    "the first tare");
+  v("sensor_torque_noise", &D::torque_noise_Nm, "_Nm",
+    "white torque noise per raw sample the last tare window measured, sensor frame");
+  v("sensor_force_drift", &D::force_drift_N_per_sqrt_s, "_N_per_sqrt_s",
+    "force drift rate from the bias changes between successive tares, sensor frame; empty "
+    "before the second tare");
+  v("sensor_torque_drift", &D::torque_drift_Nm_per_sqrt_s, "_Nm_per_sqrt_s",
+    "torque drift rate from the bias changes between successive tares, sensor frame");
+  v("sensor_exceeded", &D::exceeded, "",
+    "components measured above controller.sensor: bits 0-5 white noise of fx fy fz tx ty tz, "
+    "bits 6-11 their drift");
+}
+
 /// The task's state and the cycle's timing, then one record per estimator.
 struct ControllerDiagnostics {
   static constexpr double NaN = kNoValue;
@@ -175,6 +202,7 @@ struct ControllerDiagnostics {
   ComDiagnostics com;
   PlacementDiagnostics placement;
   SlipDiagnostics slip;
+  SensorDiagnostics sensor;
 };
 
 /// The status fields; a trace places each where its schema says (periods_this_step and
@@ -203,6 +231,7 @@ void visit_records(V& v) {
   v(&D::com, Fields<ComDiagnostics>{});
   v(&D::placement, Fields<PlacementDiagnostics>{});
   v(&D::slip, Fields<SlipDiagnostics>{});
+  v(&D::sensor, Fields<SensorDiagnostics>{});
 }
 
 }  // namespace wabench::controller

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <vector>
+
 #include "controller/butterworth.hpp"
 #include "controller/math.hpp"
 #include "controller/params.hpp"
@@ -18,6 +20,23 @@ struct ConditionedWrench {
   Vec3 specific_force_base = Vec3::Zero();  ///< s = a - g of the tool [m/s^2] (filtered)
   Vec3 accel_base = Vec3::Zero();           ///< tool acceleration a [m/s^2] (filtered)
   Vec3 lever_base = Vec3::Zero();  ///< p_tcp - p_sensor: the torque was moved by lever x f [m]
+};
+
+/// What one finished tare window measured of the sensor, per wrench component (force x y z [N],
+/// torque x y z [N m], sensor frame), over its samples taken once the filter had settled from
+/// its start (1.5 / filter_cutoff_Hz after reset(): the start-up tare's first samples carry the
+/// filter's step response, and a sensor's first reading may be anything).
+struct TareMeasurement {
+  /// Mean of the filtered wrench less the tool model.
+  Vec6 mean = Vec6::Zero();
+  /// White noise per raw sample, from the raw wrench's successive differences d: sqrt(sum d^2 /
+  /// (2 n_d)) over the differences within 5 sigma of a first, median-based estimate (a lone
+  /// spike, e.g. a knock, would otherwise read as noise). A random-walk drift adds only its
+  /// rate^2 x period / 2 to it (a still window's variance about its mean would carry rate^2 x
+  /// window / 6: 8 % of the white variance at a UR5e's drift).
+  Vec6 white_std = Vec6::Zero();
+  int samples = 0;      ///< filtered samples in the mean (0: none measured)
+  int differences = 0;  ///< successive raw differences in white_std (the fewest kept of the six)
 };
 
 /// Frames of the tool at one instant, from actual_TCP_pose and the tool parameters.
@@ -65,11 +84,15 @@ class WrenchConditioner {
   /// last update) to the tare, so later samples have it removed.
   void add_force_bias(const Vec3& bias_base);
   const Vec6& bias_sensor() const { return bias_sensor_; }
+  /// The last finished tare window's measurement.
+  const TareMeasurement& last_tare() const { return last_tare_; }
 
   const ConditionedWrench& last() const { return out_; }
 
  private:
   Vec6 tool_model_sensor(const Vec3& specific_force_sensor) const;
+  /// The tare window's white noise of one component into std_out; returns the differences kept.
+  int white_noise_std(int component, double& std_out);
 
   ConditioningParams conditioning_;
   ToolParams tool_;
@@ -81,6 +104,15 @@ class WrenchConditioner {
   Vec3 tare_force_sq_sum_ = Vec3::Zero();
   int tare_count_ = 0;
   double tare_force_noise_N_ = 0.0;
+  Vec6 last_raw_sensor_ = Vec6::Zero();  // the raw wrench of the last update, sensor frame
+  Vec6 tare_prev_raw_ = Vec6::Zero();    // the raw wrench of the tare's previous sample
+  std::vector<Vec6> tare_diffs_;  // capacity fixed at construction: a tare window's samples
+  std::vector<double> scratch_;   // the same capacity, for the median
+  Vec6 tare_measured_sum_ = Vec6::Zero();  // the settled samples of the window
+  int tare_measured_count_ = 0;
+  long cycles_since_reset_ = 0;
+  long settle_cycles_ = 0;  // the filter's settling from reset(), in control periods
+  TareMeasurement last_tare_;
   Vec6 last_filtered_minus_tool_ = Vec6::Zero();
   Mat3 last_R_base_sensor_ = Mat3::Identity();
   Vec3 prev_tcp_velocity_ = Vec3::Zero();

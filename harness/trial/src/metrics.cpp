@@ -77,6 +77,7 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
   const auto& d = out.diag;
   const Phase phase = d.phase;
   duration_s_ = d.time_s;
+  sensor_exceeded_ |= d.sensor.exceeded;
   released_on_contact_ = (d.warnings & controller::warning::kReleasedOnContact) != 0;
   const bool first_layer = d.layer == 0;
   auto& layer = layers_.at(static_cast<std::size_t>(std::max(0, d.layer)));
@@ -162,6 +163,8 @@ TrialMetricsRow TrialMetrics::finish() const {
   r.slip_detected_s = slip_detected_s_;
   r.slip_tilt_estimate_deg = slip_tilt_estimate_deg_;
   r.slip_residual_max_N = slip_residual_max_N_;
+  r.sensor_noisier = sensor_exceeded_ != 0 ? 1.0 : 0.0;
+  r.sensor_exceeded_bits = static_cast<double>(sensor_exceeded_);
   // 0 if a layer was never released or rests nowhere; 1 if every layer rests on the support;
   // unknown while a layer has no verdict.
   bool failed = layers_.empty();

@@ -34,8 +34,10 @@ TraceReader::TraceReader(const CsvTable& table, const std::string& where)
   // in the middle of a replay.
   for (const auto& column : trace_columns()) {
     const auto c = table.find_column(column.name);
+    if (!c && column.since_schema > kOldestReadableSchema) continue;
     if (!c)
       throw std::invalid_argument(where + ": no column " + column.name + " (a trace of schema " +
+                                  std::to_string(kOldestReadableSchema) + " to " +
                                   std::to_string(kTraceSchemaVersion) +
                                   " is expected; re-record it with this version)");
     if (column.store_number || column.store_integer) diag_columns_.emplace_back(*c, &column);

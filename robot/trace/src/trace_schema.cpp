@@ -40,7 +40,8 @@ void number(Columns& c, std::string name, std::string description, Get get) {
                },
                {},
                {},
-               {}});
+               {},
+               1});
 }
 
 template <typename Get>
@@ -51,7 +52,8 @@ void integer(Columns& c, std::string name, std::string description, Get get) {
                {},
                [get](const Sample& s) { return static_cast<long long>(get(s)); },
                {},
-               {}});
+               {},
+               1});
 }
 
 // A column present only when `present` holds; empty otherwise.
@@ -70,7 +72,8 @@ void optional_number(Columns& c, std::string name, std::string description, Pres
                },
                {},
                {},
-               {}});
+               {},
+               1});
 }
 
 template <typename Get>
@@ -111,7 +114,8 @@ struct Part {
 template <typename Access>
 class DiagColumns {
  public:
-  DiagColumns(Columns& c, Access access) : c_(c), access_(access) {}
+  DiagColumns(Columns& c, Access access, int since_schema = 1)
+      : c_(c), access_(access), since_(since_schema) {}
 
   template <typename Record, typename T>
   void operator()(const char* stem, T Record::*member, const char* unit, const char* description,
@@ -146,7 +150,8 @@ class DiagColumns {
                     {},
                     [access, member](ControllerDiagnostics& d, long long v) {
                       access(d).*member = static_cast<T>(v);
-                    }});
+                    },
+                    since_});
     }
   }
 
@@ -162,16 +167,24 @@ class DiagColumns {
                   },
                   {},
                   store,
-                  {}});
+                  {},
+                  since_});
   }
 
   Columns& c_;
   Access access_;
+  int since_;
 };
+
+// The schema that added a record's columns: a trace of an earlier one is read without them.
+template <typename Record>
+constexpr int record_since_schema() {
+  return std::is_same_v<Record, controller::SensorDiagnostics> ? 5 : 1;
+}
 
 template <typename Record, typename List>
 void add_record(Columns& c, Record ControllerDiagnostics::*record, List fields) {
-  DiagColumns<Part<Record>> add(c, Part<Record>{record});
+  DiagColumns<Part<Record>> add(c, Part<Record>{record}, record_since_schema<Record>());
   visit(add, fields);
 }
 

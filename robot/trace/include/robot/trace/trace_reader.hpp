@@ -14,6 +14,9 @@
 
 namespace wabench::trace {
 
+/// The oldest trace schema a TraceReader reads: the columns added since are left as constructed.
+inline constexpr int kOldestReadableSchema = 4;
+
 class TraceReader {
  public:
   /// Binds the columns of table (a trace of this schema); throws std::invalid_argument naming

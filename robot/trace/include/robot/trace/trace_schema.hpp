@@ -16,7 +16,7 @@
 
 namespace wabench::trace {
 
-inline constexpr int kTraceSchemaVersion = 4;
+inline constexpr int kTraceSchemaVersion = 5;
 
 /// Ground truth a simulator knows (metrics only; never fed to the controller).
 struct TraceTruth {
@@ -83,6 +83,9 @@ struct TraceColumn {
   /// the others
   std::function<void(controller::ControllerDiagnostics&, double)> store_number;
   std::function<void(controller::ControllerDiagnostics&, long long)> store_integer;
+  /// The trace schema that added the column: a trace of an earlier schema may lack it (its
+  /// reader leaves the value as constructed).
+  int since_schema = 1;
 };
 
 /// Every column, in file order.
