@@ -15,10 +15,11 @@ add_library(virtual_robot STATIC
   src/robotiq_socket_server.cpp
 )
 target_include_directories(virtual_robot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# rtde and rigid_plant are PUBLIC: the headers use their types. runner gives the
-# register numbers of the script's protocol, gripper the Robotiq URCap's socket protocol.
-target_link_libraries(virtual_robot PUBLIC controller rtde rigid_plant
-                      PRIVATE runner gripper Threads::Threads wabench_warnings)
+# rtde, rigid_plant and gripper are PUBLIC: the headers use their types (gripper: the Robotiq
+# URCap's socket protocol and the 2F-140's ranges). runner gives the register numbers of the
+# script's protocol.
+target_link_libraries(virtual_robot PUBLIC controller rtde rigid_plant gripper
+                      PRIVATE runner Threads::Threads wabench_warnings)
 
 # The Bullet simulation behind the server (`wabench serve`); a library of its own so the
 # sanitizer build of the unit tests does not need Bullet.

@@ -64,6 +64,7 @@ struct CycleMailbox {
   int pending_pos = 0;
   int pending_speed = 0;
   int pending_force = 0;
+  RobotiqRequest request;  // the SET that asked for it
 };
 
 }  // namespace
@@ -99,6 +100,7 @@ struct RobotiqSocketServer::Impl {
   GripperRegisters registers;  // what the clients write
   GripperStatus status;        // what the clients read
   CycleMailbox mailbox;        // a motion request for the cycle thread
+  RobotiqGoTo last_go_to;      // the latest request applied
 };
 
 void RobotiqSocketServer::Impl::accept_loop() {
@@ -196,6 +198,7 @@ std::string RobotiqSocketServer::Impl::answer(std::string_view line) {
       mailbox.pending_pos = registers.pos_request;
       mailbox.pending_speed = registers.speed;
       mailbox.pending_force = registers.force;
+      mailbox.request = request;
     }
   }
   return std::string(gripper::kAckText);
@@ -299,6 +302,7 @@ void RobotiqSocketServer::step_cycle() {
   int pos = 0;
   int spe = 0;
   int force = 0;
+  RobotiqRequest request;
   {
     const std::lock_guard<std::mutex> lock(m.mutex);
     if (m.status.sta == gripper::kStaActivating && --m.status.activation_left <= 0)
@@ -309,14 +313,29 @@ void RobotiqSocketServer::step_cycle() {
       pos = m.mailbox.pending_pos;
       spe = m.mailbox.pending_speed;
       force = m.mailbox.pending_force;
+      request = m.mailbox.request;
       m.status.motion = true;
       m.status.closing = pos >= kPosHalf;
     }
     m.status.cycle_pre = m.registers.pos_request;
   }
   if (apply) {
-    m.simulation.command_gripper(pos >= kPosHalf, m.options.max_force_N * force / 255.0,
-                                 m.options.max_speed_m_per_s * spe / 255.0);
+    const RobotiqSocketServerOptions& o = m.options;
+    const double force_N = gripper::value_from_register(force, {o.min_force_N, o.max_force_N});
+    m.simulation.command_gripper(
+        pos >= kPosHalf, force_N,
+        gripper::value_from_register(spe, {o.min_speed_m_per_s, o.max_speed_m_per_s}));
+    RobotiqGoTo go;
+    go.position = pos;
+    go.speed = spe;
+    go.force = force;
+    go.force_N = force_N;
+    go.from_socket = true;
+    go.set = request.sets;
+    go.set_count = request.set_count;
+    const std::lock_guard<std::mutex> lock(m.mutex);
+    go.count = m.last_go_to.count + 1;
+    m.last_go_to = go;
   }
   m.simulation.step_cycle();
 }
@@ -354,13 +373,19 @@ void RobotiqSocketServer::command_stop(double decel_m_per_s2) {
 void RobotiqSocketServer::command_gripper(bool close, double force_N, double speed_m_per_s) {
   Impl& m = *impl_;
   m.simulation.command_gripper(close, force_N, speed_m_per_s);
-  const auto counts = [](double v, double full) {
-    return static_cast<int>(std::clamp(std::round(255.0 * v / full), 0.0, 255.0));
-  };
+  const RobotiqSocketServerOptions& o = m.options;
   const std::lock_guard<std::mutex> lock(m.mutex);
   m.registers.pos_request = close ? 255 : 0;
-  m.registers.force = counts(force_N, m.options.max_force_N);
-  m.registers.speed = counts(speed_m_per_s, m.options.max_speed_m_per_s);
+  m.registers.force = gripper::register_from_value(force_N, {o.min_force_N, o.max_force_N});
+  m.registers.speed =
+      gripper::register_from_value(speed_m_per_s, {o.min_speed_m_per_s, o.max_speed_m_per_s});
+  RobotiqGoTo go;
+  go.position = m.registers.pos_request;
+  go.speed = m.registers.speed;
+  go.force = m.registers.force;
+  go.force_N = force_N;
+  go.count = m.last_go_to.count + 1;
+  m.last_go_to = go;
   m.registers.gto = 1;
   m.status.motion = true;
   m.status.closing = close;
@@ -381,6 +406,11 @@ int RobotiqSocketServer::clients() const {
 long long RobotiqSocketServer::requests() const {
   const std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->answered;
+}
+
+RobotiqGoTo RobotiqSocketServer::last_go_to() const {
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->last_go_to;
 }
 
 void RobotiqSocketServer::inject_fault(int code) {

@@ -1,6 +1,7 @@
 #include "robot/gripper/robotiq_protocol.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace wabench::gripper {
 namespace {
@@ -160,6 +161,16 @@ RobotiqReply parse_reply(std::string_view buffer, bool end_of_data) {
   reply.value = *value;
   reply.length = skipped + (terminated ? eol + 1 : text.size());
   return reply;
+}
+
+int register_from_value(double value, RegisterScale scale) noexcept {
+  const double reg = 255.0 * (value - scale.at_0) / (scale.at_255 - scale.at_0);
+  if (!(reg > 0.0)) return 0;  // NaN too
+  return reg >= 255.0 ? 255 : static_cast<int>(std::lround(reg));
+}
+
+double value_from_register(int reg, RegisterScale scale) noexcept {
+  return scale.at_0 + (scale.at_255 - scale.at_0) * std::clamp(reg, 0, 255) / 255.0;
 }
 
 std::string format_set(const SetPair* pairs, std::size_t count) {

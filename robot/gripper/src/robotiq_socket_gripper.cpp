@@ -34,12 +34,6 @@ class LinkError : public std::runtime_error {
   explicit LinkError(const std::string& message) : std::runtime_error(message) {}
 };
 
-std::uint32_t to_device(double value, double full_scale) {
-  if (!(value > 0.0)) return 0;  // NaN too
-  const double scaled = 255.0 * value / full_scale;
-  return scaled >= 255.0 ? 255U : static_cast<std::uint32_t>(std::lround(scaled));
-}
-
 // The reply text for a message: line ends shown, long text cut.
 std::string shown(std::string_view text) {
   std::string out;
@@ -82,10 +76,14 @@ void RobotiqSocketOptions::validate() const {
   if (!std::isfinite(open_width_m) || !std::isfinite(closed_width_m) ||
       open_width_m == closed_width_m)
     reject("open_width_m", open_width_m, "finite and different from closed_width_m");
-  if (!(max_force_N > 0.0 && std::isfinite(max_force_N)))
-    reject("max_force_N", max_force_N, "a finite force > 0");
-  if (!(max_speed_m_per_s > 0.0 && std::isfinite(max_speed_m_per_s)))
-    reject("max_speed_m_per_s", max_speed_m_per_s, "a finite speed > 0");
+  if (!(min_force_N >= 0.0 && std::isfinite(min_force_N)))
+    reject("min_force_N", min_force_N, "a finite force >= 0");
+  if (!(max_force_N > min_force_N && std::isfinite(max_force_N)))
+    reject("max_force_N", max_force_N, "a finite force above min_force_N");
+  if (!(min_speed_m_per_s >= 0.0 && std::isfinite(min_speed_m_per_s)))
+    reject("min_speed_m_per_s", min_speed_m_per_s, "a finite speed >= 0");
+  if (!(max_speed_m_per_s > min_speed_m_per_s && std::isfinite(max_speed_m_per_s)))
+    reject("max_speed_m_per_s", max_speed_m_per_s, "a finite speed above min_speed_m_per_s");
 }
 
 // The request-reply link to the gripper's socket: one request at a time, its reply parsed.
@@ -385,9 +383,11 @@ RobotiqSocketGripper::~RobotiqSocketGripper() {
 
 void RobotiqSocketGripper::command(bool close, double force_N, double speed_m_per_s) noexcept {
   const RobotiqSocketOptions& o = impl_->options;
-  const std::uint32_t word = kCommandValid | (close ? kCommandClose : 0U) |
-                             (to_device(force_N, o.max_force_N) << 8) |
-                             to_device(speed_m_per_s, o.max_speed_m_per_s);
+  const auto force =
+      static_cast<std::uint32_t>(register_from_value(force_N, {o.min_force_N, o.max_force_N}));
+  const auto speed = static_cast<std::uint32_t>(
+      register_from_value(speed_m_per_s, {o.min_speed_m_per_s, o.max_speed_m_per_s}));
+  const std::uint32_t word = kCommandValid | (close ? kCommandClose : 0U) | (force << 8) | speed;
   impl_->command_word.store(word, std::memory_order_release);
 }
 

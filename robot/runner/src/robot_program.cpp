@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "robot/gripper/robotiq_protocol.hpp"
+
 namespace wabench::runner {
 namespace {
 
@@ -133,6 +135,17 @@ void check_urcap_calls(const std::string& preamble, const std::string& file,
   }
 }
 
+// URScript lines setting `out` to where `value` lies in [min, max], in percent, clamped to 0-100
+// (what the URCap's rq_set_force_norm / rq_set_speed_norm take).
+std::string percent_of_range(const std::string& out, const std::string& value, double min,
+                             double max) {
+  std::ostringstream s;
+  s << out << " = (" << value << " - " << min << ") / " << (max - min) / 100.0 << "\n"
+    << "if " << out << " < 0:\n  " << out << " = 0\nelif " << out << " > 100:\n  " << out
+    << " = 100\nend\n";
+  return s.str();
+}
+
 }  // namespace
 
 std::string render_robot_program(const RunnerParams& params) {
@@ -148,7 +161,8 @@ std::string render_robot_program(const RunnerParams& params) {
     // socket the preamble opens to the URCap server, 127.0.0.1:63352):
     // - rq_activate_and_wait(): resets only an inactive gripper, sets ACT 1, returns at STA 3.
     //   A move before activation is refused with a fault, so it runs first, at the start pose.
-    // - rq_set_force_norm(f), rq_set_speed_norm(s): 0-100 %, sent as ceil(x * 2.55) (FOR, SPE).
+    // - rq_set_force_norm(f), rq_set_speed_norm(s): 0-100 %, sent as ceil(x * 2.55) (FOR, SPE);
+    //   0 % is the 2F-140's least force or speed, not zero (robotiq_protocol.hpp's ranges).
     // - rq_close() / rq_open(): request POS 255 / 0 and GTO 1; they return once PRE echoes the
     //   request, not when the fingers stop (the _and_wait variants block).
     // - rq_is_motion_complete(): True once OBJ is 1, 2 or 3. There is no rq_is_gripper_moving.
@@ -162,11 +176,14 @@ std::string render_robot_program(const RunnerParams& params) {
                "\n# wabench: the gripper must be active before the first move\n"
                "rq_activate_and_wait()\n"
                "global gripper_moved = False";
-    call =
-        "rq_set_force_norm(gripper_force / 1.25)\n"    // 125 N = 100 %
-        "rq_set_speed_norm(gripper_speed / 0.0025)\n"  // 0.25 m/s = 100 %
-        "if gripper_close:\n  rq_close()\nelse:\n  rq_open()\nend\n"
-        "gripper_moved = True";
+    call = percent_of_range("wabench_force_norm", "gripper_force", gripper::k2F140MinForce_N,
+                            gripper::k2F140MaxForce_N) +
+           percent_of_range("wabench_speed_norm", "gripper_speed", gripper::k2F140MinSpeed_m_per_s,
+                            gripper::k2F140MaxSpeed_m_per_s) +
+           "rq_set_force_norm(wabench_force_norm)\n"
+           "rq_set_speed_norm(wabench_speed_norm)\n"
+           "if gripper_close:\n  rq_close()\nelse:\n  rq_open()\nend\n"
+           "gripper_moved = True";
     status =
         "gripper_status = 0\n"
         "if gripper_moved and not rq_is_motion_complete():\n  gripper_status = 1\nend\n"

@@ -1,7 +1,9 @@
 // The Robotiq URCap socket protocol: golden request lines, server-side parsing of every request
-// form, client-side reply framing (whole, byte by byte, coalesced, without a final newline).
+// form, client-side reply framing (whole, byte by byte, coalesced, without a final newline),
+// and the 2F-140's affine FOR and SPE maps.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -132,6 +134,49 @@ TEST(RobotiqProtocol, FramesRepliesFedByteByByteAndCoalesced) {
   }
   // The newline after the second ack goes with the ack here, byte by byte with the next reply.
   EXPECT_EQ(buffer, "");
+}
+
+}  // namespace
+}  // namespace wabench::gripper
+
+namespace wabench::gripper {
+namespace {
+
+constexpr RegisterScale kForce{k2F140MinForce_N, k2F140MaxForce_N};
+constexpr RegisterScale kSpeed{k2F140MinSpeed_m_per_s, k2F140MaxSpeed_m_per_s};
+
+// The 2F-140's affine maps: FOR 0 is 10 N, not 0, so a linear map from 0 would ask 100 N as
+// FOR 204 (about 102 N) instead of FOR 200.
+TEST(RobotiqScale, ForceAndSpeedMapsAreAffine) {
+  EXPECT_EQ(register_from_value(10.0, kForce), 0);
+  EXPECT_EQ(register_from_value(125.0, kForce), 255);
+  EXPECT_EQ(register_from_value(100.0, kForce), 200);  // 255 * 90 / 115 = 199.57
+  EXPECT_EQ(register_from_value(67.5, kForce), 128);   // 127.5, rounded half away from zero
+  EXPECT_DOUBLE_EQ(value_from_register(0, kForce), 10.0);
+  EXPECT_DOUBLE_EQ(value_from_register(255, kForce), 125.0);
+  EXPECT_NEAR(value_from_register(200, kForce), 100.196, 1e-3);
+  EXPECT_EQ(register_from_value(0.03, kSpeed), 0);
+  EXPECT_EQ(register_from_value(0.25, kSpeed), 255);
+  EXPECT_EQ(register_from_value(0.1, kSpeed), 81);  // 255 * 0.07 / 0.22 = 81.1
+  EXPECT_DOUBLE_EQ(value_from_register(255, kSpeed), 0.25);
+}
+
+TEST(RobotiqScale, ClampsAndRoundTripsEveryRegister) {
+  EXPECT_EQ(register_from_value(5.0, kForce), 0);
+  EXPECT_EQ(register_from_value(0.0, kForce), 0);
+  EXPECT_EQ(register_from_value(500.0, kForce), 255);
+  EXPECT_EQ(register_from_value(std::nan(""), kForce), 0);
+  EXPECT_EQ(register_from_value(0.001, kSpeed), 0);
+  EXPECT_DOUBLE_EQ(value_from_register(-3, kForce), 10.0);
+  EXPECT_DOUBLE_EQ(value_from_register(300, kForce), 125.0);
+  for (int reg = 0; reg <= 255; ++reg) {
+    EXPECT_EQ(register_from_value(value_from_register(reg, kForce), kForce), reg);
+    EXPECT_EQ(register_from_value(value_from_register(reg, kSpeed), kSpeed), reg);
+  }
+  // A force within half a register of one maps to it.
+  const double half_N = 0.5 * (k2F140MaxForce_N - k2F140MinForce_N) / 255.0;
+  EXPECT_EQ(register_from_value(value_from_register(100, kForce) + 0.9 * half_N, kForce), 100);
+  EXPECT_EQ(register_from_value(value_from_register(100, kForce) - 0.9 * half_N, kForce), 100);
 }
 
 }  // namespace

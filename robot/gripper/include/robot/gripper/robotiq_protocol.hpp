@@ -51,6 +51,25 @@ inline constexpr int kStaReset = 0;
 inline constexpr int kStaActivating = 1;
 inline constexpr int kStaActive = 3;
 
+/// A 2F-140's ranges (Robotiq's specification): FOR 0 about 10 N, FOR 255 about 125 N; SPE 0
+/// about 30 mm/s, SPE 255 about 250 mm/s.
+inline constexpr double k2F140MinForce_N = 10.0;
+inline constexpr double k2F140MaxForce_N = 125.0;
+inline constexpr double k2F140MinSpeed_m_per_s = 0.03;
+inline constexpr double k2F140MaxSpeed_m_per_s = 0.25;
+
+/// The affine map of FOR and SPE: register 0 is `at_0`, 255 is `at_255` (at_0 < at_255).
+struct RegisterScale {
+  double at_0 = 0.0;    ///< the quantity at register 0 (FOR: N, SPE: m/s)
+  double at_255 = 0.0;  ///< the quantity at register 255
+};
+/// The register for `value`: 255 (value - at_0) / (at_255 - at_0), rounded, clamped to 0-255;
+/// NaN gives 0. Real-time safe.
+int register_from_value(double value, RegisterScale scale) noexcept;
+/// The quantity register `reg` stands for: at_0 + (at_255 - at_0) reg / 255 (reg clamped to
+/// 0-255). Real-time safe.
+double value_from_register(int reg, RegisterScale scale) noexcept;
+
 /// "ACT", "GTO", ...
 std::string_view var_name(RobotiqVar var);
 /// The variable named `name` (exact, upper case), or nullopt. "ADR" is taken for ARD too: the

@@ -7,18 +7,20 @@
 /// moved unless it had to be activated (a 2F gripper strokes fully while activating).
 ///
 /// Then a thread of its own polls at `poll_hz`: it sends the latest command if it differs from
-/// the last one sent (`SET POS 255|0 SPE s FOR f GTO 1`), reads PRE until it echoes the
-/// requested position, and reads OBJ, POS, STA and FLT; the result is published for state().
+/// the last one sent (`SET POS 255|0 SPE s FOR f GTO 1`; a new FOR or SPE while closed is the
+/// same POS with GTO 1 again), reads PRE until it echoes the requested position, and reads OBJ,
+/// POS, STA and FLT; the result is published for state().
 /// Until PRE echoes the request the state says moving, so a stale OBJ 3 of the previous motion
 /// is never read as "arrived". A lost connection or a reply that is late (`reply_timeout`) or
 /// malformed ends the thread and is reported by state().connected = false (no reconnection);
 /// a fault code is reported by state().fault. Neither stops anything: the caller decides.
 ///
-/// Mappings (linear): FOR = 255 force_N / max_force_N, SPE = 255 speed / max_speed_m_per_s, both
-/// clamped to 0-255; width_m = open_width_m + (closed_width_m - open_width_m) POS / 255. With
-/// the defaults (2F-140: 0.14 m at POS 0, 0 at POS 255, 125 N, 0.25 m/s) this is also the range
-/// of the simulated 2F-140 of the Bullet world (0.14 m open, 0 closed). A real 2F-140 reaches
-/// its mechanical limit short of POS 255, so its width is only approximately linear in POS.
+/// Mappings (affine, register_from_value): FOR = 255 (force_N - min_force_N) / (max_force_N -
+/// min_force_N), SPE likewise from the speed, both rounded and clamped to 0-255; width_m =
+/// open_width_m + (closed_width_m - open_width_m) POS / 255. With the defaults (2F-140: 0.14 m
+/// at POS 0, 0 at POS 255, 10-125 N, 0.03-0.25 m/s) this is also the range of the simulated
+/// 2F-140 of the Bullet world (0.14 m open, 0 closed, 10-125 N). A real 2F-140 reaches its
+/// mechanical limit short of POS 255, so its width is only approximately linear in POS.
 ///
 /// Throws RobotiqSetupError from the constructor, naming host:port, the variable and what was
 /// expected. command() and state() are real-time safe: lock-free (atomics, a seqlock), no
@@ -52,8 +54,10 @@ struct RobotiqSocketOptions {
   std::chrono::milliseconds activation_timeout{10000};  ///< reset to STA 0, then to STA 3
   double open_width_m = 0.14;                           ///< width at POS 0 (2F-140)
   double closed_width_m = 0.0;                          ///< width at POS 255
-  double max_force_N = 125.0;       ///< grip force at FOR 255 (2F-140: 10-125 N)
-  double max_speed_m_per_s = 0.25;  ///< finger speed at SPE 255 (2F-140: 0.03-0.25 m/s)
+  double min_force_N = k2F140MinForce_N;                ///< grip force at FOR 0 [N]
+  double max_force_N = k2F140MaxForce_N;                ///< grip force at FOR 255 [N]
+  double min_speed_m_per_s = k2F140MinSpeed_m_per_s;    ///< finger speed at SPE 0 [m/s]
+  double max_speed_m_per_s = k2F140MaxSpeed_m_per_s;    ///< finger speed at SPE 255 [m/s]
 
   /// Throws std::invalid_argument naming the field, the value and what was expected.
   void validate() const;
@@ -86,8 +90,8 @@ class RobotiqSocketGripper {
   RobotiqSocketGripper& operator=(const RobotiqSocketGripper&) = delete;
 
   /// Requests closing (POS 255) or opening (POS 0) with a grip force [N] and finger speed [m/s];
-  /// sent by the poll thread at its next poll if it differs from the last command sent.
-  /// Real-time safe.
+  /// sent by the poll thread at its next poll if its POS, FOR or SPE differ from the last command
+  /// sent (so a new force while closed goes out as the close again). Real-time safe.
   void command(bool close, double force_N, double speed_m_per_s) noexcept;
   /// The latest published state; age_s is computed now. Real-time safe.
   GripperFeedback state() const noexcept;
