@@ -39,8 +39,10 @@ set_tests_properties(wabench_serve_bad_fault PROPERTIES LABELS e2e)
 
 # The Robotiq URCap socket: the runner's gripper client against the virtual UR5e's gripper
 # server over loopback (rigid plant and a scripted gripper, no Bullet).
-wabench_add_test(test_robotiq_socket test_robotiq_socket.cpp)
-target_link_libraries(test_robotiq_socket PRIVATE virtual_robot gripper rigid_plant rtde
+# With a grip force raised while closed, through the socket and through the URCap program the
+# virtual UR5e executes (runner: its gripper filter, recipes and program).
+wabench_add_test(test_robotiq_socket test_robotiq_socket.cpp test_gripper_regrip.cpp)
+target_link_libraries(test_robotiq_socket PRIVATE virtual_robot gripper rigid_plant rtde runner
                       allocation_counter Threads::Threads)
 
 # `wabench serve --port-gripper 0`: the gripper client against the served Bullet gripper

@@ -298,6 +298,48 @@ TEST(RegisterProgram, ACloseRegisterChangeCommandsTheGripperOnce) {
   EXPECT_DOUBLE_EQ(rig.out.double_registers[runner::kGripperWidthRegister], 0.042);
 }
 
+// The script calls the gripper again when the force or speed register changes while closed;
+// open, a new force waits for the next close.
+TEST(RegisterProgram, ANewForceWhileClosedCommandsTheGripperAgain) {
+  ProgramRig rig;
+  ASSERT_TRUE(rig.program.program().gripper_regrip);
+  auto& doubles = rig.in.values.double_registers;
+  doubles[runner::kGripForceRegister] = 60.0;
+  doubles[runner::kFingerSpeedRegister] = 0.05;
+  rig.cycle(1, 1);
+  EXPECT_EQ(rig.backend.gripper_calls, 0);
+  doubles[runner::kGripForceRegister] = 70.0;  // open: not a request
+  rig.cycle(2, 1);
+  EXPECT_EQ(rig.backend.gripper_calls, 0);
+  rig.set_int(runner::kGripperCloseRegister, 1);
+  for (std::int32_t k = 3; k <= 5; ++k) rig.cycle(k, 1);
+  EXPECT_EQ(rig.backend.gripper_calls, 1);
+  EXPECT_DOUBLE_EQ(rig.backend.grip_force_N, 70.0);
+  doubles[runner::kGripForceRegister] = 100.0;
+  for (std::int32_t k = 6; k <= 8; ++k) rig.cycle(k, 1);
+  EXPECT_EQ(rig.backend.gripper_calls, 2);
+  EXPECT_TRUE(rig.backend.gripper_close);
+  EXPECT_DOUBLE_EQ(rig.backend.grip_force_N, 100.0);
+  doubles[runner::kFingerSpeedRegister] = 0.1;
+  rig.cycle(9, 1);
+  EXPECT_EQ(rig.backend.gripper_calls, 3);
+  EXPECT_DOUBLE_EQ(rig.backend.finger_speed, 0.1);
+
+  // A script that calls the gripper on a change of the close register only.
+  const std::string old = replace_all(
+      wabench_script("10", "5"),
+      " or (close_cmd and (force_cmd != gripper_force or speed_cmd != gripper_speed))", "");
+  ProgramRig close_only(old);
+  EXPECT_FALSE(close_only.program.program().gripper_regrip);
+  close_only.in.values.double_registers[runner::kGripForceRegister] = 60.0;
+  close_only.set_int(runner::kGripperCloseRegister, 1);
+  close_only.cycle(1, 1);
+  close_only.in.values.double_registers[runner::kGripForceRegister] = 100.0;
+  close_only.cycle(2, 1);
+  EXPECT_EQ(close_only.backend.gripper_calls, 1);
+  EXPECT_DOUBLE_EQ(close_only.backend.grip_force_N, 60.0);
+}
+
 TEST(RegisterProgram, TheWatchdogSeesUpdatesNotValues) {
   ProgramRig rig(wabench_script("50"));  // 50 Hz: quiet for more than 20 ms = 10 cycles
   rig.cycle(1, 1, 0.05);

@@ -263,6 +263,8 @@ ProgramParse parse_wabench_program(std::string_view text) {
   }
   static const std::regex kGripperCall(R"re(\b(rq_close|rq_open|set_tool_digital_out)\s*\()re");
   p.gripper_commanded = std::regex_search(s, kGripperCall);
+  static const std::regex kRegrip(R"re(\bforce_cmd\s*!=\s*gripper_force\b)re");
+  p.gripper_regrip = std::regex_search(s, kRegrip);
   out.program = std::move(p);
   out.error.clear();
   return out;
@@ -395,12 +397,15 @@ ProgramEvent RegisterProgram::iterate(const InputRegisters& in, RobotBackend& ba
   out.int_registers[runner::kEchoRegister] = counter;
 
   const bool close_cmd = ints[runner::kGripperCloseRegister] == 1;
-  if (close_cmd != gripper_close_) {
+  const double force_cmd = doubles[runner::kGripForceRegister];
+  const double speed_cmd = doubles[runner::kFingerSpeedRegister];
+  const bool regrip = program_.gripper_regrip && close_cmd &&
+                      (force_cmd != gripper_force_N_ || speed_cmd != gripper_speed_m_per_s_);
+  if (close_cmd != gripper_close_ || regrip) {
     gripper_close_ = close_cmd;
-    if (program_.gripper_commanded) {
-      backend.command_gripper(close_cmd, doubles[runner::kGripForceRegister],
-                              doubles[runner::kFingerSpeedRegister]);
-    }
+    gripper_force_N_ = force_cmd;
+    gripper_speed_m_per_s_ = speed_cmd;
+    if (program_.gripper_commanded) backend.command_gripper(close_cmd, force_cmd, speed_cmd);
   }
 
   if (mode == static_cast<std::int32_t>(runner::RobotMode::kExit)) {

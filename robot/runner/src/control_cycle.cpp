@@ -224,8 +224,8 @@ void ControlCycle::read_gripper(const RawStatus& raw) {
         gripper_command_time_s_ >= 0.0 &&
         in_.timestamp_s - gripper_command_time_s_ < params_.gripper.assumed_travel_s;
     in_.gripper.moving = moving;
-    in_.gripper.object_detected = gripper_close_ && !moving;
-    in_.gripper.width_m = gripper_close_ ? 0.0 : 0.14;
+    in_.gripper.object_detected = gripper_.sent().close && !moving;
+    in_.gripper.width_m = gripper_.sent().close ? 0.0 : 0.14;
   } else {
     in_.gripper.moving = (raw.gripper_bits & 1) != 0;
     in_.gripper.object_detected = (raw.gripper_bits & 2) != 0;
@@ -291,15 +291,26 @@ void ControlCycle::fill_command(bool stopping) {
   for (std::size_t i = 0; i < 6; ++i)
     f.twist[i].set(cmd_, halt ? 0.0 : out_.twist_base[static_cast<int>(i)]);
   f.accel.set(cmd_, stopping ? limits_.stop_decel_m_per_s2 : out_.accel_m_per_s2);
-  if (!options_.dry_run && !stopping && out_.gripper.close != gripper_close_) {
-    gripper_close_ = out_.gripper.close;
-    gripper_command_time_s_ = in_.timestamp_s;
-    if (link_.robotiq)
-      link_.robotiq->command(gripper_close_, out_.gripper.force_N, out_.gripper.speed_m_per_s);
+  if (!options_.dry_run && !stopping) command_gripper();
+  // The registers carry what was sent: the robot program calls the gripper when they change.
+  const controller::GripperCommand& g = gripper_.sent();
+  f.gripper_close.set(cmd_, static_cast<std::int32_t>(g.close ? 1 : 0));
+  f.grip_force.set(cmd_, g.force_N);
+  f.finger_speed.set(cmd_, g.speed_m_per_s);
+}
+
+// A move, or a new grip force while closed (the close again), to the gripper that can take it.
+void ControlCycle::command_gripper() {
+  const GripperChange change = gripper_.update(out_.gripper);
+  if (change == GripperChange::kMove) gripper_command_time_s_ = in_.timestamp_s;
+  if ((change == GripperChange::kMove || change == GripperChange::kRegrip) && link_.robotiq) {
+    const controller::GripperCommand& g = gripper_.sent();
+    link_.robotiq->command(g.close, g.force_N, g.speed_m_per_s);
   }
-  f.gripper_close.set(cmd_, static_cast<std::int32_t>(gripper_close_ ? 1 : 0));
-  f.grip_force.set(cmd_, out_.gripper.force_N);
-  f.finger_speed.set(cmd_, out_.gripper.speed_m_per_s);
+  if (change == GripperChange::kRegripSkipped && gripper_.skipped_regrips() == 1)
+    log_("the controller asks for a grip force of " + std::to_string(out_.gripper.force_N) +
+         " N while closed; runner.gripper.interface tool_digital_output cannot set a force, so "
+         "the gripper keeps its grip (said once)");
 }
 
 // False when nothing more can be sent: the loop ends.

@@ -6,7 +6,8 @@
 ///
 /// Allocation: everything the cycle touches is sized at construction (the value vectors, the
 /// client's buffers, the trace ring). Strings are built only when a stop is decided and for the
-/// rare log line (a speed_scaling below 1 every 500 cycles, a stale-counter warning).
+/// rare log line (a speed_scaling below 1 every 500 cycles, a stale-counter warning, the first
+/// grip force a tool digital output cannot set).
 ///
 /// Errors: nothing the loop catches leaves run_once(); a caught exception is a stop reason
 /// (StopReason::kInternalError), a broken connection ends the loop (StopReason::kDisconnected).
@@ -20,6 +21,7 @@
 
 #include "controller/controller.hpp"
 #include "robot/rtde/field_type.hpp"
+#include "robot/runner/gripper_requests.hpp"
 #include "robot/runner/runner.hpp"
 #include "robot/runner/safety.hpp"
 #include "robot/trace/trace_recorder.hpp"
@@ -70,6 +72,7 @@ class ControlCycle {
   void step_controller(double dt);
   // Command and record.
   void fill_command(bool stopping);
+  void command_gripper();
   bool send_command();
   void after_send(bool arrived);
   void record_row();
@@ -102,8 +105,8 @@ class ControlCycle {
   std::int32_t counter_ = 0;
   double first_timestamp_ = -1.0;
   double last_timestamp_ = -1.0;
-  double gripper_command_time_s_ = -1.0;
-  bool gripper_close_ = false;
+  double gripper_command_time_s_ = -1.0;  // the last move (close or open)
+  GripperRequests gripper_{can_set_grip_force(params_.gripper.interface)};
   bool program_seen_running_ = false;
   bool stale_reported_ = false;
   bool command_sent_ = false;

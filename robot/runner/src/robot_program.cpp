@@ -176,6 +176,8 @@ std::string render_robot_program(const RunnerParams& params) {
                "\n# wabench: the gripper must be active before the first move\n"
                "rq_activate_and_wait()\n"
                "global gripper_moved = False";
+    // Called again with the same close when the force or speed changes while closed: rq_close
+    // then requests POS 255 with GTO 1 once more, with the new FOR.
     call = percent_of_range("wabench_force_norm", "gripper_force", gripper::k2F140MinForce_N,
                             gripper::k2F140MaxForce_N) +
            percent_of_range("wabench_speed_norm", "gripper_speed", gripper::k2F140MinSpeed_m_per_s,

@@ -12,6 +12,7 @@
 
 #include "config_leaves.hpp"
 #include "robot/rtde/fields.hpp"
+#include "robot/runner/gripper_requests.hpp"
 #include "robot/runner/register_map.hpp"
 #include "robot/runner/robot_program.hpp"
 #include "robot/runner/runner_params.hpp"
@@ -240,6 +241,24 @@ TEST(RobotProgram, UrcapCallsAreDefinedByThePreamble) {
   EXPECT_LT(program.find("rq_activate_and_wait()"), program.find("rtde_set_watchdog("));
 }
 
+// The URCap's 0-100 % is the 2F-140's range above its least force and speed (FOR 0 is 10 N), and
+// the main loop calls the gripper again when the force or speed register changes while closed.
+TEST(RobotProgram, UrcapPercentIsAffineAndANewForceWhileClosedCallsAgain) {
+  rn::RunnerParams p;
+  p.gripper.interface = rn::GripperInterface::kRobotiqUrcap;
+  p.gripper.urcap_preamble_file = kVirtualPreamble;
+  const std::string program = rn::render_robot_program(p);
+  EXPECT_NE(program.find("wabench_force_norm = (gripper_force - 10) / 1.15"), std::string::npos);
+  EXPECT_NE(program.find("wabench_speed_norm = (gripper_speed - 0.03) / 0.0022"),
+            std::string::npos);
+  EXPECT_NE(program.find("rq_set_force_norm(wabench_force_norm)"), std::string::npos);
+  EXPECT_NE(program.find("if wabench_force_norm < 0:"), std::string::npos);
+  EXPECT_NE(program.find("elif wabench_force_norm > 100:"), std::string::npos);
+  EXPECT_NE(program.find("if close_cmd != gripper_close or (close_cmd and (force_cmd != "
+                         "gripper_force or speed_cmd != gripper_speed)):"),
+            std::string::npos);
+}
+
 TEST(RobotProgram, RefusesAPreambleThatLacksACalledFunction) {
   const std::string path = ::testing::TempDir() + "wabench_old_preamble.script";
   rn::RunnerParams p;
@@ -376,4 +395,46 @@ TEST(RunnerParams, OneControlPeriod) {
   EXPECT_EQ(rn::check_control_period(runner, c), 250.0);
   runner.watchdog_hz = 250;  // a command every 4 ms against a 4 ms watchdog: too tight
   EXPECT_THROW(rn::check_control_period(runner, c), wabench::config::ConfigError);
+}
+
+// A new force while closed is the close again where the interface can set a force, and skipped
+// (counted once per new value) on a tool digital output; while open it waits for the next move.
+TEST(GripperRequests, ResendsTheCloseWithANewForceOnlyWhereTheGripperCanTakeIt) {
+  using rn::GripperChange;
+  EXPECT_TRUE(rn::can_set_grip_force(rn::GripperInterface::kRobotiqUrcap));
+  EXPECT_TRUE(rn::can_set_grip_force(rn::GripperInterface::kRobotiqSocket));
+  EXPECT_FALSE(rn::can_set_grip_force(rn::GripperInterface::kToolDigitalOutput));
+  const ctl::GripperCommand open60{false, 60.0, 0.1};
+  const ctl::GripperCommand close60{true, 60.0, 0.1};
+  const ctl::GripperCommand close100{true, 100.0, 0.1};
+  const ctl::GripperCommand close100_fast{true, 100.0, 0.2};
+
+  rn::GripperRequests urcap(true);
+  EXPECT_EQ(urcap.update(open60), GripperChange::kNone);  // open already
+  EXPECT_EQ(urcap.sent().force_N, 0.0);
+  EXPECT_EQ(urcap.update(close60), GripperChange::kMove);
+  EXPECT_EQ(urcap.update(close60), GripperChange::kNone);
+  EXPECT_EQ(urcap.update(close100), GripperChange::kRegrip);
+  EXPECT_TRUE(urcap.sent().close);
+  EXPECT_EQ(urcap.sent().force_N, 100.0);
+  EXPECT_EQ(urcap.update(close100), GripperChange::kNone);
+  EXPECT_EQ(urcap.update(close100_fast), GripperChange::kRegrip);
+  EXPECT_EQ(urcap.sent().speed_m_per_s, 0.2);
+  EXPECT_EQ(urcap.update(open60), GripperChange::kMove);
+  EXPECT_EQ(urcap.update({false, 80.0, 0.1}), GripperChange::kNone);  // open: kept for later
+  EXPECT_EQ(urcap.sent().force_N, 60.0);
+  EXPECT_EQ(urcap.update({true, 80.0, 0.1}), GripperChange::kMove);
+  EXPECT_EQ(urcap.sent().force_N, 80.0);
+  EXPECT_EQ(urcap.skipped_regrips(), 0);
+
+  rn::GripperRequests tool(false);
+  EXPECT_EQ(tool.update(close60), GripperChange::kMove);
+  EXPECT_EQ(tool.update(close100), GripperChange::kRegripSkipped);
+  EXPECT_EQ(tool.update(close100), GripperChange::kNone);
+  EXPECT_EQ(tool.sent().force_N, 60.0);  // the registers keep the force of the close
+  EXPECT_EQ(tool.skipped_regrips(), 1);
+  EXPECT_EQ(tool.update(close100_fast), GripperChange::kRegripSkipped);
+  EXPECT_EQ(tool.skipped_regrips(), 2);
+  EXPECT_EQ(tool.update(open60), GripperChange::kMove);
+  EXPECT_FALSE(tool.sent().close);
 }

@@ -47,6 +47,10 @@ struct WabenchProgram {
   /// or set_tool_digital_out call); false when the program has no gripper call (robotiq_socket:
   /// the runner drives the gripper over the URCap's server).
   bool gripper_commanded = true;
+  /// The main loop calls the gripper again when the force or speed register changes while
+  /// closed (the script compares `force_cmd != gripper_force`); false for a script that calls
+  /// it on a change of the close register only.
+  bool gripper_regrip = true;
 };
 
 /// Outcome of parse_wabench_program: a program, or the reason it was refused.
@@ -117,6 +121,8 @@ class RegisterProgram {
   std::int32_t last_counter_ = 0;
   int stale_ = 0;
   bool gripper_close_ = false;
+  double gripper_force_N_ = 0.0;  // the script's globals gripper_force and gripper_speed
+  double gripper_speed_m_per_s_ = 0.0;
   bool stopping_ = false;        // inside stopl()
   bool end_after_stop_ = false;  // the stopl() after the loop (mode 2)
   std::uint32_t watchdog_seen_ = 0;
