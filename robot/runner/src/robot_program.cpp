@@ -136,13 +136,14 @@ void check_urcap_calls(const std::string& preamble, const std::string& file,
 }
 
 // URScript lines setting `out` to where `value` lies in [min, max], in percent, clamped to 0-100
-// (what the URCap's rq_set_force_norm / rq_set_speed_norm take).
+// (what the URCap's rq_set_force_norm / rq_set_speed_norm take); floats throughout, so the
+// clamp does not change the variable's type.
 std::string percent_of_range(const std::string& out, const std::string& value, double min,
                              double max) {
   std::ostringstream s;
   s << out << " = (" << value << " - " << min << ") / " << (max - min) / 100.0 << "\n"
-    << "if " << out << " < 0:\n  " << out << " = 0\nelif " << out << " > 100:\n  " << out
-    << " = 100\nend\n";
+    << "if " << out << " < 0:\n  " << out << " = 0.0\nelif " << out << " > 100:\n  " << out
+    << " = 100.0\nend\n";
   return s.str();
 }
 
