@@ -4,7 +4,9 @@ add_library(controller STATIC
   src/com_estimator.cpp
   src/sensor_check.cpp
   src/slip_monitor.cpp
+  src/staged_lift.cpp
   src/controller.cpp
+  src/grip.cpp
   src/mass_estimator.cpp
   src/params.cpp
   src/placement.cpp

@@ -10,6 +10,7 @@ namespace {
 constexpr double kPayloadLostDebounce_s = 0.1;
 constexpr double kMinPayloadForLossCheck_kg = 0.05;
 constexpr double kHorizontalUnobservable = 0.1;  // |u_xy| above this: a horizontal blind spot
+constexpr double kLiftRecord_s = 3.0;  // the staged lift's samples kept for its slip check
 
 bool finite_input(const ControllerInput& in) {
   return std::isfinite(in.timestamp_s) && in.q_rad.allFinite() && in.qd_rad_per_s.allFinite() &&
@@ -62,10 +63,12 @@ std::string describe_faults(std::uint32_t faults) {
 
 std::string describe_warnings(std::uint32_t warnings) {
   static const char* const kNames[] = {
-      "com_unobservable",    "correction_clamped",  "settled_outside_tolerance", "speed_limited",
-      "released_on_contact", "com_poorly_observed", "payload_slipping",
-      "sensor_noisier_than_configured"};
-  return join_bits(warnings, kNames, 8);
+      "com_unobservable",          "correction_clamped",
+      "settled_outside_tolerance", "speed_limited",
+      "released_on_contact",       "com_poorly_observed",
+      "payload_slipping",          "sensor_noisier_than_configured",
+      "grip_insufficient"};
+  return join_bits(warnings, kNames, 9);
 }
 
 WrenchAwareController::WrenchAwareController(const ControllerParams& params)
@@ -76,13 +79,20 @@ WrenchAwareController::WrenchAwareController(const ControllerParams& params)
       mass_estimator_(params.mass),
       filter_correlation_(1.0 / butterworth_noise_gain(params.conditioning.filter_cutoff_Hz,
                                                        params.safety.nominal_period_s)),
-      // The lift: one sample per step from the mass window's start to its lock.
+      // The lift: one sample per step from the mass window's start to its lock, or of the staged
+      // lift's first kLiftRecord_s and load window (the weight comes on in its first millimetres).
       slip_(params.slip, params.conditioning.gravity_base_m_per_s2, filter_correlation_,
             params.sensor.force_noise_std_N,
-            static_cast<int>(std::ceil((params.mass.delay_s + params.mass.window_s) /
+            static_cast<int>(std::ceil(std::max(params.mass.delay_s + params.mass.window_s,
+                                                kLiftRecord_s + params.gripper.load_window_s +
+                                                    params.gripper.regrip_settle_s) /
                                        params.safety.nominal_period_s)) +
                 2),
       sensor_check_(params.sensor, params.sensor.use_measured, 1 + params.placement.layers) {}
+
+Vec3 WrenchAwareController::up_unit() const {
+  return -params_.conditioning.gravity_base_m_per_s2.normalized();
+}
 
 double WrenchAwareController::payload_weight_N() const {
   return mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
@@ -181,6 +191,15 @@ void WrenchAwareController::enter(Phase phase) {
     case Reference::kRetreat:
       p_ref_ = w.retreat_m;
       break;
+    case Reference::kLiftClear:
+      p_ref_ = p_pick_ + params_.gripper.lift_clear_m * up_unit();
+      break;
+    case Reference::kAbovePick:
+      p_ref_ = p_pick_ + (w.approach_m - w.grasp_m).dot(up_unit()) * up_unit();
+      break;
+    case Reference::kPick:
+      p_ref_ = p_pick_;
+      break;
   }
   segment_.settle_anchor = admittance_.position();
 }
@@ -254,10 +273,10 @@ ComNoiseModel WrenchAwareController::com_noise_model() const {
   const double window_s = com_window_start_s_ >= 0.0 ? time_s_ - com_window_start_s_ : 0.0;
   // A torque bias constant over the window: the drift since the tare, and the tare's own error
   // (its mean over tare_samples_ of white noise).
-  m.torque_bias_std_Nm = std::sqrt(
-      drift_since_tare_var(sn.torque_drift_Nm_per_sqrt_s, com_window_start_s_ - tare_end_s_,
-                           window_s, tare_length_s_) +
-      tare_mean_var(sn.torque_noise_std_Nm));
+  m.torque_bias_std_Nm =
+      std::sqrt(drift_since_tare_var(sn.torque_drift_Nm_per_sqrt_s,
+                                     com_window_start_s_ - tare_end_s_, window_s, tare_length_s_) +
+                tare_mean_var(sn.torque_noise_std_Nm));
   return m;
 }
 
@@ -298,6 +317,13 @@ void WrenchAwareController::lock_com() {
   if (pre.clamped || place.clamped) warnings_ |= warning::kCorrectionClamped;
   pre_place_cmd_ = pre.p_cmd_base;
   place_cmd_ = place.p_cmd_base;
+  if (params_.gripper.grip_rule == GripRule::kMeasuredLoad) {
+    // What m_hat and r_hat ask of the grip: the weight, and its torque about the grasp.
+    const Vec3 up = up_unit();
+    const double weight_N = mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
+    const Vec3 r_h = com_.r_m - com_.r_m.dot(up) * up;
+    grip_for_load(weight_N, weight_N * r_h.norm());
+  }
 }
 
 // The tare windows (startup, and before the grasp): still for tare_window_s, then the tare.
@@ -335,7 +361,8 @@ void WrenchAwareController::grasp_step(const GripperState& gripper, double dt) {
     segment_.fingers_settled_s += dt;
     if (segment_.fingers_settled_s >= grip.grasp_settle_s) {
       mass_estimator_.reset();
-      enter(Phase::kMassWindow);
+      p_pick_ = p_tcp_;
+      enter(grip.grip_rule == GripRule::kMeasuredLoad ? Phase::kLiftClear : Phase::kMassWindow);
     }
   } else if (segment_.time_s > grip.grasp_timeout_s) {
     raise(fault::kGraspFailed);
@@ -347,37 +374,44 @@ void WrenchAwareController::mass_window_step(const ConditionedWrench& cw,
                                              const Vec3& force_residual, double dt) {
   const auto& mp = params_.mass;
   slip_.record_lift(cw.f_base, cw.specific_force_base, dt);
-  if (segment_.time_s >= mp.delay_s) {
-    if (mass_estimator_.add(cw.f_base, cw.specific_force_base) && mass_.samples == 0)
-      mass_window_start_s_ = time_s_;
-  }
-  mass_ = mass_estimator_.estimate();
+  if (segment_.time_s >= mp.delay_s) add_mass_sample(cw);
   if (segment_.time_s >= mp.delay_s + mp.window_s) {
-    if (!mass_.valid || !(mass_.mass_kg > 0.0)) {
-      raise(fault::kMassInvalid);
-      return;
-    }
-    mass_locked_ = true;
-    // Its error: the force drift since the tare along gravity, the tare's own error and the
-    // window's white noise.
-    const SensorNoiseParams& sn = sensor_check_.effective();
-    const double window_s = time_s_ - mass_window_start_s_;
-    const double force_var =
-        drift_since_tare_var(sn.force_drift_N_per_sqrt_s, mass_window_start_s_ - tare_end_s_,
-                             window_s, tare_length_s_) +
-        tare_mean_var(sn.force_noise_std_N) +
-        sn.force_noise_std_N * sn.force_noise_std_N * params_.safety.nominal_period_s /
-            std::max(window_s, params_.safety.nominal_period_s);
-    mass_std_kg_ = std::sqrt(force_var) / params_.conditioning.gravity_base_m_per_s2.norm();
-    com_accumulator_.reset();
-    com_filtered_primed_ = false;
-    com_window_start_s_ = -1.0;
+    if (!lock_mass()) return;
     if (slip_.lift_slipped(slip_sample(cw, force_residual, dt))) {
       raise(fault::kPayloadSlipping);
       return;
     }
     enter(Phase::kComWindow);
   }
+}
+
+void WrenchAwareController::add_mass_sample(const ConditionedWrench& cw) {
+  if (mass_estimator_.add(cw.f_base, cw.specific_force_base) && mass_.samples == 0)
+    mass_window_start_s_ = time_s_;
+  mass_ = mass_estimator_.estimate();
+}
+
+bool WrenchAwareController::lock_mass() {
+  if (!mass_.valid || !(mass_.mass_kg > 0.0)) {
+    raise(fault::kMassInvalid);
+    return false;
+  }
+  mass_locked_ = true;
+  // Its error: the force drift since the tare along gravity, the tare's own error and the
+  // window's white noise.
+  const SensorNoiseParams& sn = sensor_check_.effective();
+  const double window_s = time_s_ - mass_window_start_s_;
+  const double force_var =
+      drift_since_tare_var(sn.force_drift_N_per_sqrt_s, mass_window_start_s_ - tare_end_s_,
+                           window_s, tare_length_s_) +
+      tare_mean_var(sn.force_noise_std_N) +
+      sn.force_noise_std_N * sn.force_noise_std_N * params_.safety.nominal_period_s /
+          std::max(window_s, params_.safety.nominal_period_s);
+  mass_std_kg_ = std::sqrt(force_var) / params_.conditioning.gravity_base_m_per_s2.norm();
+  com_accumulator_.reset();
+  com_filtered_primed_ = false;
+  com_window_start_s_ = -1.0;
+  return true;
 }
 
 // Eqs. 14-16 over the CoM window (after the compensation's ramp and com.delay_s), then the lock.
@@ -403,7 +437,7 @@ void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const V
   }
   if (segment_.time_s >= open + cp.window_s) {
     lock_com();
-    enter(Phase::kToMeasurement);
+    if (phase_ == Phase::kComWindow) enter(Phase::kToMeasurement);
   }
 }
 
@@ -446,6 +480,8 @@ void WrenchAwareController::retreat_step() {
     mass_std_kg_ = 0.0;
     com_ = ComSolution{};
     slip_.reset();
+    grip_force_cmd_N_ = params_.gripper.grip_force_N;
+    grip_ = GripDiagnostics{};
     enter(Phase::kApproach);
   } else {
     enter(Phase::kDone);
@@ -498,6 +534,13 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
     case Phase::kGrasp:
       grasp_step(in.gripper, dt);
       break;
+    case Phase::kLiftClear:
+      slip_.record_lift(cw.f_base, cw.specific_force_base, dt);
+      if (reached_reference()) enter(Phase::kLoadCheck);
+      break;
+    case Phase::kLoadCheck:
+      load_check_step(cw, force_residual, dt);
+      break;
     case Phase::kMassWindow:
       mass_window_step(cw, force_residual, dt);
       break;
@@ -511,6 +554,12 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
     case Phase::kPlace:
       place_step(force_residual, dt);
       break;
+    case Phase::kSetDownAbove:
+      if (reached_reference()) enter(Phase::kSetDown);
+      break;
+    case Phase::kSetDown:
+      if (reached_reference()) begin_release();
+      break;
     case Phase::kRelease:
       release_step(in.gripper, dt);
       break;
@@ -518,7 +567,7 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       // Clear of the placed object the task is done; the retreat waypoint is the way back to
       // the pick location for the next layer.
       if (reached_reference()) {
-        enter(layer_ + 1 < params_.placement.layers ? Phase::kRetreat : Phase::kDone);
+        enter(!stopping_ && layer_ + 1 < params_.placement.layers ? Phase::kRetreat : Phase::kDone);
       }
       break;
     case Phase::kRetreat:
@@ -549,6 +598,10 @@ void WrenchAwareController::start(const ControllerInput& in) {
   compensation_gain_ = 0.0;
   layer_ = 0;
   time_s_ = 0.0;
+  grip_force_cmd_N_ = params_.gripper.grip_force_N;
+  grip_ = GripDiagnostics{};
+  stopping_ = false;
+  p_pick_ = p_tcp_;
   p_ref_ = p_tcp_;
   com_used_.setZero();
   pre_place_cmd_ = params_.task.waypoints.pre_place_m;
@@ -637,7 +690,7 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
 
 void WrenchAwareController::fill_output(ControllerOutput& out) const {
   out.gripper.close = gripper_close_;
-  out.gripper.force_N = params_.gripper.grip_force_N;
+  out.gripper.force_N = grip_force_cmd_N_;
   out.gripper.speed_m_per_s = params_.gripper.finger_speed_m_per_s;
   ControllerDiagnostics& d = out.diag;
   const ConditionedWrench& cw = conditioner_.last();
@@ -676,6 +729,8 @@ void WrenchAwareController::fill_output(ControllerOutput& out) const {
   d.placement.place_cmd_base = place_cmd_;
   slip_.fill(d.slip);
   sensor_check_.fill(d.sensor);
+  d.grip = grip_;
+  d.grip.force_N = grip_force_cmd_N_;
 }
 
 }  // namespace wabench::controller

@@ -21,6 +21,10 @@ void ControllerParams::validate() const {
     fields::reject("controller.conditioning.gravity_base_m_per_s2 (norm)",
                    conditioning.gravity_base_m_per_s2.norm(),
                    "a gravity vector of at least 1 m/s^2");
+  if (gripper.grip_force_N > gripper.max_grip_force_N)
+    fields::reject("controller.gripper.grip_force_N", gripper.grip_force_N,
+                   "a force <= controller.gripper.max_grip_force_N = " +
+                       number_text(gripper.max_grip_force_N) + " N");
   if (!(safety.max_period_s > safety.nominal_period_s))
     fields::reject(
         "controller.safety.max_period_s", safety.max_period_s,

@@ -77,7 +77,7 @@ double chi_square_upper_quantile(double p, double dof) {
 }
 
 std::string describe_sensor_components(std::uint32_t bits) {
-  static const char* const kNames[] = {"force_x", "force_y", "force_z",
+  static const char* const kNames[] = {"force_x",  "force_y",  "force_z",
                                        "torque_x", "torque_y", "torque_z"};
   std::string s;
   for (int i = 0; i < sensor_component::kCount; ++i) {
@@ -89,8 +89,7 @@ std::string describe_sensor_components(std::uint32_t bits) {
   return s;
 }
 
-SensorCheck::SensorCheck(const SensorNoiseParams& configured, bool use_measured,
-                         int tares_per_run)
+SensorCheck::SensorCheck(const SensorNoiseParams& configured, bool use_measured, int tares_per_run)
     : configured_(configured),
       use_measured_(use_measured),
       tares_per_run_(tares_per_run),
@@ -128,8 +127,7 @@ void SensorCheck::add_tare(const TareMeasurement& tare, double end_s, double win
       // The two means' own white noise, at the larger of the configured and the measured.
       const double s = std::max(configured_white(i), white_std_[i]);
       const double s_last = std::max(configured_white(i), last_.white_std[i]);
-      const double white_var =
-          s * s / tare.samples + s_last * s_last / std::max(1, last_.samples);
+      const double white_var = s * s / tare.samples + s_last * s_last / std::max(1, last_.samples);
       const double q = configured_drift(i);
       const double change = tare.mean[i] - last_.mean[i];
       drift_excess_sum_[i] += change * change - white_var;

@@ -24,8 +24,10 @@ WrenchConditioner::WrenchConditioner(const ConditioningParams& conditioning, con
       period_s_(period_s),
       wrench_filter_(conditioning.filter_cutoff_Hz, period_s),
       accel_filter_(conditioning.filter_cutoff_Hz, period_s),
-      settle_cycles_(static_cast<long>(std::ceil(1.5 / (conditioning.filter_cutoff_Hz * period_s)))) {
-  const auto capacity = static_cast<std::size_t>(std::ceil(conditioning.tare_window_s / period_s)) + 2;
+      settle_cycles_(
+          static_cast<long>(std::ceil(1.5 / (conditioning.filter_cutoff_Hz * period_s)))) {
+  const auto capacity =
+      static_cast<std::size_t>(std::ceil(conditioning.tare_window_s / period_s)) + 2;
   tare_diffs_.reserve(capacity);
   scratch_.reserve(capacity);
 }

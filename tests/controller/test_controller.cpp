@@ -56,11 +56,11 @@ RunResult run_task(ctl::ControllerParams params, wabench::harness::RigidPlantPar
   return result;
 }
 
-const std::vector<Phase> kOneLayer = {Phase::kStartupTare, Phase::kToStart,   Phase::kApproach,
-                                      Phase::kDescend,     Phase::kTare,      Phase::kGrasp,
-                                      Phase::kMassWindow,  Phase::kComWindow, Phase::kToMeasurement,
-                                      Phase::kPrePlace,    Phase::kPlace,     Phase::kRelease,
-                                      Phase::kRetreatLift, Phase::kDone};
+const std::vector<Phase> kOneLayer = {Phase::kStartupTare,   Phase::kToStart,     Phase::kApproach,
+                                      Phase::kDescend,       Phase::kTare,        Phase::kGrasp,
+                                      Phase::kLiftClear,     Phase::kLoadCheck,   Phase::kComWindow,
+                                      Phase::kToMeasurement, Phase::kPrePlace,    Phase::kPlace,
+                                      Phase::kRelease,       Phase::kRetreatLift, Phase::kDone};
 
 }  // namespace
 
@@ -448,4 +448,89 @@ TEST(ControllerTask, DroppedPayloadIsLostNotSlipping) {
   EXPECT_EQ(r.last.diag.faults, ctl::fault::kPayloadLost)
       << ctl::describe_faults(r.last.diag.faults);
   EXPECT_GT(r.last.diag.slip.residual_max_N, 1.0);  // the residual did see it go
+}
+
+// ---- the grip force from the measured load (controller.gripper.grip_rule) -------------------
+
+// F = margin (1 + a_max / g) sqrt(W^2 + (tau_h / rho)^2) / (2 mu), by hand for 2 kg at 85 mm:
+// W = 19.62 N, tau_h = 1.6677 N m, rho 11.7 mm: sqrt(19.62^2 + 142.54^2) = 143.88 N; times
+// 1.05 x 1.2548 / 1.6 = 118.48 N.
+TEST(GripRule, ForceHoldsThePeakLoadOnTwoPads) {
+  const ctl::GripperParams grip;
+  const double w = 2.0 * 9.81;
+  EXPECT_NEAR(ctl::grip_force_for_load(w, w * 0.085, grip, 2.5, 9.81), 118.48, 0.01);
+  // No offset: the weight alone; twice the friction halves the force.
+  ctl::GripperParams grippy = grip;
+  grippy.pad_friction = 1.6;
+  EXPECT_NEAR(ctl::grip_force_for_load(w, 0.0, grippy, 2.5, 9.81),
+              1.05 * (1.0 + 2.5 / 9.81) * w / 3.2, 1e-9);
+}
+
+// The staged lift measures the load just clear of the start and raises the force before the
+// CoM window: 2 kg at 85 mm asks for 118.5 N, above the 100 N the grasp closed with.
+TEST(GripRule, TheStagedLiftRaisesTheForceTheLoadAsksFor) {
+  wabench::harness::RigidPlantParams plant;
+  plant.payload_mass_kg = 2.0;
+  double force_at_com_window = 0.0;
+  double force_in_grasp = 0.0;
+  const auto r =
+      run_task(ctl::ControllerParams{}, plant, 200.0, [&](const ctl::ControllerOutput& out) {
+        if (out.diag.phase == Phase::kGrasp) force_in_grasp = out.gripper.force_N;
+        if (out.diag.phase == Phase::kComWindow && force_at_com_window == 0.0)
+          force_at_com_window = out.gripper.force_N;
+      });
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
+  EXPECT_EQ(r.phases, kOneLayer);
+  EXPECT_EQ(force_in_grasp, 100.0);
+  const auto& g = r.last.diag.grip;
+  EXPECT_NEAR(g.load_weight_N, 2.0 * 9.81, 0.1);
+  EXPECT_NEAR(g.load_torque_Nm, 2.0 * 9.81 * 0.085, 0.01);
+  EXPECT_NEAR(force_at_com_window, 118.5, 0.5);
+  // The CoM lock's m_hat and r_hat ask about the same (never less: the force only rises).
+  EXPECT_GE(r.last.gripper.force_N, force_at_com_window);
+  EXPECT_NEAR(r.last.gripper.force_N, force_at_com_window, 0.5);
+  EXPECT_EQ(r.last.diag.warnings & ctl::warning::kGripInsufficient, 0u);
+}
+
+// A load beyond the gripper (3 kg at 100 mm: 208 N) is set back down where it was picked, and the
+// task ends there with grip_insufficient; the paper's fixed force carries it regardless.
+TEST(GripRule, ALoadBeyondTheGripperIsSetDownWhereItWasPicked) {
+  wabench::harness::RigidPlantParams plant;
+  plant.payload_mass_kg = 3.0;
+  plant.payload_com_from_tcp_base_m = Vec3(-0.1, 0.0, 0.0);
+  const ctl::ControllerParams params;
+  const auto r = run_task(params, plant);
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
+  const std::vector<Phase> set_down = {Phase::kStartupTare, Phase::kToStart,     Phase::kApproach,
+                                       Phase::kDescend,     Phase::kTare,        Phase::kGrasp,
+                                       Phase::kLiftClear,   Phase::kLoadCheck,   Phase::kSetDown,
+                                       Phase::kRelease,     Phase::kRetreatLift, Phase::kDone};
+  EXPECT_EQ(r.phases, set_down);
+  EXPECT_NE(r.last.diag.warnings & ctl::warning::kGripInsufficient, 0u);
+  EXPECT_GT(r.last.diag.grip.required_force_N, 200.0);
+  EXPECT_EQ(r.last.gripper.force_N, 100.0);  // never commanded beyond what it had
+  ASSERT_EQ(r.release_tcp.size(), 1u);
+  EXPECT_LT((r.release_tcp[0] - params.task.waypoints.grasp_m).norm(),
+            params.task.fine_tolerance_m + 1e-3);
+
+  ctl::ControllerParams fixed;
+  fixed.gripper.grip_rule = ctl::GripRule::kFixed;
+  const auto paper = run_task(fixed, plant);
+  ASSERT_EQ(paper.status, ctl::StepStatus::kDone);
+  EXPECT_EQ(std::count(paper.phases.begin(), paper.phases.end(), Phase::kLoadCheck), 0);
+  EXPECT_EQ(paper.last.gripper.force_N, 100.0);
+  EXPECT_NEAR(paper.release_tcp.at(0).x(), -0.300 + 0.1, 0.003);  // placed as estimated
+}
+
+// A closing force above the maximum is refused by name.
+TEST(GripRule, TheClosingForceMayNotExceedTheMaximum) {
+  ctl::ControllerParams params;
+  params.gripper.max_grip_force_N = 80.0;
+  try {
+    ctl::WrenchAwareController c(params);
+    FAIL() << "accepted grip_force_N above max_grip_force_N";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.gripper.grip_force_N"), std::string::npos)
+        << e.what();
+  }
 }

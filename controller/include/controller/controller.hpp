@@ -12,6 +12,7 @@
 #include "controller/admittance.hpp"
 #include "controller/com_estimator.hpp"
 #include "controller/diagnostics.hpp"
+#include "controller/grip.hpp"
 #include "controller/mass_estimator.hpp"
 #include "controller/math.hpp"
 #include "controller/params.hpp"
@@ -52,6 +53,10 @@ constexpr std::uint32_t kPayloadSlipping = 1u << 6;
 /// A tare window measured the sensor's white noise or drift above controller.sensor, beyond its
 /// sampling spread (diagnostics sensor.exceeded names the components; controller/sensor_check.hpp).
 constexpr std::uint32_t kSensorNoisierThanConfigured = 1u << 7;
+/// The load needs more grip force than gripper.max_grip_force_N, or moved in the grasp as the
+/// staged lift took its weight (with payload_slipping): set back down where it was picked, and
+/// the task ended there (gripper.grip_rule measured_load).
+constexpr std::uint32_t kGripInsufficient = 1u << 8;
 }  // namespace warning
 
 /// "non_finite_input|force_limit" etc.; allocates, for logs and reports only.
@@ -128,6 +133,7 @@ class WrenchAwareController {
   /// Removes a force bias [N, base] from the conditioned force from now on.
   void remove_force_bias(const Vec3& bias_base);
   double payload_weight_N() const;  // m_hat |g|
+  Vec3 up_unit() const;             // against gravity
   /// The payload force below task.payload_lost_fraction of m_hat |g|: the payload is gone.
   bool payload_force_vanished(const Vec3& f_base) const;
   /// What the slip monitor sees of this step.
@@ -140,7 +146,15 @@ class WrenchAwareController {
   // The phases' steps (advance_task dispatches on the phase).
   void tare_step(double tcp_speed, double dt);
   void grasp_step(const GripperState& gripper, double dt);
+  void load_check_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
+  /// The grip force a load of weight W [N] and horizontal torque tau_h [N m] asks for; raises
+  /// the command to it, or begins the set-down (false) when it is above the gripper's maximum.
+  bool grip_for_load(double weight_N, double torque_h_Nm);
+  void begin_set_down();
   void mass_window_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
+  void add_mass_sample(const ConditionedWrench& cw);  // eq. 8's running estimate
+  /// Locks the mass and its uncertainty, and opens the CoM system; false: the mass_invalid fault.
+  bool lock_mass();
   void com_window_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
   void place_step(const Vec3& force_residual, double dt);
   void release_step(const GripperState& gripper, double dt);
@@ -171,6 +185,12 @@ class WrenchAwareController {
     double fingers_settled_s = 0.0;  // fingers stopped after closing or opening
     double payload_lost_s = 0.0;     // payload force below task.payload_lost_fraction
     double contact_timer_s = 0.0;    // support force above task.contact_force_N
+    double load_s = 0.0;             // in the staged lift's load window
+    Vec3 load_f_sum = Vec3::Zero();  // its force and torque sums
+    Vec3 load_tau_sum = Vec3::Zero();
+    int load_samples = 0;
+    bool load_measured = false;
+    double regrip_s = -1.0;  // since a raised force was commanded; < 0: none
   };
   Segment segment_;
   int layer_ = 0;
@@ -183,6 +203,10 @@ class WrenchAwareController {
   Vec3 f_adm_ = Vec3::Zero();
   bool gripper_close_ = false;
   bool tare_running_ = false;
+  double grip_force_cmd_N_ = 0.0;
+  GripDiagnostics grip_;
+  Vec3 p_pick_ = Vec3::Zero();  // the TCP when the grasp settled
+  bool stopping_ = false;       // set down for want of grip: the task ends after the release
 
   // The noise the CoM window's torques carry (com_noise_model) and the mass's share of r's error.
   ComNoiseModel com_noise_model() const;

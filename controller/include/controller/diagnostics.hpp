@@ -159,12 +159,32 @@ void visit(V& v, Fields<SlipDiagnostics>) {
     "controller time slip was detected this layer, else empty [s]");
 }
 
+/// The grip force and the load it was chosen for (controller.gripper.grip_rule).
+struct GripDiagnostics {
+  double force_N = 0.0;                ///< grip force commanded [N]
+  double load_weight_N = kNoValue;     ///< weight the staged lift measured [N]
+  double load_torque_Nm = kNoValue;    ///< horizontal torque about the TCP it measured [N m]
+  double required_force_N = kNoValue;  ///< force the last load asked for (lift, CoM lock) [N]
+};
+
+template <typename V>
+void visit(V& v, Fields<GripDiagnostics>) {
+  using D = GripDiagnostics;
+  v("grip_force", &D::force_N, "_N", "grip force commanded [N]");
+  v("grip_load_weight", &D::load_weight_N, "_N",
+    "payload weight the staged lift measured, else empty [N]");
+  v("grip_load_torque", &D::load_torque_Nm, "_Nm",
+    "horizontal torque about the TCP the staged lift measured, else empty [N m]");
+  v("grip_required_force", &D::required_force_N, "_N",
+    "grip force the last measured load asked for (staged lift, then CoM lock), else empty [N]");
+}
+
 /// The sensor as the tare windows measured it (SensorCheck), sensor frame axes.
 struct SensorDiagnostics {
   Vec3 force_noise_N = Vec3::Constant(kNoValue);    ///< white force noise per sample, last tare
   Vec3 torque_noise_Nm = Vec3::Constant(kNoValue);  ///< white torque noise per sample, last tare
-  Vec3 force_drift_N_per_sqrt_s = Vec3::Constant(kNoValue);     ///< from successive tares
-  Vec3 torque_drift_Nm_per_sqrt_s = Vec3::Constant(kNoValue);   ///< from successive tares
+  Vec3 force_drift_N_per_sqrt_s = Vec3::Constant(kNoValue);    ///< from successive tares
+  Vec3 torque_drift_Nm_per_sqrt_s = Vec3::Constant(kNoValue);  ///< from successive tares
   std::uint32_t exceeded = 0;  ///< components above controller.sensor (sensor_component bits)
 };
 
@@ -203,6 +223,7 @@ struct ControllerDiagnostics {
   PlacementDiagnostics placement;
   SlipDiagnostics slip;
   SensorDiagnostics sensor;
+  GripDiagnostics grip;
 };
 
 /// The status fields; a trace places each where its schema says (periods_this_step and
@@ -232,6 +253,7 @@ void visit_records(V& v) {
   v(&D::placement, Fields<PlacementDiagnostics>{});
   v(&D::slip, Fields<SlipDiagnostics>{});
   v(&D::sensor, Fields<SensorDiagnostics>{});
+  v(&D::grip, Fields<GripDiagnostics>{});
 }
 
 }  // namespace wabench::controller

@@ -185,14 +185,38 @@ struct Waypoints {
   Vec3 retreat_m{0.000, 0.400, 0.300};
 };
 
+/// How the grip force is chosen.
+enum class GripRule {
+  kFixed,  ///< grip_force_N throughout (the paper's)
+  /// A staged lift: the payload lifted just clear of the support (lift_clear_m) and held, its
+  /// weight W and horizontal torque about the TCP tau_h measured (load_window_s), then the force
+  /// whose friction holds margin x (1 + a_max / g) x that load on two pads: F = margin (1 +
+  /// a_max / g) sqrt(W^2 + (tau_h / pad_radius_m)^2) / (2 pad_friction), a_max the admittance's
+  /// acceleration limit; never below grip_force_N, raised again at the CoM lock if m_hat and
+  /// r_hat ask for more. Above max_grip_force_N the payload is set back down where it was picked
+  /// and the task ends (warning grip_insufficient).
+  kMeasuredLoad,
+};
+
 /// Gripper commands.
 struct GripperParams {
-  double grip_force_N = 100.0;        ///< 10-125 N for a 2F-140
+  double grip_force_N = 100.0;        ///< the closing force [N] (10-125 N for a 2F-140)
   double finger_speed_m_per_s = 0.1;  ///< up to 0.25 m/s
   double grasp_timeout_s = 3.0;       ///< no object detected by then: fault [s]
   double grasp_settle_s = 0.5;        ///< wait after the fingers stop [s]
   double release_timeout_s = 3.0;     ///< fingers not open by then: fault [s]
   double release_settle_s = 0.3;      ///< wait after the fingers open [s]
+  GripRule grip_rule = GripRule::kMeasuredLoad;
+  double max_grip_force_N = 125.0;  ///< the gripper's largest force (a 2F-140's: 125 N) [N]
+  /// Pad-object friction coefficient the rule assumes: state the lowest the objects may have.
+  double pad_friction = 0.8;
+  /// Mean radius of a pad's contact for the torque it holds, mu N rho: 11.7 mm for a 2F-140's
+  /// 38 x 22 mm pad face [m].
+  double pad_radius_m = 0.0117;
+  double grip_margin = 1.05;     ///< friction capacity over the peak load the rule asks for
+  double lift_clear_m = 0.01;    ///< the staged lift's height above the grasp point [m]
+  double load_window_s = 0.3;    ///< the staged lift's load window, once still there [s]
+  double regrip_settle_s = 0.2;  ///< wait after a raised force is commanded [s]
 };
 
 /// The task sequence.
@@ -343,12 +367,21 @@ void visit(V& v, Waypoints& p) {
 }
 template <typename V>
 void visit(V& v, GripperParams& p) {
+  // Upper bound: max_grip_force_N, checked in validate().
   v("grip_force_N", p.grip_force_N, fields::range(10.0, 125.0, "10-125 N (2F-140 range)"));
   v("finger_speed_m_per_s", p.finger_speed_m_per_s, fields::range(1e-3, 0.25, "0.001-0.25 m/s"));
   v("grasp_timeout_s", p.grasp_timeout_s, fields::kPositive);
   v("grasp_settle_s", p.grasp_settle_s, fields::kNonNegative);
   v("release_timeout_s", p.release_timeout_s, fields::kPositive);
   v("release_settle_s", p.release_settle_s, fields::kNonNegative);
+  v("grip_rule", p.grip_rule);
+  v("max_grip_force_N", p.max_grip_force_N, fields::range(10.0, 125.0, "10-125 N (2F-140 range)"));
+  v("pad_friction", p.pad_friction, fields::above_up_to(0.0, 10.0, "a coefficient in (0, 10]"));
+  v("pad_radius_m", p.pad_radius_m, fields::kPositive);
+  v("grip_margin", p.grip_margin, fields::range(1.0, 10.0, "a ratio in [1, 10]"));
+  v("lift_clear_m", p.lift_clear_m, fields::kPositive);
+  v("load_window_s", p.load_window_s, fields::kPositive);
+  v("regrip_settle_s", p.regrip_settle_s, fields::kNonNegative);
 }
 template <typename V>
 void visit(V& v, TaskParams& p) {
@@ -413,6 +446,11 @@ inline const std::array<fields::EnumName<ComUncertainty>, 2>& enum_table(ComUnce
 inline const std::array<fields::EnumName<SlipHandling>, 2>& enum_table(SlipHandling) {
   static const std::array<fields::EnumName<SlipHandling>, 2> t{
       {{SlipHandling::kNone, "none"}, {SlipHandling::kLevel, "level"}}};
+  return t;
+}
+inline const std::array<fields::EnumName<GripRule>, 2>& enum_table(GripRule) {
+  static const std::array<fields::EnumName<GripRule>, 2> t{
+      {{GripRule::kFixed, "fixed"}, {GripRule::kMeasuredLoad, "measured_load"}}};
   return t;
 }
 inline const std::array<fields::EnumName<ComEstimateSource>, 2>& enum_table(ComEstimateSource) {

@@ -2,6 +2,7 @@
 /// The task's phases and what each means, in one table that the controller and the metrics read.
 
 #include <array>
+#include <string_view>
 
 namespace wabench::controller {
 
@@ -13,11 +14,15 @@ enum class Phase : int {
   kDescend,          ///< to waypoint grasp
   kTare,             ///< still, fingers open: tare right before the grasp
   kGrasp,            ///< fingers closing, then settling
-  kMassWindow,       ///< lifting towards measurement; mass window (eq. 8)
+  kLiftClear,        ///< gripper.grip_rule measured_load: lifted just clear of the support
+  kLoadCheck,        ///< held there: the load and mass (eq. 8) measured, the grip force set
+  kMassWindow,       ///< lifting towards measurement; mass window (eq. 8) (grip_rule fixed)
   kComWindow,        ///< compensation ramps in (eq. 9); CoM window (eqs. 14-16)
   kToMeasurement,    ///< rest of the way to waypoint measurement
   kPrePlace,         ///< to the corrected pre-place point (eqs. 17-18)
   kPlace,            ///< to the corrected place point
+  kSetDownAbove,     ///< grip insufficient: back above the pick point ...
+  kSetDown,          ///< ... and down to it, to let go where the payload was picked
   kRelease,          ///< fingers opening, then settling
   kRetreatLift,      ///< straight up from the release point; the last layer ends here
   kRetreat,          ///< to waypoint retreat, when another layer follows
@@ -38,6 +43,9 @@ enum class Reference {
   kCorrectedPlace,     ///< the place point corrected by eqs. 17-18
   kAboveRelease,       ///< the corrected place point raised by task.retreat_lift_m
   kRetreat,            ///< waypoint retreat
+  kLiftClear,          ///< the pick point raised by gripper.lift_clear_m
+  kAbovePick,          ///< the pick point at the height of waypoint approach
+  kPick,               ///< where the payload was picked (the TCP when the grasp settled)
 };
 
 /// How a phase ends on its reference.
@@ -83,11 +91,15 @@ inline constexpr std::array<PhaseTraits, kPhaseCount> kPhaseTable = {{
   {Phase::kDescend,       "descend",        Reference::kGrasp,             Reach::kFine, false, false, false, false, false, true, false, false},
   {Phase::kTare,          "tare",           Reference::kHere,              Reach::kNone, true,  false, false, false, false, false, false, false},
   {Phase::kGrasp,         "grasp",          Reference::kKeep,              Reach::kNone, true,  false, false, false, false, false, false, false},
+  {Phase::kLiftClear,     "lift_clear",     Reference::kLiftClear,         Reach::kVia,  true,  true,  false, false, false, false, false, false},
+  {Phase::kLoadCheck,     "load_check",     Reference::kKeep,              Reach::kNone, true,  true,  false, false, false, false, false, false},
   {Phase::kMassWindow,    "mass_window",    Reference::kMeasurement,       Reach::kNone, false, true,  false, false, false, false, false, false},
-  {Phase::kComWindow,     "com_window",     Reference::kKeep,              Reach::kNone, false, true,  false, true,  false, false, true,  false},
+  {Phase::kComWindow,     "com_window",     Reference::kMeasurement,       Reach::kNone, false, true,  false, true,  false, false, true,  false},
   {Phase::kToMeasurement, "to_measurement", Reference::kKeep,              Reach::kVia,  false, true,  true,  true,  false, false, true,  false},
   {Phase::kPrePlace,      "pre_place",      Reference::kCorrectedPrePlace, Reach::kVia,  false, true,  true,  true,  true,  false, false, true},
   {Phase::kPlace,         "place",          Reference::kCorrectedPlace,    Reach::kFine, false, true,  true,  false, false, true, false, false},
+  {Phase::kSetDownAbove,  "set_down_above", Reference::kAbovePick,         Reach::kVia,  true,  true,  false, false, false, false, false, false},
+  {Phase::kSetDown,       "set_down",       Reference::kPick,              Reach::kFine, true,  true,  false, false, false, false, false, false},
   {Phase::kRelease,       "release",        Reference::kHere,              Reach::kNone, true,  false, false, false, false, false, false, false},
   {Phase::kRetreatLift,   "retreat_lift",   Reference::kAboveRelease,      Reach::kVia,  false, false, false, false, false, false, false, false},
   {Phase::kRetreat,       "retreat",        Reference::kRetreat,           Reach::kVia,  false, false, false, false, false, false, false, false},
@@ -106,6 +118,17 @@ constexpr const PhaseTraits& phase_traits(Phase phase) {
 constexpr const char* phase_name(Phase phase) {
   const int i = static_cast<int>(phase);
   return i >= 0 && i < kPhaseCount ? kPhaseTable[static_cast<std::size_t>(i)].name : "unknown";
+}
+
+/// The phase named `name` into `phase` (as phase_name() writes it); false for another name.
+inline bool phase_from_name(std::string_view name, Phase& phase) {
+  for (const PhaseTraits& t : kPhaseTable) {
+    if (name == t.name) {
+      phase = t.phase;
+      return true;
+    }
+  }
+  return false;
 }
 
 // The table lists the phases in enum order.

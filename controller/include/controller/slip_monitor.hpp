@@ -151,7 +151,7 @@ class SlipMonitor {
   void reset();
   /// One step of the phase `traits` (its gross-slip and creep checks, from the phase table).
   Event update(const Sample& s, const PhaseTraits& traits);
-  /// One sample of the mass window, kept for the lift's check.
+  /// One sample of the lift (staged lift, mass window), kept for the lift's check.
   void record_lift(const Vec3& f_base, const Vec3& specific_force_base, double dt);
   /// At the mass lock: the lift replayed with the locked mass; true when the payload moved in
   /// the grasp as its weight came onto it (gross slip).

@@ -106,8 +106,8 @@ class WrenchConditioner {
   double tare_force_noise_N_ = 0.0;
   Vec6 last_raw_sensor_ = Vec6::Zero();  // the raw wrench of the last update, sensor frame
   Vec6 tare_prev_raw_ = Vec6::Zero();    // the raw wrench of the tare's previous sample
-  std::vector<Vec6> tare_diffs_;  // capacity fixed at construction: a tare window's samples
-  std::vector<double> scratch_;   // the same capacity, for the median
+  std::vector<Vec6> tare_diffs_;         // capacity fixed at construction: a tare window's samples
+  std::vector<double> scratch_;          // the same capacity, for the median
   Vec6 tare_measured_sum_ = Vec6::Zero();  // the settled samples of the window
   int tare_measured_count_ = 0;
   long cycles_since_reset_ = 0;

@@ -106,9 +106,13 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
     slip_detected_ = slip_detected_ || slipping;
     if (std::isfinite(d.slip.tilt_deg)) slip_tilt_estimate_deg_ = d.slip.tilt_deg;
     slip_residual_max_N_ = std::max(slip_residual_max_N_, d.slip.residual_max_N);
+    grip_force_N_ = std::max(grip_force_N_, d.grip.force_N);
+    if (std::isfinite(d.grip.required_force_N)) grip_required_force_N_ = d.grip.required_force_N;
   }
-  if (phase == Phase::kRelease && last_phase_ != Phase::kRelease) {
-    // The moment of release: the fingers are commanded open in this step.
+  // The moment of release at the place (a set-down for want of grip releases where the payload
+  // was picked: no placement to measure): the fingers are commanded open in this step.
+  if (phase == Phase::kRelease && last_phase_ != Phase::kRelease &&
+      last_phase_ != Phase::kSetDown) {
     layer.actual_com_x_m = truth.com_from_tcp_base_m.x();
     layer.estimated_com_x_m = d.com.used_m.x();
     layer.implemented_com_x_m = params_.task.waypoints.place_m.x() - p_tcp.x();
@@ -163,6 +167,8 @@ TrialMetricsRow TrialMetrics::finish() const {
   r.slip_detected_s = slip_detected_s_;
   r.slip_tilt_estimate_deg = slip_tilt_estimate_deg_;
   r.slip_residual_max_N = slip_residual_max_N_;
+  r.grip_force_N = grip_force_N_;
+  r.grip_required_force_N = grip_required_force_N_;
   r.sensor_noisier = sensor_exceeded_ != 0 ? 1.0 : 0.0;
   r.sensor_exceeded_bits = static_cast<double>(sensor_exceeded_);
   // 0 if a layer was never released or rests nowhere; 1 if every layer rests on the support;

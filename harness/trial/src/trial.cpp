@@ -33,6 +33,7 @@ std::string trial_status(controller::StepStatus last, const controller::Controll
     return "fault:" + ctl::describe_faults(d.faults);
   }
   if (last != ctl::StepStatus::kDone) return "timeout";
+  if (d.warnings & ctl::warning::kGripInsufficient) return "grip_insufficient";
   if (d.warnings & ctl::warning::kComUnobservable) return "estimate_unobservable";
   return "ok";
 }

@@ -65,6 +65,7 @@ struct CycleMailbox {
   int pending_speed = 0;
   int pending_force = 0;
   RobotiqRequest request;  // the SET that asked for it
+  RobotiqGoTo applied;     // the latest request that reached the simulation
 };
 
 }  // namespace
@@ -99,8 +100,7 @@ struct RobotiqSocketServer::Impl {
   long long answered = 0;
   GripperRegisters registers;  // what the clients write
   GripperStatus status;        // what the clients read
-  CycleMailbox mailbox;        // a motion request for the cycle thread
-  RobotiqGoTo last_go_to;      // the latest request applied
+  CycleMailbox mailbox;        // a motion request for the cycle thread, the latest applied
 };
 
 void RobotiqSocketServer::Impl::accept_loop() {
@@ -334,8 +334,8 @@ void RobotiqSocketServer::step_cycle() {
     go.set = request.sets;
     go.set_count = request.set_count;
     const std::lock_guard<std::mutex> lock(m.mutex);
-    go.count = m.last_go_to.count + 1;
-    m.last_go_to = go;
+    go.count = m.mailbox.applied.count + 1;
+    m.mailbox.applied = go;
   }
   m.simulation.step_cycle();
 }
@@ -384,8 +384,8 @@ void RobotiqSocketServer::command_gripper(bool close, double force_N, double spe
   go.speed = m.registers.speed;
   go.force = m.registers.force;
   go.force_N = force_N;
-  go.count = m.last_go_to.count + 1;
-  m.last_go_to = go;
+  go.count = m.mailbox.applied.count + 1;
+  m.mailbox.applied = go;
   m.registers.gto = 1;
   m.status.motion = true;
   m.status.closing = close;
@@ -410,7 +410,7 @@ long long RobotiqSocketServer::requests() const {
 
 RobotiqGoTo RobotiqSocketServer::last_go_to() const {
   const std::lock_guard<std::mutex> lock(impl_->mutex);
-  return impl_->last_go_to;
+  return impl_->mailbox.applied;
 }
 
 void RobotiqSocketServer::inject_fault(int code) {

@@ -42,6 +42,7 @@ TraceReader::TraceReader(const CsvTable& table, const std::string& where)
                                   " is expected; re-record it with this version)");
     if (column.store_number || column.store_integer) diag_columns_.emplace_back(*c, &column);
   }
+  phase_column_ = table.find_column("phase");
 }
 
 std::size_t TraceReader::col(const std::string& name) const {
@@ -96,6 +97,13 @@ controller::ControllerOutput TraceReader::output(std::size_t i) const {
       column->store_integer(out.diag, integer(i, c));
     else
       column->store_number(out.diag, num(i, c));
+  }
+  // The phase by its name: the names stay, the numbers moved when phases were added (schema 5).
+  if (phase_column_) {
+    const std::string& name = table_.rows.at(i).at(*phase_column_);
+    if (!controller::phase_from_name(name, out.diag.phase))
+      throw std::invalid_argument(where_ + " row " + std::to_string(i + 1) + " phase: '" + name +
+                                  "' is not a phase");
   }
   return out;
 }

@@ -179,7 +179,10 @@ class DiagColumns {
 // The schema that added a record's columns: a trace of an earlier one is read without them.
 template <typename Record>
 constexpr int record_since_schema() {
-  return std::is_same_v<Record, controller::SensorDiagnostics> ? 5 : 1;
+  return std::is_same_v<Record, controller::SensorDiagnostics> ||
+                 std::is_same_v<Record, controller::GripDiagnostics>
+             ? 5
+             : 1;
 }
 
 template <typename Record, typename List>

@@ -35,6 +35,9 @@
 /// - slip_tilt_estimate_deg: the payload's turn in the grasp it estimated in the creep window
 ///   (NaN if it never got there).
 /// - slip_residual_max_N: largest |low-passed f + m_hat s - drift| where gross slip is checked.
+/// - grip_force_N: largest grip force commanded (layer 0; gripper.grip_rule).
+/// - grip_required_force_N: the force its last measured load asked for (staged lift, then CoM
+///   lock; NaN with grip_rule fixed), also where above the gripper's maximum (grip_insufficient).
 /// - sensor_noisier: 1 if the controller warned sensor_noisier_than_configured (any layer).
 /// - sensor_exceeded_bits: the components it named (controller/sensor_check.hpp: bits 0-5 white
 ///   noise of fx fy fz tx ty tz, bits 6-11 their drift).
@@ -90,6 +93,8 @@ struct TrialMetricsRow {
   double slip_detected_s = 0.0;
   double slip_tilt_estimate_deg = 0.0;
   double slip_residual_max_N = 0.0;
+  double grip_force_N = 0.0;
+  double grip_required_force_N = 0.0;
   double sensor_noisier = 0.0;
   double sensor_exceeded_bits = 0.0;
   double duration_s = 0.0;
@@ -125,6 +130,8 @@ void visit(V& v, TrialMetricsRow& r) {
   v("slip_detected_s", r.slip_detected_s);
   v("slip_tilt_estimate_deg", r.slip_tilt_estimate_deg);
   v("slip_residual_max_N", r.slip_residual_max_N);
+  v("grip_force_N", r.grip_force_N);
+  v("grip_required_force_N", r.grip_required_force_N);
   v("sensor_noisier", r.sensor_noisier);
   v("sensor_exceeded_bits", r.sensor_exceeded_bits);
   v("duration_s", r.duration_s);
@@ -190,6 +197,8 @@ class TrialMetrics {
   double slip_tilt_estimate_deg_ = std::numeric_limits<double>::quiet_NaN();
   double slip_residual_max_N_ = 0.0;
   std::uint32_t sensor_exceeded_ = 0;
+  double grip_force_N_ = 0.0;
+  double grip_required_force_N_ = std::numeric_limits<double>::quiet_NaN();
   double duration_s_ = 0.0;
 };
 

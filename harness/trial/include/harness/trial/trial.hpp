@@ -12,7 +12,8 @@
 namespace wabench::harness {
 
 struct TrialResult {
-  /// ok, payload_dropped, payload_slipping, timeout, estimate_unobservable, fault:<bits>
+  /// ok, payload_dropped, payload_slipping, timeout, grip_insufficient, estimate_unobservable,
+  /// fault:<bits>
   std::string status = "ok";
   TrialMetricsRow metrics{};
   std::vector<LayerResult> layers;
@@ -28,7 +29,7 @@ struct TrialResult {
 
 /// The status of a trial whose controller's last step returned `last` with diagnostics d:
 /// ok, payload_dropped, payload_slipping, timeout (not done, or a segment timed out),
-/// estimate_unobservable, fault:<names>.
+/// grip_insufficient (set down where picked), estimate_unobservable, fault:<names>.
 std::string trial_status(controller::StepStatus last, const controller::ControllerDiagnostics& d);
 
 /// Runs the trial; writes the 500 Hz trace to trace_path unless it is empty. Throws

@@ -50,6 +50,7 @@ class TraceReader {
   std::string where_;
   // The diagnostics columns (their lists in controller/diagnostics.hpp): position in table_.
   std::vector<std::pair<std::size_t, const TraceColumn*>> diag_columns_;
+  std::optional<std::size_t> phase_column_;  // the phase's name
 };
 
 /// A number as the trace writes it: empty is NaN; anything else must parse whole (throws
