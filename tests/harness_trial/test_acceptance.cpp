@@ -120,7 +120,8 @@ TEST(Acceptance, WithoutCompensationThePayloadSagsByItsWeightOverTheStiffness) {
 // [0.75, 1.3] hold a calibrated std while the configured noise alone (the high sensor's x
 // ratio 1.97 over 200 seeds) or a white-noise-only std (19-67x too small) fail. The warning
 // sensor_noisier_than_configured: in every high trial, in at most 2 of the 40 ur5e ones (1 %
-// expected).
+// expected). Measured at these seeds: ur5e within 2 sigma 0.95 / 0.975, ratio 0.90 / 0.89;
+// high 0.975 / 0.975, ratio 0.78 / 0.96.
 TEST(Acceptance, ReportedComStdIsCalibrated) {
   const std::string dir = std::string(WABENCH_ACCEPTANCE_DIR) + "/com_calibration";
   std::ifstream in(dir + "/summary.json");
