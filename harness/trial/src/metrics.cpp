@@ -98,6 +98,12 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
   if (holding(phase) && truth.payload_held) {
     slip_rotation_deg_ = std::max(slip_rotation_deg_, truth.slip_rotation_deg);
     slip_translation_m_ = std::max(slip_translation_m_, truth.slip_translation_m);
+    if (first_layer && std::isfinite(truth.slip_rotation_after_lock_deg)) {
+      slip_rotation_after_lock_deg_ =
+          std::isfinite(slip_rotation_after_lock_deg_)
+              ? std::max(slip_rotation_after_lock_deg_, truth.slip_rotation_after_lock_deg)
+              : truth.slip_rotation_after_lock_deg;
+    }
   }
   if (first_layer) {
     const bool slipping = (d.warnings & controller::warning::kPayloadSlipping) ||
@@ -163,6 +169,7 @@ TrialMetricsRow TrialMetrics::finish() const {
   r.transport_sag_m = sag_m_;
   r.slip_rotation_deg = slip_rotation_deg_;
   r.slip_translation_m = slip_translation_m_;
+  r.slip_rotation_after_lock_deg = slip_rotation_after_lock_deg_;
   r.slip_detected = slip_detected_ ? 1.0 : 0.0;
   r.slip_detected_s = slip_detected_s_;
   r.slip_tilt_estimate_deg = slip_tilt_estimate_deg_;

@@ -58,6 +58,8 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
   ctl::ControllerOutput out;
   Eigen::Isometry3d grasp_ref = Eigen::Isometry3d::Identity();
   bool was_held = false;
+  bool was_locked = false;
+  Eigen::Isometry3d lock_ref = Eigen::Isometry3d::Identity();
   int layer_seen = 0;
   ctl::StepStatus status = ctl::StepStatus::kOk;
   const long max_steps = std::lround(config.trial.max_time_s / dt);
@@ -83,6 +85,13 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     if (tt.payload_held && !was_held) grasp_ref = p.T_pads_block;
     if (tt.payload_held)
       slip_since(grasp_ref, p.T_pads_block, tt.slip_rotation_deg, tt.slip_translation_m);
+    // The CoM estimate holds the payload as it hung at the lock: a turn after it is not in it.
+    if (tt.payload_held && out.diag.com.locked && !was_locked) lock_ref = p.T_pads_block;
+    was_locked = tt.payload_held && out.diag.com.locked;
+    if (was_locked) {
+      double after_lock_m = 0.0;
+      slip_since(lock_ref, p.T_pads_block, tt.slip_rotation_after_lock_deg, after_lock_m);
+    }
     was_held = tt.payload_held;
     metrics.add(out, world.tcp_pose_base().translation(), tt);
     if (trace_file) {

@@ -118,6 +118,8 @@ std::optional<TraceTruth> TraceReader::truth(std::size_t i) const {
   }
   t.slip_rotation_deg = num(i, col("slip_rotation_deg"));
   t.slip_translation_m = num(i, col("slip_translation_m"));
+  if (const auto c = table_.find_column("slip_rotation_after_lock_deg"))  // schema 5 on
+    t.slip_rotation_after_lock_deg = num(i, *c);
   for (int j = 0; j < 6; ++j)
     t.wrench_sensor[j] = num(i, col(std::string("true_wrench_") + kWrench[j]));
   t.payload_held = integer(i, col("payload_held")) != 0;

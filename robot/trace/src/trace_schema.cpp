@@ -286,6 +286,10 @@ Columns build() {
   optional_number(c, "slip_translation_m",
                   "simulation: payload translation in the grasp since closing", sim,
                   [](const Sample& s) { return s.truth->slip_translation_m; });
+  optional_number(c, "slip_rotation_after_lock_deg",
+                  "simulation: payload rotation in the grasp since the CoM lock, else empty", sim,
+                  [](const Sample& s) { return s.truth->slip_rotation_after_lock_deg; });
+  c.back().since_schema = 5;
   for (int i = 0; i < 6; ++i) {
     optional_number(c, std::string("true_wrench_") + kWrench[i],
                     std::string("simulation: noise-free wrench on the robot, sensor frame (") +

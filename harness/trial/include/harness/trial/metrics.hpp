@@ -23,7 +23,9 @@
 /// - transport_sag_m: largest downward deviation of the TCP below the ideal admittance
 ///   trajectory during transport (after the estimation windows, up to the release).
 /// - slip_rotation_deg, slip_translation_m: largest payload motion in the grasp while held
-///   (mass window to release).
+///   (lift to release).
+/// - slip_rotation_after_lock_deg: largest turn in the grasp after the CoM lock, while held (a
+///   turn before the lock is in the estimate; NaN without a lock).
 /// - com_condition_number: of the CoM system at its lock (layer 0; NaN if infinite).
 /// - com_std_x_m, com_std_y_m: the std the controller reports for r_hat_x, r_hat_y at its lock
 ///   (layer 0; NaN where it reports none: an unobservable direction reaches the axis).
@@ -83,6 +85,7 @@ struct TrialMetricsRow {
   double transport_sag_m = 0.0;
   double slip_rotation_deg = 0.0;
   double slip_translation_m = 0.0;
+  double slip_rotation_after_lock_deg = 0.0;
   double com_condition_number = 0.0;
   double com_std_x_m = 0.0;
   double com_std_y_m = 0.0;
@@ -120,6 +123,7 @@ void visit(V& v, TrialMetricsRow& r) {
   v("transport_sag_m", r.transport_sag_m);
   v("slip_rotation_deg", r.slip_rotation_deg);
   v("slip_translation_m", r.slip_translation_m);
+  v("slip_rotation_after_lock_deg", r.slip_rotation_after_lock_deg);
   v("com_condition_number", r.com_condition_number);
   v("com_std_x_m", r.com_std_x_m);
   v("com_std_y_m", r.com_std_y_m);
@@ -192,6 +196,7 @@ class TrialMetrics {
   double sag_m_ = 0.0;
   double slip_rotation_deg_ = 0.0;
   double slip_translation_m_ = 0.0;
+  double slip_rotation_after_lock_deg_ = std::numeric_limits<double>::quiet_NaN();
   bool slip_detected_ = false;
   double slip_detected_s_ = std::numeric_limits<double>::quiet_NaN();
   double slip_tilt_estimate_deg_ = std::numeric_limits<double>::quiet_NaN();

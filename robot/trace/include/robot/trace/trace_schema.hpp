@@ -25,6 +25,9 @@ struct TraceTruth {
   controller::Vec3 payload_com_base_m = controller::Vec3::Zero();   ///< payload CoM position [m]
   double slip_rotation_deg = 0.0;   ///< payload rotation relative to the pads since the grasp
   double slip_translation_m = 0.0;  ///< payload translation relative to the pads since the grasp
+  /// payload rotation relative to the pads since the controller locked its CoM estimate (NaN
+  /// before): a turn before the lock is in the estimate, one after it is not
+  double slip_rotation_after_lock_deg = controller::kNoValue;
   controller::Vec6 wrench_sensor = controller::Vec6::Zero();  ///< noise-free wrench on the robot
   bool payload_held = false;                                  ///< payload in contact with both pads
 };
