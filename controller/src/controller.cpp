@@ -679,13 +679,30 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
                    params_.safety.tracking_gain_per_s * (admittance_.position() - p_tcp_);
     const Vec3 w = params_.orientation.gain_per_s *
                    rotvec_from_rotation(R_target_base_ * R_actual_.transpose());
-    out.twist_base.head<3>() = clamp_norm(v, params_.admittance.max_speed_m_per_s);
+    out.twist_base.head<3>() =
+        clamp_norm(v + excitation_velocity(), params_.admittance.max_speed_m_per_s);
     out.twist_base.tail<3>() = clamp_norm(w, params_.orientation.max_angular_speed_rad_per_s);
   }
   out.accel_m_per_s2 = params_.safety.speedl_accel_m_per_s2;
   fill_output(out);
   if (phase_ == Phase::kFault) return StepStatus::kFault;
   return phase_ == Phase::kDone ? StepStatus::kDone : StepStatus::kOk;
+}
+
+// v = (a / w) sin(w t) sin^2(pi t / T) over the CoM window's T: its acceleration is a sin-like
+// wave of amplitude about a, starting and ending at rest.
+Vec3 WrenchAwareController::excitation_velocity() const {
+  const ComParams& cp = params_.com;
+  if (phase_ != Phase::kComWindow || !(cp.excitation_accel_m_per_s2 > 0.0)) return Vec3::Zero();
+  const double t = segment_.time_s - (params_.mass.compensation_ramp_s + cp.delay_s);
+  if (t <= 0.0 || t >= cp.window_s) return Vec3::Zero();
+  constexpr double kPi = 3.14159265358979323846;
+  const double w = 2.0 * kPi * cp.excitation_frequency_Hz;
+  const double taper = std::sin(kPi * t / cp.window_s);
+  Vec3 d = cp.excitation_direction_base;
+  d -= d.dot(up_unit()) * up_unit();
+  if (!(d.norm() > 0.0)) return Vec3::Zero();
+  return (cp.excitation_accel_m_per_s2 / w) * std::sin(w * t) * taper * taper * d.normalized();
 }
 
 void WrenchAwareController::fill_output(ControllerOutput& out) const {

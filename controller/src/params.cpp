@@ -21,6 +21,9 @@ void ControllerParams::validate() const {
     fields::reject("controller.conditioning.gravity_base_m_per_s2 (norm)",
                    conditioning.gravity_base_m_per_s2.norm(),
                    "a gravity vector of at least 1 m/s^2");
+  if (com.excitation_accel_m_per_s2 > 0.0 && com.excitation_direction_base.norm() < 1e-6)
+    fields::reject("controller.com.excitation_direction_base (norm)",
+                   com.excitation_direction_base.norm(), "a non-zero direction");
   if (gripper.grip_force_N > gripper.max_grip_force_N)
     fields::reject("controller.gripper.grip_force_N", gripper.grip_force_N,
                    "a force <= controller.gripper.max_grip_force_N = " +

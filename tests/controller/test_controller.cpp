@@ -534,3 +534,31 @@ TEST(GripRule, TheClosingForceMayNotExceedTheMaximum) {
         << e.what();
   }
 }
+
+// ---- the CoM window's designed excitation (controller.com.excitation_*) ---------------------
+
+// Gravity and the task's own accelerations leave r along gravity unobservable (rank 2, Lemma 1);
+// a horizontal excitation in the CoM window makes it rank 3 and measures r_z. The rigid plant's
+// payload hangs 20 mm below the TCP here.
+TEST(ComExcitation, AHorizontalExcitationMakesRzObservable) {
+  wabench::harness::RigidPlantParams plant;
+  plant.payload_com_from_tcp_base_m = Vec3(-0.085, 0.0, -0.02);
+  ctl::ControllerParams params;
+  const auto without = run_task(params, plant);
+  ASSERT_EQ(without.status, ctl::StepStatus::kDone);
+  EXPECT_EQ(without.last.diag.com.rank, 2);
+  EXPECT_GT(std::abs(without.last.diag.com.unobservable_direction.z()), 0.99);
+
+  params.com.excitation_accel_m_per_s2 = 2.0;
+  double peak_accel = 0.0;
+  const auto with = run_task(params, plant, 200.0, [&](const ctl::ControllerOutput& out) {
+    if (out.diag.phase == Phase::kComWindow)
+      peak_accel = std::max(peak_accel, std::abs(out.diag.wrench.specific_force_base.x()));
+  });
+  ASSERT_EQ(with.status, ctl::StepStatus::kDone);
+  EXPECT_EQ(with.last.diag.com.rank, 3);
+  EXPECT_NEAR(with.last.diag.com.batch_m.z(), -0.02, 2e-3);
+  EXPECT_NEAR(with.last.diag.com.batch_m.x(), -0.085, 5e-4);
+  EXPECT_GT(peak_accel, 1.0);  // the excitation reached the tool
+  EXPECT_EQ(with.phases, without.phases);
+}

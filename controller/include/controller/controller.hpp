@@ -161,6 +161,8 @@ class WrenchAwareController {
   void retreat_step();
   void check_segment(const ConditionedWrench& cw, double dt);
   void fill_output(ControllerOutput& out) const;
+  /// The CoM window's designed excitation velocity now [m/s, base] (com.excitation_*).
+  Vec3 excitation_velocity() const;
 
   ControllerParams params_;
   AdmittanceModel admittance_;

@@ -125,6 +125,15 @@ struct ComParams {
   /// drift since the tare: removed from the window's forces, from the torque's lever term and,
   /// after the window, from the force. Off: the paper's plain eqs. 15-16.
   bool remove_force_drift = true;
+  /// A designed horizontal excitation over the CoM window, fed forward into the commanded
+  /// velocity (the admittance would filter a moving reference away): the tool accelerates by
+  /// excitation_accel_m_per_s2 sin(2 pi f t), tapered in and out over the window, along
+  /// excitation_direction_base (horizontal). Gravity alone leaves r along it unobservable
+  /// (eqs. 14-16 rank 2); a horizontal specific force makes the system rank 3, so r_z is
+  /// measured at the lock. 0: off [m/s^2].
+  double excitation_accel_m_per_s2 = 0.0;
+  double excitation_frequency_Hz = 2.0;           ///< [Hz]
+  Vec3 excitation_direction_base{1.0, 0.0, 0.0};  ///< normalized where used
 };
 
 /// What the controller does once it sees the payload turning in the grasp.
@@ -332,6 +341,9 @@ void visit(V& v, ComParams& p) {
   v("filter_time_constant_s", p.filter_time_constant_s, fields::kPositive);
   v("placement_source", p.placement_source);
   v("remove_force_drift", p.remove_force_drift);
+  v("excitation_accel_m_per_s2", p.excitation_accel_m_per_s2, fields::kNonNegative);
+  v("excitation_frequency_Hz", p.excitation_frequency_Hz, fields::kPositive);
+  v("excitation_direction_base", p.excitation_direction_base);
 }
 template <typename V>
 void visit(V& v, SlipParams& p) {
