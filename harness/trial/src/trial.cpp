@@ -23,6 +23,32 @@ void slip_since(const Eigen::Isometry3d& ref, const Eigen::Isometry3d& now, doub
   trans_m = d.translation().norm();
 }
 
+// The payload's motion in the grasp, the simulation's truth: since the pads closed on it, and
+// since the controller locked its CoM estimate (a turn after the lock is not in the estimate).
+class GraspMotion {
+ public:
+  void fill(const PayloadTruth& p, bool com_locked, trace::TraceTruth& tt) {
+    if (tt.payload_held && !was_held_) grasp_ref_ = p.T_pads_block;
+    if (tt.payload_held)
+      slip_since(grasp_ref_, p.T_pads_block, tt.slip_rotation_deg, tt.slip_translation_m);
+    if (tt.payload_held && com_locked && !was_locked_) lock_ref_ = p.T_pads_block;
+    was_locked_ = tt.payload_held && com_locked;
+    if (was_locked_) {
+      double after_lock_m = 0.0;
+      slip_since(lock_ref_, p.T_pads_block, tt.slip_rotation_after_lock_deg, after_lock_m);
+    }
+    was_held_ = tt.payload_held;
+  }
+  /// A new block: nothing held yet.
+  void next_payload() { was_held_ = was_locked_ = false; }
+
+ private:
+  Eigen::Isometry3d grasp_ref_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d lock_ref_ = Eigen::Isometry3d::Identity();
+  bool was_held_ = false;
+  bool was_locked_ = false;
+};
+
 }  // namespace
 
 std::string trial_status(controller::StepStatus last, const controller::ControllerDiagnostics& d) {
@@ -56,10 +82,7 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
   std::deque<ctl::ControllerOutput> pipeline;  // command latency
   ctl::ControllerInput in;
   ctl::ControllerOutput out;
-  Eigen::Isometry3d grasp_ref = Eigen::Isometry3d::Identity();
-  bool was_held = false;
-  bool was_locked = false;
-  Eigen::Isometry3d lock_ref = Eigen::Isometry3d::Identity();
+  GraspMotion grasp_motion;
   int layer_seen = 0;
   ctl::StepStatus status = ctl::StepStatus::kOk;
   const long max_steps = std::lround(config.trial.max_time_s / dt);
@@ -82,17 +105,7 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
     tt.com_from_tcp_base_m = p.com_base_m - world.tcp_pose_base().translation();
     tt.wrench_sensor = truth.wrench_sensor;
     tt.payload_held = world.truth().held_payload() == layer_seen;
-    if (tt.payload_held && !was_held) grasp_ref = p.T_pads_block;
-    if (tt.payload_held)
-      slip_since(grasp_ref, p.T_pads_block, tt.slip_rotation_deg, tt.slip_translation_m);
-    // The CoM estimate holds the payload as it hung at the lock: a turn after it is not in it.
-    if (tt.payload_held && out.diag.com.locked && !was_locked) lock_ref = p.T_pads_block;
-    was_locked = tt.payload_held && out.diag.com.locked;
-    if (was_locked) {
-      double after_lock_m = 0.0;
-      slip_since(lock_ref, p.T_pads_block, tt.slip_rotation_after_lock_deg, after_lock_m);
-    }
-    was_held = tt.payload_held;
+    grasp_motion.fill(p, out.diag.com.locked, tt);
     metrics.add(out, world.tcp_pose_base().translation(), tt);
     if (trace_file) {
       row_writer.append_row({&in, &out, &tt, nullptr});
@@ -105,7 +118,7 @@ TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) 
       // The next object of a stack: a fresh block at the pick location.
       layer_seen = out.diag.layer;
       sim.add_layer_object(layer_seen);
-      was_held = false;
+      grasp_motion.next_payload();
     }
     if (status != ctl::StepStatus::kOk) break;
 
