@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include "bit_names.hpp"
+
 namespace wabench::controller {
 namespace {
 
@@ -17,17 +19,6 @@ bool finite_input(const ControllerInput& in) {
          in.tcp_pose_base.allFinite() && in.tcp_speed_base.allFinite() &&
          in.ft_raw_wrench.allFinite() && in.tool_accelerometer_m_per_s2.allFinite() &&
          std::isfinite(in.gripper.width_m);
-}
-
-std::string join_bits(std::uint32_t bits, const char* const* names, int count) {
-  std::string s;
-  for (int i = 0; i < count; ++i) {
-    if (bits & (1u << i)) {
-      if (!s.empty()) s += '|';
-      s += names[i];
-    }
-  }
-  return s;
 }
 
 // Variance of a drifting bias averaged over a window of length w starting `gap` after a tare
@@ -319,10 +310,8 @@ void WrenchAwareController::lock_com() {
   place_cmd_ = place.p_cmd_base;
   if (params_.gripper.grip_rule == GripRule::kMeasuredLoad) {
     // What m_hat and r_hat ask of the grip: the weight, and its torque about the grasp.
-    const Vec3 up = up_unit();
     const double weight_N = mass_.mass_kg * params_.conditioning.gravity_base_m_per_s2.norm();
-    const Vec3 r_h = com_.r_m - com_.r_m.dot(up) * up;
-    grip_for_load(weight_N, weight_N * r_h.norm());
+    grip_for_load(weight_N, weight_N * normal_part(com_.r_m, up_unit()).norm());
   }
 }
 
@@ -480,8 +469,8 @@ void WrenchAwareController::retreat_step() {
     mass_std_kg_ = 0.0;
     com_ = ComSolution{};
     slip_.reset();
-    grip_force_cmd_N_ = params_.gripper.grip_force_N;
     grip_ = GripDiagnostics{};
+    grip_.force_N = params_.gripper.grip_force_N;
     enter(Phase::kApproach);
   } else {
     enter(Phase::kDone);
@@ -598,8 +587,8 @@ void WrenchAwareController::start(const ControllerInput& in) {
   compensation_gain_ = 0.0;
   layer_ = 0;
   time_s_ = 0.0;
-  grip_force_cmd_N_ = params_.gripper.grip_force_N;
   grip_ = GripDiagnostics{};
+  grip_.force_N = params_.gripper.grip_force_N;
   stopping_ = false;
   p_pick_ = p_tcp_;
   p_ref_ = p_tcp_;
@@ -699,15 +688,14 @@ Vec3 WrenchAwareController::excitation_velocity() const {
   constexpr double kPi = 3.14159265358979323846;
   const double w = 2.0 * kPi * cp.excitation_frequency_Hz;
   const double taper = std::sin(kPi * t / cp.window_s);
-  Vec3 d = cp.excitation_direction_base;
-  d -= d.dot(up_unit()) * up_unit();
+  const Vec3 d = normal_part(cp.excitation_direction_base, up_unit());
   if (!(d.norm() > 0.0)) return Vec3::Zero();
   return (cp.excitation_accel_m_per_s2 / w) * std::sin(w * t) * taper * taper * d.normalized();
 }
 
 void WrenchAwareController::fill_output(ControllerOutput& out) const {
   out.gripper.close = gripper_close_;
-  out.gripper.force_N = grip_force_cmd_N_;
+  out.gripper.force_N = grip_.force_N;
   out.gripper.speed_m_per_s = params_.gripper.finger_speed_m_per_s;
   ControllerDiagnostics& d = out.diag;
   const ConditionedWrench& cw = conditioner_.last();
@@ -747,7 +735,6 @@ void WrenchAwareController::fill_output(ControllerOutput& out) const {
   slip_.fill(d.slip);
   sensor_check_.fill(d.sensor);
   d.grip = grip_;
-  d.grip.force_N = grip_force_cmd_N_;
 }
 
 }  // namespace wabench::controller

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "bit_names.hpp"
+
 namespace wabench::controller {
 namespace {
 
@@ -51,6 +53,14 @@ double walk_time(double gap_s, double t1_s, double t2_s) {
   return std::max(0.0, gap_s) + t1_s / 3.0 + t2_s / 3.0;
 }
 
+// What controller.sensor says of wrench component i (force x y z, torque x y z).
+double configured_white(const SensorNoiseParams& c, int i) {
+  return i < 3 ? c.force_noise_std_N : c.torque_noise_std_Nm;
+}
+double configured_drift(const SensorNoiseParams& c, int i) {
+  return i < 3 ? c.force_drift_N_per_sqrt_s : c.torque_drift_Nm_per_sqrt_s;
+}
+
 double rms3(const Vec6& v, int start) {
   return std::sqrt(v.segment<3>(start).squaredNorm() / 3.0);
 }
@@ -77,16 +87,11 @@ double chi_square_upper_quantile(double p, double dof) {
 }
 
 std::string describe_sensor_components(std::uint32_t bits) {
-  static const char* const kNames[] = {"force_x",  "force_y",  "force_z",
-                                       "torque_x", "torque_y", "torque_z"};
-  std::string s;
-  for (int i = 0; i < sensor_component::kCount; ++i) {
-    if (!(bits & (1u << i))) continue;
-    if (!s.empty()) s += '|';
-    s += kNames[i % 6];
-    s += i < 6 ? "_noise" : "_drift";
-  }
-  return s;
+  static const char* const kNames[sensor_component::kCount] = {
+      "force_x_noise",  "force_y_noise",  "force_z_noise",  "torque_x_noise",
+      "torque_y_noise", "torque_z_noise", "force_x_drift",  "force_y_drift",
+      "force_z_drift",  "torque_x_drift", "torque_y_drift", "torque_z_drift"};
+  return join_bits(bits, kNames, sensor_component::kCount);
 }
 
 SensorCheck::SensorCheck(const SensorNoiseParams& configured, bool use_measured, int tares_per_run)
@@ -104,18 +109,12 @@ void SensorCheck::reset() {
 void SensorCheck::add_tare(const TareMeasurement& tare, double end_s, double window_s) {
   if (tare.samples == 0) return;
   const SensorNoiseParams& c = configured_;
-  const auto configured_white = [&c](int i) {
-    return i < 3 ? c.force_noise_std_N : c.torque_noise_std_Nm;
-  };
-  const auto configured_drift = [&c](int i) {
-    return i < 3 ? c.force_drift_N_per_sqrt_s : c.torque_drift_Nm_per_sqrt_s;
-  };
   if (tare.differences > 0) {
     white_std_ = tare.white_std;
     const double dof = 2.0 * tare.differences / 3.0;
     const double bound = chi_square_upper_quantile(per_component_share_, dof) / dof;
     for (int i = 0; i < 6; ++i) {
-      const double s = configured_white(i);
+      const double s = configured_white(c, i);
       if (white_std_[i] * white_std_[i] > bound * s * s) exceeded_ |= 1u << i;
     }
   }
@@ -125,10 +124,10 @@ void SensorCheck::add_tare(const TareMeasurement& tare, double end_s, double win
     const double bound = chi_square_upper_quantile(per_component_share_, pairs);
     for (int i = 0; i < 6; ++i) {
       // The two means' own white noise, at the larger of the configured and the measured.
-      const double s = std::max(configured_white(i), white_std_[i]);
-      const double s_last = std::max(configured_white(i), last_.white_std[i]);
+      const double s = std::max(configured_white(c, i), white_std_[i]);
+      const double s_last = std::max(configured_white(c, i), last_.white_std[i]);
       const double white_var = s * s / tare.samples + s_last * s_last / std::max(1, last_.samples);
-      const double q = configured_drift(i);
+      const double q = configured_drift(c, i);
       const double change = tare.mean[i] - last_.mean[i];
       drift_excess_sum_[i] += change * change - white_var;
       drift_time_sum_[i] += t;
@@ -153,11 +152,8 @@ void SensorCheck::update_effective() {
   Vec6 white;
   Vec6 drift;
   for (int i = 0; i < 6; ++i) {
-    const bool force = i < 3;
-    const double s = force ? configured_.force_noise_std_N : configured_.torque_noise_std_Nm;
-    const double q =
-        force ? configured_.force_drift_N_per_sqrt_s : configured_.torque_drift_Nm_per_sqrt_s;
-    white[i] = std::max(s, white_std_[i]);
+    const double q = configured_drift(configured_, i);
+    white[i] = std::max(configured_white(configured_, i), white_std_[i]);
     drift[i] = exceeded_ & (1u << (6 + i)) ? std::max(q, drift_rate_[i]) : q;
   }
   effective_.force_noise_std_N = rms3(white, 0);

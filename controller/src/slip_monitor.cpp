@@ -140,8 +140,7 @@ double tilt_from_com(const Vec3& r_m, double grasped_height_m, const Vec3& up_un
 }
 
 Vec3 sinking_axis(const Vec3& r_m, const Vec3& up_unit) {
-  const Vec3 r_h = r_m - r_m.dot(up_unit) * up_unit;
-  const Vec3 a = up_unit.cross(r_h);
+  const Vec3 a = up_unit.cross(normal_part(r_m, up_unit));
   return a.norm() > 0.0 ? Vec3(a.normalized()) : Vec3::Zero();
 }
 

@@ -30,13 +30,13 @@ void WrenchAwareController::load_check_step(const ConditionedWrench& cw, const V
     const Vec3 tau = segment_.load_tau_sum / segment_.load_samples;
     const double weight_N = std::max(0.0, -f.dot(up));
     grip_.load_weight_N = weight_N;
-    grip_.load_torque_Nm = (tau - tau.dot(up) * up).norm();
+    grip_.load_torque_Nm = normal_part(tau, up).norm();
     SlipMonitor::Sample lift = slip_sample(cw, force_residual, dt);
     lift.mass_kg = weight_N / g;
     lift.force_residual = cw.f_base + lift.mass_kg * cw.specific_force_base;
     const bool slipped = slip_.lift_slipped(lift);
     if (!lock_mass()) return;
-    const double before_N = grip_force_cmd_N_;
+    const double before_N = grip_.force_N;
     if (!grip_for_load(weight_N, grip_.load_torque_Nm)) return;
     if (slipped) {
       // It moved in the grasp as its weight came on: the grip did not hold it, whatever the
@@ -46,7 +46,7 @@ void WrenchAwareController::load_check_step(const ConditionedWrench& cw, const V
       return;
     }
     // A raised force is given regrip_settle_s to take hold; an unchanged one goes on at once.
-    segment_.regrip_s = grip_force_cmd_N_ > before_N ? 0.0 : grip.regrip_settle_s;
+    segment_.regrip_s = grip_.force_N > before_N ? 0.0 : grip.regrip_settle_s;
   }
   if (segment_.regrip_s >= grip.regrip_settle_s) {
     enter(Phase::kComWindow);
@@ -65,7 +65,7 @@ bool WrenchAwareController::grip_for_load(double weight_N, double torque_h_Nm) {
     begin_set_down();
     return false;
   }
-  grip_force_cmd_N_ = std::max(grip_force_cmd_N_, required_N);
+  grip_.force_N = std::max(grip_.force_N, required_N);
   return true;
 }
 

@@ -19,6 +19,7 @@
 
 #include "harness/virtual_robot/robotiq_socket_server.hpp"
 #include "harness/virtual_robot/virtual_ur5e_server.hpp"
+#include "loopback_client.hpp"
 #include "robot/gripper/robotiq_protocol.hpp"
 #include "robot/gripper/robotiq_socket_gripper.hpp"
 #include "robot/rtde/client.hpp"
@@ -167,21 +168,13 @@ TEST(GripperRegrip, ARaisedForceReachesTheServerAsTheSameCloseOverTheSocket) {
   EXPECT_EQ(g.last_error(), "");
 }
 
-rtde::ClientOptions client_options() {
-  rtde::ClientOptions options;
-  options.connect_timeout = 2s;
-  options.reply_timeout = 2s;
-  options.send_timeout = 1s;
-  return options;
-}
-
 // The runner's side of the register protocol: its recipes, the program uploaded to the script
 // port, and each cycle the gripper registers from GripperRequests::sent(), as fill_command()
 // writes them.
 class RegisterRunner {
  public:
   RegisterRunner(const Rig& rig, runner::GripperInterface interface)
-      : requests_(runner::can_set_grip_force(interface)), client_(client_options()) {
+      : requests_(runner::can_set_grip_force(interface)), client_(test::loopback_client_options()) {
     client_.connect("127.0.0.1", rig.server.rtde_port());
     out_recipe_ = client_.setup_outputs(500.0, runner::output_recipe_names());
     in_recipe_ = client_.setup_inputs(runner::input_recipe_names());

@@ -19,6 +19,7 @@
 
 #include "harness/virtual_robot/rigid_plant_backend.hpp"
 #include "harness/virtual_robot/virtual_ur5e_server.hpp"
+#include "loopback_client.hpp"
 #include "robot/rtde/client.hpp"
 #include "robot/rtde/framing.hpp"
 #include "robot/rtde/packages.hpp"
@@ -68,18 +69,10 @@ struct VirtualRobot {
   std::unique_ptr<VirtualUr5eServer> server;
 };
 
-rtde::ClientOptions client_options() {
-  rtde::ClientOptions options;
-  options.connect_timeout = 2s;
-  options.reply_timeout = 2s;
-  options.send_timeout = 1s;
-  return options;
-}
-
 // A client speaking the runner's register protocol with the runner's recipes.
 class Runner {
  public:
-  explicit Runner(std::uint16_t port, rtde::ClientOptions options = client_options())
+  explicit Runner(std::uint16_t port, rtde::ClientOptions options = test::loopback_client_options())
       : client_(options) {
     client_.set_log_callback([this](const rtde::TextMessage& m) { texts.push_back(m); });
     client_.connect("127.0.0.1", port);
@@ -187,7 +180,7 @@ void start_moving(VirtualRobot& robot, Runner& r, double vx, const std::string& 
 
 TEST(VirtualUr5eServer, HandshakeGivesVersionAndUrTypeStrings) {
   VirtualRobot robot;
-  RtdeClient client(client_options());
+  RtdeClient client(test::loopback_client_options());
   client.connect("127.0.0.1", robot.server->rtde_port());
   const rtde::ControllerVersion v = client.controller_version();
   EXPECT_EQ(v.major, 5U);
@@ -240,7 +233,7 @@ TEST(VirtualUr5eServer, GoldenBytesOfVersionNegotiation) {
 TEST(VirtualUr5eServer, UnknownAndInjectedOutputsAreNotFound) {
   VirtualRobot robot;
   robot.server->set_output_not_found("actual_q");
-  RtdeClient client(client_options());
+  RtdeClient client(test::loopback_client_options());
   client.connect("127.0.0.1", robot.server->rtde_port());
   try {
     client.setup_outputs(500.0, {"timestamp", "no_such_field", "actual_q", "actual_qd"});
@@ -257,7 +250,7 @@ TEST(VirtualUr5eServer, UnknownAndInjectedOutputsAreNotFound) {
 
 TEST(VirtualUr5eServer, StartIsRefusedWithoutAnOutputRecipe) {
   VirtualRobot robot;
-  RtdeClient client(client_options());
+  RtdeClient client(test::loopback_client_options());
   client.connect("127.0.0.1", robot.server->rtde_port());
   client.setup_inputs({"input_int_register_24"});
   EXPECT_THROW(client.start(), rtde::RequestRefused);
@@ -265,7 +258,7 @@ TEST(VirtualUr5eServer, StartIsRefusedWithoutAnOutputRecipe) {
 
 TEST(VirtualUr5eServer, FrequencyAbove500IsRefusedAndLowerRatesDecimate) {
   VirtualRobot robot;
-  rtde::ClientOptions options = client_options();
+  rtde::ClientOptions options = test::loopback_client_options();
   options.max_frequency_hz = 1000.0;  // let the request through to the server
   RtdeClient client(options);
   std::vector<rtde::TextMessage> texts;
@@ -292,7 +285,7 @@ TEST(VirtualUr5eServer, InputsAreInUseForTheFieldbusAnotherClientOrOnRequest) {
   options.fieldbus_owns_low_registers = true;
   VirtualRobot robot(options);
   robot.server->set_input_in_use("input_double_register_40");
-  auto first = std::make_unique<RtdeClient>(client_options());
+  auto first = std::make_unique<RtdeClient>(test::loopback_client_options());
   first->connect("127.0.0.1", robot.server->rtde_port());
   try {
     first->setup_inputs({"input_int_register_3", "input_int_register_24", "no_such_input",
@@ -306,7 +299,7 @@ TEST(VirtualUr5eServer, InputsAreInUseForTheFieldbusAnotherClientOrOnRequest) {
   first->setup_inputs(runner::input_recipe_names());
   first->setup_inputs({"input_int_register_24"});  // its own register: fine
 
-  RtdeClient second(client_options());
+  RtdeClient second(test::loopback_client_options());
   second.connect("127.0.0.1", robot.server->rtde_port());
   try {
     second.setup_inputs({"input_int_register_24", "input_int_register_30"});
@@ -328,7 +321,7 @@ TEST(VirtualUr5eServer, QuickReconnectsFindTheirInputsFree) {
   int in_use = 0;
   int cycles = 0;
   for (; cycles < 100 && Clock::now() < deadline; ++cycles) {
-    RtdeClient client(client_options());
+    RtdeClient client(test::loopback_client_options());
     client.connect("127.0.0.1", robot.server->rtde_port());
     try {
       client.setup_inputs(runner::input_recipe_names());
@@ -347,7 +340,7 @@ TEST(VirtualUr5eServer, QuickReconnectsFindTheirInputsFree) {
 TEST(VirtualUr5eServer, AfterAServerCloseTheRegistersAreFreeAtOnce) {
   VirtualRobot robot;
   for (int i = 0; i < 20; ++i) {
-    RtdeClient client(client_options());
+    RtdeClient client(test::loopback_client_options());
     client.connect("127.0.0.1", robot.server->rtde_port());
     client.setup_outputs(500.0, {"timestamp"});  // not started: nothing but the close arrives
     ASSERT_NO_THROW(client.setup_inputs(runner::input_recipe_names())) << "reconnect " << i;
@@ -573,7 +566,7 @@ TEST(VirtualUr5eServer, ProtectiveStopReportsSafetyMode3AndBrakesThePlant) {
 TEST(VirtualUr5eServer, PauseStopsTheStreamAndTwoClientsStreamAtOnce) {
   VirtualRobot robot;
   Runner a(robot.server->rtde_port());
-  RtdeClient b(client_options());
+  RtdeClient b(test::loopback_client_options());
   b.connect("127.0.0.1", robot.server->rtde_port());
   b.setup_outputs(500.0, {"timestamp", "input_int_register_24"});
   a.start();

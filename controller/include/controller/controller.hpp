@@ -192,7 +192,7 @@ class WrenchAwareController {
     Vec3 load_tau_sum = Vec3::Zero();
     int load_samples = 0;
     bool load_measured = false;
-    double regrip_s = -1.0;  // since a raised force was commanded; < 0: none
+    double regrip_s = 0.0;  // since the load was measured (a raised force takes hold)
   };
   Segment segment_;
   int layer_ = 0;
@@ -205,8 +205,7 @@ class WrenchAwareController {
   Vec3 f_adm_ = Vec3::Zero();
   bool gripper_close_ = false;
   bool tare_running_ = false;
-  double grip_force_cmd_N_ = 0.0;
-  GripDiagnostics grip_;
+  GripDiagnostics grip_;        // its force_N is the grip force commanded
   Vec3 p_pick_ = Vec3::Zero();  // the TCP when the grasp settled
   bool stopping_ = false;       // set down for want of grip: the task ends after the release
 

@@ -36,6 +36,11 @@ inline bool all_finite(const Eigen::MatrixBase<Derived>& m) {
   return m.allFinite();
 }
 
+/// The part of v normal to the unit vector `unit` (e.g. v's horizontal part for unit = up).
+inline Vec3 normal_part(const Vec3& v, const Vec3& unit) {
+  return v - v.dot(unit) * unit;
+}
+
 /// Scales v down so that its norm does not exceed limit (limit >= 0).
 inline Vec3 clamp_norm(const Vec3& v, double limit) {
   const double n = v.norm();

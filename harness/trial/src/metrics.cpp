@@ -98,12 +98,10 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
   if (holding(phase) && truth.payload_held) {
     slip_rotation_deg_ = std::max(slip_rotation_deg_, truth.slip_rotation_deg);
     slip_translation_m_ = std::max(slip_translation_m_, truth.slip_translation_m);
-    if (first_layer && std::isfinite(truth.slip_rotation_after_lock_deg)) {
+    // fmax takes the value where one side is NaN (before the lock): NaN until a lock.
+    if (first_layer)
       slip_rotation_after_lock_deg_ =
-          std::isfinite(slip_rotation_after_lock_deg_)
-              ? std::max(slip_rotation_after_lock_deg_, truth.slip_rotation_after_lock_deg)
-              : truth.slip_rotation_after_lock_deg;
-    }
+          std::fmax(slip_rotation_after_lock_deg_, truth.slip_rotation_after_lock_deg);
   }
   if (first_layer) {
     const bool slipping = (d.warnings & controller::warning::kPayloadSlipping) ||
