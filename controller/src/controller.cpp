@@ -105,6 +105,8 @@ SlipMonitor::Sample WrenchAwareController::slip_sample(const ConditionedWrench& 
   s.payload_held = !payload_force_vanished(cw.f_base);
   s.tare_force_noise_N = conditioner_.tare_force_noise_N();
   s.com_used_m = com_used_;
+  s.specific_force_base = cw.specific_force_base;
+  s.lever_base = cw.lever_base;
   s.time_s = time_s_;
   s.dt = dt;
   return s;
@@ -176,6 +178,9 @@ void WrenchAwareController::enter(Phase phase) {
     case Reference::kCorrectedPlace:
       p_ref_ = place_cmd_;
       break;
+    case Reference::kAbovePrePlace:
+      p_ref_ = pre_place_cmd_ + params_.slip.check_height_m * up_unit();
+      break;
     case Reference::kAboveRelease:
       p_ref_ = place_cmd_ + Vec3(0.0, 0.0, params_.task.retreat_lift_m);
       break;
@@ -213,8 +218,16 @@ void WrenchAwareController::track_free_drift(const Vec3& residual_base, double d
 bool WrenchAwareController::reached_reference() {
   const Reach reach = phase_traits(phase_).reach;
   if (reach == Reach::kNone) return false;
-  const double tolerance_m =
-      reach == Reach::kFine ? params_.task.fine_tolerance_m : params_.task.via_tolerance_m;
+  return reached(reach == Reach::kFine ? params_.task.fine_tolerance_m
+                                       : params_.task.via_tolerance_m);
+}
+
+// The creep window's hold point: reached as a via point is.
+bool WrenchAwareController::reached_check_point() {
+  return reached(params_.task.via_tolerance_m);
+}
+
+bool WrenchAwareController::reached(double tolerance_m) {
   if ((p_tcp_ - p_ref_).norm() < tolerance_m) return true;
   if (segment_.settle_timer_s >= params_.task.settle_time_s || segment_.settled_by_window) {
     warnings_ |= warning::kSettledOutsideTolerance;
@@ -292,6 +305,7 @@ void WrenchAwareController::lock_com() {
   com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift), com_noise_model(),
                    cp.max_std_m);
   com_locked_ = true;
+  if (excited_creep_check()) slip_.lock_reference(com_.r_m, conditioner_.last().lever_base);
   if (cp.remove_force_drift) remove_force_bias(com_accumulator_.force_bias());
   const bool horizontal_blind =
       com_.rank <= 1 ||
@@ -412,6 +426,7 @@ void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const V
   if (segment_.time_s >= open && cw.f_base.norm() >= cp.min_force_N) {
     if (com_window_start_s_ < 0.0) com_window_start_s_ = time_s_;
     com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base, force_residual);
+    if (excited_creep_check()) slip_.add_lock_sample(slip_sample(cw, force_residual, dt));
     Vec3 f = cw.f_base;
     Vec3 tau = cw.tau_tcp_base;
     if (cp.remove_force_drift) com_accumulator_.unbias(f, tau, cw.lever_base);
@@ -443,6 +458,28 @@ void WrenchAwareController::place_step(const Vec3& force_residual, double dt) {
       begin_release();
     }
   }
+}
+
+// Held at the pre-place point: check_delay_s to settle, then the CoM window's excitation over
+// check_window_s; r_z's change since the lock judged at its end, then the place once level.
+void WrenchAwareController::creep_window_step(const ConditionedWrench& cw,
+                                              const Vec3& force_residual, double dt) {
+  const SlipParams& sp = params_.slip;
+  if (segment_.check_start_s < 0.0) {
+    if (!reached_check_point()) return;
+    segment_.check_start_s = segment_.time_s;
+  }
+  const double t = segment_.time_s - segment_.check_start_s - sp.check_delay_s;
+  if (t > 0.0 && t <= sp.check_window_s) {
+    slip_.add_check_sample(slip_sample(cw, force_residual, dt));
+    return;
+  }
+  if (t <= sp.check_window_s) return;
+  if (!segment_.creep_judged) {
+    segment_.creep_judged = true;
+    if (apply(slip_.finish_check(slip_sample(cw, force_residual, dt)))) return;
+  }
+  if (slip_.levelled(R_target_base_, R_actual_)) enter(Phase::kPrePlace);
 }
 
 void WrenchAwareController::release_step(const GripperState& gripper, double dt) {
@@ -537,11 +574,16 @@ void WrenchAwareController::advance_task(const ControllerInput& in, double dt) {
       com_window_step(cw, force_residual, dt);
       break;
     case Phase::kToMeasurement:
-      if (reached_reference()) enter(Phase::kPrePlace);
+      if (reached_reference())
+        enter(excited_creep_check() && slip_.has_reference() ? Phase::kCreepWindow
+                                                             : Phase::kPrePlace);
       break;
     case Phase::kPrePlace:
     case Phase::kPlace:
       place_step(force_residual, dt);
+      break;
+    case Phase::kCreepWindow:
+      creep_window_step(cw, force_residual, dt);
       break;
     case Phase::kSetDownAbove:
       if (reached_reference()) enter(Phase::kSetDown);
@@ -680,14 +722,26 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
 
 // v = (a / w) sin(w t) sin^2(pi t / T) over the CoM window's T: its acceleration is a sin-like
 // wave of amplitude about a, starting and ending at rest.
+// The same wave over the creep check's window (slip.creep_check excited), so that both windows
+// see the same motion.
 Vec3 WrenchAwareController::excitation_velocity() const {
   const ComParams& cp = params_.com;
-  if (phase_ != Phase::kComWindow || !(cp.excitation_accel_m_per_s2 > 0.0)) return Vec3::Zero();
-  const double t = segment_.time_s - (params_.mass.compensation_ramp_s + cp.delay_s);
-  if (t <= 0.0 || t >= cp.window_s) return Vec3::Zero();
+  if (!(cp.excitation_accel_m_per_s2 > 0.0)) return Vec3::Zero();
+  double t = 0.0;
+  double window_s = 0.0;
+  if (phase_ == Phase::kComWindow) {
+    t = segment_.time_s - (params_.mass.compensation_ramp_s + cp.delay_s);
+    window_s = cp.window_s;
+  } else if (phase_ == Phase::kCreepWindow && segment_.check_start_s >= 0.0) {
+    t = segment_.time_s - segment_.check_start_s - params_.slip.check_delay_s;
+    window_s = params_.slip.check_window_s;
+  } else {
+    return Vec3::Zero();
+  }
+  if (t <= 0.0 || t >= window_s) return Vec3::Zero();
   constexpr double kPi = 3.14159265358979323846;
   const double w = 2.0 * kPi * cp.excitation_frequency_Hz;
-  const double taper = std::sin(kPi * t / cp.window_s);
+  const double taper = std::sin(kPi * t / window_s);
   const Vec3 d = normal_part(cp.excitation_direction_base, up_unit());
   if (!(d.norm() > 0.0)) return Vec3::Zero();
   return (cp.excitation_accel_m_per_s2 / w) * std::sin(w * t) * taper * taper * d.normalized();
@@ -733,6 +787,7 @@ void WrenchAwareController::fill_output(ControllerOutput& out) const {
   d.com.used_m = com_used_;
   d.placement.place_cmd_base = place_cmd_;
   slip_.fill(d.slip);
+  slip_.fill(d.creep);
   sensor_check_.fill(d.sensor);
   d.grip = grip_;
 }

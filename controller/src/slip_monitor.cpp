@@ -130,6 +130,48 @@ TiltRegression::Result TiltRegression::solve(double filter_correlation) const {
   return r;
 }
 
+void DeferredTiltFit::Row::add(double gi, double ai, double bi) {
+  n += 1.0;
+  g += gi;
+  gg += gi * gi;
+  a += ai;
+  b += bi;
+  ga += gi * ai;
+  gb += gi * bi;
+  aa += ai * ai;
+  ab += ai * bi;
+  bb += bi * bi;
+}
+
+void DeferredTiltFit::reset() {
+  x_ = Row{};
+  y_ = Row{};
+}
+
+void DeferredTiltFit::add(const Vec3& f, const Vec3& tau) {
+  x_.add(-f.y(), tau.x(), f.z());
+  y_.add(f.x(), tau.y(), f.z());
+}
+
+TiltRegression::Result DeferredTiltFit::solve(double r_x, double r_y,
+                                              double filter_correlation) const {
+  TiltRegression::Result r;
+  r.samples = static_cast<int>(x_.n);
+  if (x_.n < 3.0) return r;
+  const double gg = x_.cgg() + y_.cgg();
+  if (!(gg > 0.0)) return r;
+  const double kx = -r_y;
+  const double ky = r_x;
+  const double gy = x_.cgy(kx) + y_.cgy(ky);
+  r.r_z_m = gy / gg;
+  const double rss = std::max(0.0, x_.cyy(kx) + y_.cyy(ky) - r.r_z_m * gy);
+  const double dof = 2.0 * x_.n - 3.0;
+  r.white_std_m = std::sqrt(rss / dof / gg * filter_correlation);
+  r.excitation_N = std::sqrt(gg / x_.n);
+  r.valid = true;
+  return r;
+}
+
 double tilt_from_com(const Vec3& r_m, double grasped_height_m, const Vec3& up_unit) {
   const double z = r_m.dot(up_unit);
   const double rho = (r_m - z * up_unit).norm();
@@ -165,6 +207,14 @@ void SlipMonitor::reset() {
   r_z_std_m_ = kNoValue;
   tilt_deg_ = kNoValue;
   detected_s_ = kNoValue;
+  lock_fit_.reset();
+  check_fit_.reset();
+  reference_ = TiltRegression::Result{};
+  lock_com_m_.setZero();
+  lock_lever_base_.setZero();
+  r_z_change_m_ = kNoValue;
+  r_z_change_std_m_ = kNoValue;
+  r_z_check_m_ = kNoValue;
 }
 
 double SlipMonitor::gross_residual_limit_N(const Sample& s) const {
@@ -194,7 +244,8 @@ SlipMonitor::Event SlipMonitor::update(const Sample& s, const PhaseTraits& trait
       return e;
     }
   }
-  if (sp.detection && traits.creep_check && !creep_checked_) {
+  if (sp.detection && sp.creep_check == CreepCheck::kTransport && traits.creep_check &&
+      !creep_checked_) {
     // The measured wrench: the force drift since the tare is constant over the short window, so
     // its share of the torque is taken up by the fit's offsets and no mass error enters.
     tilt_regression_.add(s.f_base, s.tau_tcp_base, s.com_used_m.x(), s.com_used_m.y());
@@ -215,13 +266,21 @@ SlipMonitor::Event SlipMonitor::check_creep(const Sample& s) {
   r_z_std_m_ = std::hypot(tilt_fit_.white_std_m, sp.r_z_model_std_m);
   if (!sp.com_height_m) return e;  // no grasped height to compare with
   const double com_height_m = *sp.com_height_m;
-  const Vec3 up = Vec3::UnitZ();
   const Vec3 r_est(s.com_used_m.x(), s.com_used_m.y(), tilt_fit_.r_z_m);
-  const double tilt_rad = tilt_from_com(r_est, com_height_m, up);
-  tilt_deg_ = tilt_rad * kRadToDeg;
+  tilt_deg_ = tilt_from_com(r_est, com_height_m, Vec3::UnitZ()) * kRadToDeg;
   if (!(tilt_fit_.r_z_m - com_height_m < -sp.creep_sigma * r_z_std_m_)) return e;
+  return judge_tilt(r_est, com_height_m, s.time_s);
+}
+
+SlipMonitor::Event SlipMonitor::judge_tilt(const Vec3& r_est, double grasped_height_m,
+                                           double time_s) {
+  const SlipParams& sp = params_;
+  Event e;
+  const Vec3 up = Vec3::UnitZ();
+  const double tilt_rad = tilt_from_com(r_est, grasped_height_m, up);
+  tilt_deg_ = tilt_rad * kRadToDeg;
   e.creep = true;
-  detected_s_ = s.time_s;
+  detected_s_ = time_s;
   if (tilt_deg_ > sp.gross_tilt_deg) {
     e.slipping = true;
     return e;
@@ -235,6 +294,58 @@ SlipMonitor::Event SlipMonitor::check_creep(const Sample& s) {
   levelling_ = true;
   e.com_levelled_m = back * r_est;
   return e;
+}
+
+namespace {
+
+// The sensor-origin torque tau + lever x f and the accelerometer's payload force -m_hat s: the
+// force sensor's drift since the tare then enters neither, and a mass error scales r about the
+// sensor by m / m_hat in both windows alike, so r_z's change keeps it only as a 1 % scale.
+void add_sensor_sample(DeferredTiltFit& fit, const SlipMonitor::Sample& s) {
+  fit.add(-s.mass_kg * s.specific_force_base, s.tau_tcp_base + s.lever_base.cross(s.f_base));
+}
+
+}  // namespace
+
+void SlipMonitor::add_lock_sample(const Sample& s) {
+  add_sensor_sample(lock_fit_, s);
+}
+
+void SlipMonitor::lock_reference(const Vec3& r_lock_m, const Vec3& lever_base) {
+  lock_com_m_ = r_lock_m;
+  lock_lever_base_ = lever_base;
+  // r about the sensor is r + lever; the fit's r_z about the TCP is its z less the lever's.
+  const Vec3 r_sensor = r_lock_m + lever_base;
+  reference_ = lock_fit_.solve(r_sensor.x(), r_sensor.y(), filter_correlation_);
+  if (reference_.valid) reference_.r_z_m -= lever_base.z();
+}
+
+void SlipMonitor::add_check_sample(const Sample& s) {
+  add_sensor_sample(check_fit_, s);
+}
+
+// End of the check window: r_z below the lock's by more than creep_sigma of the change's std.
+SlipMonitor::Event SlipMonitor::finish_check(const Sample& s) {
+  const SlipParams& sp = params_;
+  Event e;
+  creep_checked_ = true;
+  if (!sp.detection || !reference_.valid) return e;
+  const Vec3 r_sensor = lock_com_m_ + lock_lever_base_;
+  TiltRegression::Result check = check_fit_.solve(r_sensor.x(), r_sensor.y(), filter_correlation_);
+  if (!check.valid) return e;
+  check.r_z_m -= lock_lever_base_.z();
+  r_z_check_m_ = check.r_z_m;
+  r_z_change_m_ = check.r_z_m - reference_.r_z_m;
+  r_z_change_std_m_ = std::sqrt(reference_.white_std_m * reference_.white_std_m +
+                                check.white_std_m * check.white_std_m +
+                                sp.r_z_change_model_std_m * sp.r_z_change_model_std_m);
+  // The lock's r_z (about the TCP, rank 3 under the excitation) is the grasped height; the
+  // sensor fit's own absolute r_z carries the mass error times the lever.
+  const Vec3 r_grasped = lock_com_m_;
+  const Vec3 r_now = r_grasped + r_z_change_m_ * Vec3::UnitZ();
+  tilt_deg_ = tilt_from_com(r_now, r_grasped.z(), Vec3::UnitZ()) * kRadToDeg;
+  if (!(r_z_change_m_ < -sp.creep_sigma * r_z_change_std_m_)) return e;
+  return judge_tilt(r_now, r_grasped.z(), s.time_s);
 }
 
 void SlipMonitor::record_lift(const Vec3& f_base, const Vec3& specific_force_base, double dt) {
@@ -268,6 +379,14 @@ bool SlipMonitor::levelled(const Mat3& R_target_base, const Mat3& R_actual_base)
   if (!levelling_) return true;
   const double error_rad = Eigen::AngleAxisd(R_target_base * R_actual_base.transpose()).angle();
   return error_rad * kRadToDeg < params_.level_tolerance_deg;
+}
+
+void SlipMonitor::fill(CreepDiagnostics& d) const {
+  d.r_z_lock_m = reference_.valid ? reference_.r_z_m : kNoValue;
+  d.r_z_lock_std_m = reference_.valid ? reference_.white_std_m : kNoValue;
+  d.r_z_check_m = r_z_check_m_;
+  d.r_z_change_m = r_z_change_m_;
+  d.r_z_change_std_m = r_z_change_std_m_;
 }
 
 void SlipMonitor::fill(SlipDiagnostics& d) const {

@@ -442,7 +442,7 @@ TEST(ControllerTask, ForceBiasRemovedAtTheComLockIsNotSlip) {
 // vanishes before the slip verdict's debounce ends.
 TEST(ControllerTask, DroppedPayloadIsLostNotSlipping) {
   wabench::harness::RigidPlantParams plant;
-  plant.drop_after_grasp_s = 4.0;  // in the CoM window or the move to the measurement point
+  plant.grasp.drop_after_s = 4.0;  // in the CoM window or the move to the measurement point
   const auto r = run_task(ctl::ControllerParams{}, plant);
   ASSERT_EQ(r.status, ctl::StepStatus::kFault);
   EXPECT_EQ(r.last.diag.faults, ctl::fault::kPayloadLost)
@@ -561,4 +561,88 @@ TEST(ComExcitation, AHorizontalExcitationMakesRzObservable) {
   EXPECT_NEAR(with.last.diag.com.batch_m.x(), -0.085, 5e-4);
   EXPECT_GT(peak_accel, 1.0);  // the excitation reached the tool
   EXPECT_EQ(with.phases, without.phases);
+}
+
+// ---- creep seen without a prior (controller.slip.creep_check excited) -----------------------
+
+namespace {
+
+struct CreepRun {
+  RunResult run;
+  double lift_clear_s = -1.0;  // controller time the grasp settled (the plant holds it since)
+  double lock_s = -1.0;        // the CoM lock
+  double check_s = -1.0;       // the creep window began
+};
+
+// The representative payload on the noisy rigid plant (0.1 N, 0.005 N m), the CoM window's
+// excitation at 3 m/s^2 and the excited check; the payload turns by turn_deg in the grasp over
+// 0.8 s from 3.9 s after the grasp (the transport to the measurement point).
+CreepRun run_creep(double turn_deg, ctl::SlipHandling handling) {
+  ctl::ControllerParams params;
+  params.com.excitation_accel_m_per_s2 = 3.0;
+  params.slip.creep_check = ctl::CreepCheck::kExcited;
+  params.slip.handling = handling;
+  auto plant = wabench::harness::noisy_plant_for(params);
+  plant.grasp.turn_rate_deg_per_s = turn_deg / 0.8;
+  plant.grasp.turn_start_s = 3.9;
+  plant.grasp.turn_duration_s = 0.8;
+  CreepRun c;
+  c.run = run_task(params, plant, 200.0, [&c](const ctl::ControllerOutput& out) {
+    const auto& d = out.diag;
+    if (c.lift_clear_s < 0.0 && d.phase == Phase::kLiftClear) c.lift_clear_s = d.time_s;
+    if (c.lock_s < 0.0 && d.com.locked) c.lock_s = d.time_s;
+    if (c.check_s < 0.0 && d.phase == Phase::kCreepWindow) c.check_s = d.time_s;
+  });
+  return c;
+}
+
+}  // namespace
+
+// A 3 deg turn after the lock sinks the 85 mm offset by 85 sin(3 deg) = 4.4 mm: the check window
+// above the pre-place point sees r_z's change, the verdict names the turn, and the tool is turned
+// back by it before the place. No grasped height is given.
+TEST(CreepCheck, ATurnAfterTheLockIsSeenWithoutAGraspedHeight) {
+  const CreepRun c = run_creep(3.0, ctl::SlipHandling::kLevel);
+  ASSERT_EQ(c.run.status, ctl::StepStatus::kDone) << ctl::describe_faults(c.run.last.diag.faults);
+  // The turn lies between the lock and the check: the plant holds the payload from at most
+  // gripper.grasp_settle_s (0.5 s) before lift_clear, and at the latest from lift_clear.
+  ASSERT_GT(c.lock_s, 0.0);
+  EXPECT_LT(c.lock_s, c.lift_clear_s - 0.5 + 3.9);
+  EXPECT_GT(c.check_s, c.lift_clear_s + 3.9 + 0.8);
+  const auto& d = c.run.last.diag;
+  EXPECT_TRUE(d.warnings & ctl::warning::kPayloadSlipping);
+  const double sink_m = -0.085 * std::sin(3.0 * M_PI / 180.0);
+  EXPECT_NEAR(d.creep.r_z_change_m, sink_m, 3.0 * d.creep.r_z_change_std_m);
+  EXPECT_LT(d.creep.r_z_change_std_m, 1e-3);
+  EXPECT_NEAR(d.slip.tilt_deg, 3.0, 0.6);
+  EXPECT_NE(std::find(c.run.phases.begin(), c.run.phases.end(), Phase::kCreepWindow),
+            c.run.phases.end());
+  // Levelled: eq. 17 from the offset turned back, its horizontal part longer than the lock's.
+  EXPECT_LT(d.com.used_m.x(), d.com.batch_m.x());
+}
+
+// The same payload without a turn: r_z's change within its noise, no verdict.
+TEST(CreepCheck, AGraspThatHoldsGetsNoVerdict) {
+  const CreepRun c = run_creep(0.0, ctl::SlipHandling::kLevel);
+  ASSERT_EQ(c.run.status, ctl::StepStatus::kDone) << ctl::describe_faults(c.run.last.diag.faults);
+  const auto& d = c.run.last.diag;
+  EXPECT_FALSE(d.warnings & ctl::warning::kPayloadSlipping);
+  EXPECT_TRUE(std::isfinite(d.creep.r_z_change_m));
+  EXPECT_LT(std::abs(d.creep.r_z_change_m), 3.0 * d.creep.r_z_change_std_m);
+  EXPECT_NEAR(d.slip.tilt_deg, 0.0, 0.6);
+  EXPECT_NEAR(d.com.used_m.x(), d.com.batch_m.x(), 1e-12);
+}
+
+// The check needs the lock's r_z, which only the excitation gives.
+TEST(CreepCheck, TheExcitedCheckWithoutAnExcitationIsRejected) {
+  ctl::ControllerParams params;
+  params.slip.creep_check = ctl::CreepCheck::kExcited;
+  try {
+    ctl::WrenchAwareController c(params);
+    FAIL() << "accepted creep_check excited without an excitation";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.com.excitation_accel_m_per_s2"),
+              std::string::npos)
+        << e.what();
+  }
 }

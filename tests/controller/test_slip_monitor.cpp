@@ -117,3 +117,29 @@ TEST(SlipMonitor, TiltFromComAndTheAxisItTurnsAbout) {
   EXPECT_EQ(ctl::tilt_from_com(Vec3(0.0, 0.0, -0.02), 0.0, up), 0.0);
   EXPECT_EQ(ctl::sinking_axis(Vec3(0.0, 0.0, -0.02), up).norm(), 0.0);
 }
+
+// The deferred fit is the regression with r_x, r_y given after the samples: the same r_z and
+// std on the same data.
+TEST(SlipMonitor, DeferredTiltFitMatchesTheRegressionGivenRxyFirst) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> torque_noise(0.0, 0.002);
+  const Vec3 r(-0.085, 0.004, -0.006);
+  ctl::TiltRegression known;
+  ctl::DeferredTiltFit deferred;
+  for (int k = 0; k < 400; ++k) {
+    const double t = k * kDt;
+    const Vec3 a(2.0 * std::sin(2.0 * M_PI * 2.0 * t), 0.3 * std::cos(2.0 * M_PI * t), 0.1);
+    const Vec3 f = -kMass * (a - kGravity);
+    const Vec3 tau =
+        r.cross(f) + Vec3(0.01, -0.02, 0.0) + Vec3(torque_noise(rng), torque_noise(rng), 0.0);
+    known.add(f, tau, r.x(), r.y());
+    deferred.add(f, tau);
+  }
+  const auto a = known.solve(1.3);
+  const auto b = deferred.solve(r.x(), r.y(), 1.3);
+  ASSERT_TRUE(a.valid && b.valid);
+  EXPECT_EQ(b.samples, 400);
+  EXPECT_NEAR(b.r_z_m, a.r_z_m, 1e-9);
+  EXPECT_NEAR(b.white_std_m, a.white_std_m, 1e-3 * a.white_std_m);
+  EXPECT_NEAR(b.r_z_m, r.z(), 3.0 * b.white_std_m);
+}

@@ -125,6 +125,8 @@ class WrenchAwareController {
   void start(const ControllerInput& in);
   void enter(Phase phase);
   bool reached_reference();
+  bool reached_check_point();
+  bool reached(double tolerance_m);
   bool support_contact(const Vec3& excess_force_base, double dt);
   void begin_release();
   void raise(std::uint32_t fault_bits);
@@ -157,6 +159,10 @@ class WrenchAwareController {
   bool lock_mass();
   void com_window_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
   void place_step(const Vec3& force_residual, double dt);
+  void creep_window_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
+  bool excited_creep_check() const {
+    return params_.slip.detection && params_.slip.creep_check == CreepCheck::kExcited;
+  }
   void release_step(const GripperState& gripper, double dt);
   void retreat_step();
   void check_segment(const ConditionedWrench& cw, double dt);
@@ -192,7 +198,9 @@ class WrenchAwareController {
     Vec3 load_tau_sum = Vec3::Zero();
     int load_samples = 0;
     bool load_measured = false;
-    double regrip_s = 0.0;  // since the load was measured (a raised force takes hold)
+    double regrip_s = 0.0;        // since the load was measured (a raised force takes hold)
+    double check_start_s = -1.0;  // the creep window's hold point reached (segment time)
+    bool creep_judged = false;    // the creep window's verdict taken
   };
   Segment segment_;
   int layer_ = 0;

@@ -159,6 +159,27 @@ void visit(V& v, Fields<SlipDiagnostics>) {
     "controller time slip was detected this layer, else empty [s]");
 }
 
+/// Creep judged on r_z's change since the CoM lock (slip.creep_check excited).
+struct CreepDiagnostics {
+  double r_z_lock_m = kNoValue;        ///< r_z at the lock, from the CoM window's excitation [m]
+  double r_z_lock_std_m = kNoValue;    ///< its white-noise std [m]
+  double r_z_check_m = kNoValue;       ///< r_z of the check window at the pre-place point [m]
+  double r_z_change_m = kNoValue;      ///< r_z_check - r_z_lock [m]
+  double r_z_change_std_m = kNoValue;  ///< its std [m]
+};
+
+template <typename V>
+void visit(V& v, Fields<CreepDiagnostics>) {
+  using D = CreepDiagnostics;
+  v("creep_r_z_lock", &D::r_z_lock_m, "_m",
+    "r_z at the CoM lock under the excitation (sensor torque against -m_hat s), else empty [m]");
+  v("creep_r_z_lock_std", &D::r_z_lock_std_m, "_m", "its white-noise std [m]");
+  v("creep_r_z_check", &D::r_z_check_m, "_m",
+    "r_z of the excited check window at the pre-place point, else empty [m]");
+  v("creep_r_z_change", &D::r_z_change_m, "_m", "creep_r_z_check_m - creep_r_z_lock_m [m]");
+  v("creep_r_z_change_std", &D::r_z_change_std_m, "_m", "its std [m]");
+}
+
 /// The grip force and the load it was chosen for (controller.gripper.grip_rule).
 struct GripDiagnostics {
   double force_N = 0.0;                ///< grip force commanded [N]
@@ -224,6 +245,7 @@ struct ControllerDiagnostics {
   SlipDiagnostics slip;
   SensorDiagnostics sensor;
   GripDiagnostics grip;
+  CreepDiagnostics creep;
 };
 
 /// The status fields; a trace places each where its schema says (periods_this_step and
@@ -254,6 +276,7 @@ void visit_records(V& v) {
   v(&D::slip, Fields<SlipDiagnostics>{});
   v(&D::sensor, Fields<SensorDiagnostics>{});
   v(&D::grip, Fields<GripDiagnostics>{});
+  v(&D::creep, Fields<CreepDiagnostics>{});
 }
 
 }  // namespace wabench::controller

@@ -143,6 +143,17 @@ enum class SlipHandling {
            ///< r
 };
 
+/// What creep is judged against.
+enum class CreepCheck {
+  /// r_z from the first creep_window_s of pre_place against slip.com_height_m, a grasped height
+  /// the user states (unset: creep is not judged).
+  kTransport,
+  /// r_z's change from the CoM window to an excited window held at the pre-place point, both
+  /// under controller.com's excitation: no prior, the payload's own r_z at the lock is the
+  /// reference.
+  kExcited,
+};
+
 /// Slip in the grasp, seen from the wrist wrench alone (beyond the paper: detection off gives the
 /// paper's controller).
 struct SlipParams {
@@ -157,7 +168,9 @@ struct SlipParams {
   double gross_residual_floor_N = 0.3;      ///< [N]
   double residual_time_constant_s = 0.025;  ///< low-pass of f + m_hat s [s]
   double drift_time_constant_s = 1.0;       ///< its slow drift, followed after the mass lock [s]
-  /// Creep: r_z from the horizontal accelerations of the first creep_window_s of pre_place ...
+  CreepCheck creep_check = CreepCheck::kTransport;
+  /// Creep (creep_check transport): r_z from the horizontal accelerations of the first
+  /// creep_window_s of pre_place ...
   double creep_window_s = 0.4;
   /// ... below com_height_m by more than creep_sigma of its std: the payload has turned about
   /// the grasp (its CoM sank). com_height_m is r_z of the payload as grasped, which the wrench
@@ -169,6 +182,14 @@ struct SlipParams {
   /// short window cannot tell from the signal), as measured with a sticking grasp and the
   /// sensor in use [m].
   double r_z_model_std_m = 0.003;
+  /// Creep (creep_check excited): check_height_m above the corrected pre-place point (clear of
+  /// the support for a payload that turned) the arm holds check_delay_s, then repeats the CoM
+  /// window's excitation over check_window_s; r_z's change since the lock below -creep_sigma of
+  /// its std (both fits' white noise and r_z_change_model_std_m) is creep.
+  double check_height_m = 0.05;         ///< [m]
+  double check_delay_s = 0.3;           ///< [s]
+  double check_window_s = 1.5;          ///< [s]
+  double r_z_change_model_std_m = 0.0;  ///< [m]
   /// A tilt estimated above this is gross slip: the payload_slipping fault [deg].
   double gross_tilt_deg = 20.0;
   SlipHandling handling = SlipHandling::kLevel;
@@ -352,10 +373,15 @@ void visit(V& v, SlipParams& p) {
   v("gross_residual_floor_N", p.gross_residual_floor_N, fields::kPositive);
   v("residual_time_constant_s", p.residual_time_constant_s, fields::kPositive);
   v("drift_time_constant_s", p.drift_time_constant_s, fields::kPositive);
+  v("creep_check", p.creep_check);
   v("creep_window_s", p.creep_window_s, fields::kPositive);
   v("creep_sigma", p.creep_sigma, fields::kPositive);
   v("com_height_m", p.com_height_m, fields::kFinite);
   v("r_z_model_std_m", p.r_z_model_std_m, fields::kNonNegative);
+  v("check_height_m", p.check_height_m, fields::kNonNegative);
+  v("check_delay_s", p.check_delay_s, fields::kNonNegative);
+  v("check_window_s", p.check_window_s, fields::kPositive);
+  v("r_z_change_model_std_m", p.r_z_change_model_std_m, fields::kNonNegative);
   v("gross_tilt_deg", p.gross_tilt_deg, fields::above_up_to(0.0, 90.0, "an angle in (0, 90] deg"));
   v("handling", p.handling);
   v("level_tolerance_deg", p.level_tolerance_deg, fields::kPositive);
@@ -453,6 +479,11 @@ inline const std::array<fields::EnumName<MassMethod>, 2>& enum_table(MassMethod)
 inline const std::array<fields::EnumName<ComUncertainty>, 2>& enum_table(ComUncertainty) {
   static const std::array<fields::EnumName<ComUncertainty>, 2> t{
       {{ComUncertainty::kCalibrated, "calibrated"}, {ComUncertainty::kWhiteNoise, "white_noise"}}};
+  return t;
+}
+inline const std::array<fields::EnumName<CreepCheck>, 2>& enum_table(CreepCheck) {
+  static const std::array<fields::EnumName<CreepCheck>, 2> t{
+      {{CreepCheck::kTransport, "transport"}, {CreepCheck::kExcited, "excited"}}};
   return t;
 }
 inline const std::array<fields::EnumName<SlipHandling>, 2>& enum_table(SlipHandling) {

@@ -19,6 +19,8 @@ enum class Phase : int {
   kMassWindow,       ///< lifting towards measurement; mass window (eq. 8) (grip_rule fixed)
   kComWindow,        ///< compensation ramps in (eq. 9); CoM window (eqs. 14-16)
   kToMeasurement,    ///< rest of the way to waypoint measurement
+  kCreepWindow,      ///< slip.creep_check excited: above the pre-place point, held under the
+                     ///< excitation: r_z's change since the CoM lock measured
   kPrePlace,         ///< to the corrected pre-place point (eqs. 17-18)
   kPlace,            ///< to the corrected place point
   kSetDownAbove,     ///< grip insufficient: back above the pick point ...
@@ -41,6 +43,7 @@ enum class Reference {
   kMeasurement,        ///< waypoint measurement
   kCorrectedPrePlace,  ///< the pre-place point corrected by eqs. 17-18
   kCorrectedPlace,     ///< the place point corrected by eqs. 17-18
+  kAbovePrePlace,      ///< the corrected pre-place point raised by slip.check_height_m
   kAboveRelease,       ///< the corrected place point raised by task.retreat_lift_m
   kRetreat,            ///< waypoint retreat
   kLiftClear,          ///< the pick point raised by gripper.lift_clear_m
@@ -96,6 +99,7 @@ inline constexpr std::array<PhaseTraits, kPhaseCount> kPhaseTable = {{
   {Phase::kMassWindow,    "mass_window",    Reference::kMeasurement,       Reach::kNone, false, true,  false, false, false, false, false, false},
   {Phase::kComWindow,     "com_window",     Reference::kMeasurement,       Reach::kNone, false, true,  false, true,  false, false, true,  false},
   {Phase::kToMeasurement, "to_measurement", Reference::kKeep,              Reach::kVia,  false, true,  true,  true,  false, false, true,  false},
+  {Phase::kCreepWindow,   "creep_window",   Reference::kAbovePrePlace,     Reach::kNone, false, true,  true,  true,  false, false, false, false},
   {Phase::kPrePlace,      "pre_place",      Reference::kCorrectedPrePlace, Reach::kVia,  false, true,  true,  true,  true,  false, false, true},
   {Phase::kPlace,         "place",          Reference::kCorrectedPlace,    Reach::kFine, false, true,  true,  false, false, true, false, false},
   {Phase::kSetDownAbove,  "set_down_above", Reference::kAbovePick,         Reach::kVia,  true,  true,  false, false, false, false, false, false},

@@ -105,6 +105,34 @@ class TiltRegression {
   Row y_;
 };
 
+/// r_z with the horizontal CoM offset given only at the end: the rows of TiltRegression with
+/// tau_i - k_i f_z kept apart, so that r_x, r_y (k_x = -r_y, k_y = r_x) may be known after the
+/// samples (the CoM window's own lock). O(1) memory, real-time safe.
+class DeferredTiltFit {
+ public:
+  void reset();
+  void add(const Vec3& f_base, const Vec3& tau_base);
+  /// As TiltRegression::solve, with the offset (r_x, r_y) of the torque's reference point.
+  TiltRegression::Result solve(double r_x, double r_y, double filter_correlation) const;
+  int samples() const { return static_cast<int>(x_.n); }
+
+ private:
+  // Sums of g (regressor), a (torque) and b (f_z) for y = a + k b.
+  struct Row {
+    double n = 0.0, g = 0.0, gg = 0.0, a = 0.0, b = 0.0, ga = 0.0, gb = 0.0, aa = 0.0, ab = 0.0,
+           bb = 0.0;
+    void add(double gi, double ai, double bi);
+    double cgg() const { return gg - g * g / n; }
+    double cgy(double k) const { return ga + k * gb - g * (a + k * b) / n; }
+    double cyy(double k) const {
+      const double y = a + k * b;
+      return aa + 2.0 * k * ab + k * k * bb - y * y / n;
+    }
+  };
+  Row x_;
+  Row y_;
+};
+
 /// The tilt [rad] of a payload whose CoM offset r sank below its grasped height: the turn about
 /// the horizontal axis normal to r's horizontal part that takes (|r_h|, h) to (|r_h|, r_z),
 /// positive when the CoM sank. 0 when r has no horizontal part.
@@ -119,16 +147,18 @@ class SlipMonitor {
  public:
   /// What one control step shows the monitor.
   struct Sample {
-    Vec3 f_base = Vec3::Zero();          ///< conditioned force on the robot [N]
-    Vec3 tau_tcp_base = Vec3::Zero();    ///< conditioned torque about the TCP [N m]
-    Vec3 force_residual = Vec3::Zero();  ///< f + m_hat s [N]
-    double mass_kg = 0.0;                ///< m_hat [kg]
-    bool mass_locked = false;            ///< m_hat locked (the gross check needs it)
-    bool payload_held = false;           ///< the payload force has not vanished
-    double tare_force_noise_N = 0.0;     ///< force noise the last tare window measured [N]
-    Vec3 com_used_m = Vec3::Zero();      ///< CoM estimate eq. 17 uses [m]
-    double time_s = 0.0;                 ///< controller time [s]
-    double dt = 0.0;                     ///< step length [s]
+    Vec3 f_base = Vec3::Zero();               ///< conditioned force on the robot [N]
+    Vec3 tau_tcp_base = Vec3::Zero();         ///< conditioned torque about the TCP [N m]
+    Vec3 force_residual = Vec3::Zero();       ///< f + m_hat s [N]
+    double mass_kg = 0.0;                     ///< m_hat [kg]
+    bool mass_locked = false;                 ///< m_hat locked (the gross check needs it)
+    bool payload_held = false;                ///< the payload force has not vanished
+    double tare_force_noise_N = 0.0;          ///< force noise the last tare window measured [N]
+    Vec3 com_used_m = Vec3::Zero();           ///< CoM estimate eq. 17 uses [m]
+    Vec3 specific_force_base = Vec3::Zero();  ///< s = a - g at the payload [m/s^2]
+    Vec3 lever_base = Vec3::Zero();           ///< p_tcp - p_sensor [m]
+    double time_s = 0.0;                      ///< controller time [s]
+    double dt = 0.0;                          ///< step length [s]
   };
   /// What a step saw.
   struct Event {
@@ -164,11 +194,27 @@ class SlipMonitor {
   /// The payload released: no longer levelling it.
   void end_levelling() { levelling_ = false; }
 
+  /// slip.creep_check excited: one sample of the CoM window (its excitation) ...
+  void add_lock_sample(const Sample& s);
+  /// ... and the lock, with the CoM offset r_lock [m] the window gave: r_z there is creep's
+  /// reference.
+  void lock_reference(const Vec3& r_lock_m, const Vec3& lever_base);
+  /// One sample of the check window at the pre-place point ...
+  void add_check_sample(const Sample& s);
+  /// ... and its end: r_z's change since the lock judged.
+  Event finish_check(const Sample& s);
+  /// The lock's fit exists (creep_check excited, samples with the excitation).
+  bool has_reference() const { return reference_.valid; }
+
   void fill(SlipDiagnostics& d) const;
+  void fill(CreepDiagnostics& d) const;
 
  private:
   double gross_residual_limit_N(const Sample& s) const;
   Event check_creep(const Sample& s);
+  /// A tilt estimated from r_est against the grasped height: the verdict's event (creep, gross
+  /// slip, or levelling as slip.handling asks).
+  Event judge_tilt(const Vec3& r_est, double grasped_height_m, double time_s);
 
   SlipParams params_;
   Vec3 gravity_base_;
@@ -187,6 +233,16 @@ class SlipMonitor {
   double r_z_std_m_ = kNoValue;
   double tilt_deg_ = kNoValue;
   double detected_s_ = kNoValue;
+  // slip.creep_check excited: the fits use the sensor-origin torque against -m_hat s, so the
+  // force sensor's drift does not enter and the mass error scales both windows alike.
+  DeferredTiltFit lock_fit_;
+  DeferredTiltFit check_fit_;
+  TiltRegression::Result reference_;  // the lock's fit, r_z about the TCP
+  Vec3 lock_com_m_ = Vec3::Zero();
+  Vec3 lock_lever_base_ = Vec3::Zero();
+  double r_z_change_m_ = kNoValue;
+  double r_z_change_std_m_ = kNoValue;
+  double r_z_check_m_ = kNoValue;
 };
 
 }  // namespace wabench::controller

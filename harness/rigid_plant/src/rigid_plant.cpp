@@ -22,6 +22,7 @@ RigidPlant::RigidPlant(const RigidPlantParams& params)
       p_(params.start_tcp_base_m),
       R_(rotation_from_rotvec(params.tcp_rotvec_rad)),
       width_m_(params.open_width_m),
+      com_m_(params.payload_com_from_tcp_base_m),
       rng_(params.seed) {}
 
 const controller::ControllerInput& RigidPlant::sense() {
@@ -32,7 +33,7 @@ const controller::ControllerInput& RigidPlant::sense() {
   Vec3 tau_sensor_base = (R_ * params_.tool_com_sensor_m).cross(f_base);
   if (attached_) {
     const Vec3 f_payload = -params_.payload_mass_kg * s_base;
-    const Vec3 lever = p_ + params_.payload_com_from_tcp_base_m - p_sensor;
+    const Vec3 lever = p_ + com_m_ - p_sensor;
     f_base += f_payload;
     tau_sensor_base += lever.cross(f_payload);
     const bool over_support =
@@ -85,7 +86,17 @@ void RigidPlant::apply(const controller::ControllerOutput& cmd, double dt) {
   if (closing_ && !dropped_ && std::abs(width_m_ - params_.object_width_m) < 1e-6) attached_ = true;
   if (!closing_ && width_m_ > params_.object_width_m + 0.005) attached_ = false;
   grasped_s_ = attached_ ? grasped_s_ + dt : 0.0;
-  if (attached_ && grasped_s_ > params_.drop_after_grasp_s) {
+  const double turn_s = grasped_s_ - params_.grasp.turn_start_s;
+  if (attached_ && turn_s > 0.0 && turn_s <= params_.grasp.turn_duration_s) {
+    // About up x r_h by a positive angle: the CoM sinks, |r| kept.
+    const Vec3 up = -params_.gravity_base_m_per_s2.normalized();
+    const Vec3 axis = up.cross(com_m_ - com_m_.dot(up) * up);
+    if (axis.norm() > 0.0) {
+      const double angle = params_.grasp.turn_rate_deg_per_s * M_PI / 180.0 * dt;
+      com_m_ = Eigen::AngleAxisd(angle, axis.normalized()) * com_m_;
+    }
+  }
+  if (attached_ && grasped_s_ > params_.grasp.drop_after_s) {
     attached_ = false;
     dropped_ = true;
   }

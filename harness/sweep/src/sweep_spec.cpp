@@ -170,7 +170,38 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
 
 namespace {
 
-// The base config as written: inline ("base") or from a file relative to base_dir.
+// "set": {"a.b.c": value, ...} written into the base before it is resolved, so that keys that
+// only make sense together (an axis is checked alone against the base) change at once.
+void set_written(const nlohmann::json& set, nlohmann::json& base) {
+  if (!set.is_object())
+    throw ConfigError("invalid value at sweep.set: expected an object of \"dotted.path\": value");
+  for (const auto& item : set.items()) {
+    const std::string& path = item.key();
+    const std::string where = "sweep.set." + path;
+    if (path.empty() || path.find('[') != std::string::npos || path.front() == '.' ||
+        path.back() == '.' || path.find("..") != std::string::npos)
+      throw ConfigError("invalid key " + where + ": expected a dotted path of object keys");
+    nlohmann::json* node = &base;
+    std::size_t start = 0;
+    while (true) {
+      if (!node->is_object())
+        throw ConfigError("invalid key " + where + ": " + path.substr(0, start - 1) +
+                          " is no object in the base");
+      const std::size_t dot = path.find('.', start);
+      const std::string key = path.substr(start, dot == std::string::npos ? dot : dot - start);
+      if (dot == std::string::npos) {
+        (*node)[key] = item.value();
+        break;
+      }
+      node = &(*node)[key];
+      if (node->is_null()) *node = nlohmann::json::object();
+      start = dot + 1;
+    }
+  }
+}
+
+// The base config as written: inline ("base") or from a file relative to base_dir, with "set"
+// written into it.
 nlohmann::json written_base(const nlohmann::json& j, const std::string& base_dir) {
   if (j.contains("base") == j.contains("base_file"))
     throw ConfigError("sweep: give exactly one of \"base\" and \"base_file\"");
@@ -185,6 +216,7 @@ nlohmann::json written_base(const nlohmann::json& j, const std::string& base_dir
     const std::string file = j.at("base_file").get<std::string>();
     base = config::read_json_file(file.rfind('/', 0) == 0 ? file : base_dir + "/" + file);
   }
+  if (j.contains("set")) set_written(j.at("set"), base);
   return base;
 }
 
@@ -362,7 +394,7 @@ SweepSpec parse_sweep(const nlohmann::json& j, const std::string& base_dir,
                       const SweepTarget& target) {
   if (!j.is_object()) throw ConfigError("a sweep config must be a JSON object");
   check_keys(j, "sweep",
-             {"base", "base_file", "axes", "trials_per_cell", "master_seed", "trace_trials",
+             {"base", "base_file", "set", "axes", "trials_per_cell", "master_seed", "trace_trials",
               "description", "schema_version"});
   SweepSpec spec;
   const nlohmann::json base = written_base(j, base_dir);

@@ -109,6 +109,10 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
     if (slipping && !slip_detected_) slip_detected_s_ = d.slip.detected_s;
     slip_detected_ = slip_detected_ || slipping;
     if (std::isfinite(d.slip.tilt_deg)) slip_tilt_estimate_deg_ = d.slip.tilt_deg;
+    if (std::isfinite(d.creep.r_z_change_m)) {
+      creep_r_z_change_m_ = d.creep.r_z_change_m;
+      creep_r_z_change_std_m_ = d.creep.r_z_change_std_m;
+    }
     slip_residual_max_N_ = std::max(slip_residual_max_N_, d.slip.residual_max_N);
     grip_force_N_ = std::max(grip_force_N_, d.grip.force_N);
     if (std::isfinite(d.grip.required_force_N)) grip_required_force_N_ = d.grip.required_force_N;
@@ -172,6 +176,8 @@ TrialMetricsRow TrialMetrics::finish() const {
   r.slip_detected_s = slip_detected_s_;
   r.slip_tilt_estimate_deg = slip_tilt_estimate_deg_;
   r.slip_residual_max_N = slip_residual_max_N_;
+  r.creep_r_z_change_m = creep_r_z_change_m_;
+  r.creep_r_z_change_std_m = creep_r_z_change_std_m_;
   r.grip_force_N = grip_force_N_;
   r.grip_required_force_N = grip_required_force_N_;
   r.sensor_noisier = sensor_exceeded_ != 0 ? 1.0 : 0.0;

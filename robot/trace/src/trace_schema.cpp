@@ -179,6 +179,7 @@ class DiagColumns {
 // The schema that added a record's columns: a trace of an earlier one is read without them.
 template <typename Record>
 constexpr int record_since_schema() {
+  if constexpr (std::is_same_v<Record, controller::CreepDiagnostics>) return 6;
   return std::is_same_v<Record, controller::SensorDiagnostics> ||
                  std::is_same_v<Record, controller::GripDiagnostics>
              ? 5

@@ -289,7 +289,7 @@ TEST(TraceSchema, DiagnosticsReadBackThroughTheirFieldLists) {
     EXPECT_EQ(access(back.diag).*member, access(out.diag).*member) << "field " << fields;
     ++fields;
   });
-  EXPECT_EQ(fields, 7 + 4 + 5 + 5 + 11 + 1 + 6 + 5 + 4);
+  EXPECT_EQ(fields, 7 + 4 + 5 + 5 + 11 + 1 + 6 + 5 + 4 + 5);
 }
 
 TEST(Csv, ReadBackDropsTornAndMalformedRows) {

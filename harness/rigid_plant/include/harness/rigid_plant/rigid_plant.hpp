@@ -43,9 +43,16 @@ struct RigidPlantParams {
     double half_size_m = 0.05;
     double stiffness_N_per_m = 2e4;
   } support;
-  /// The payload falls out of the grasp this long after the fingers closed on it [s]; never by
+  /// What happens to the payload in the grasp, timed from the fingers closing on it; nothing by
   /// default.
-  double drop_after_grasp_s = HUGE_VAL;
+  struct GraspEvents {
+    double drop_after_s = HUGE_VAL;  ///< it falls out this long after [s]
+    /// It turns (creep) at turn_rate_deg_per_s from turn_start_s for turn_duration_s, about
+    /// up x r_h so that its CoM sinks [deg/s, s].
+    double turn_rate_deg_per_s = 0.0;
+    double turn_start_s = 0.0;
+    double turn_duration_s = 0.0;
+  } grasp;
   std::uint64_t seed = 1;
 };
 
@@ -80,7 +87,8 @@ class RigidPlant {
   bool closing_ = false;
   bool attached_ = false;
   bool dropped_ = false;
-  double grasped_s_ = 0.0;  // time since the fingers closed on the payload
+  double grasped_s_ = 0.0;     // time since the fingers closed on the payload
+  Vec3 com_m_ = Vec3::Zero();  // the payload's CoM from the TCP now (it turns in a creep)
   double time_s_ = 0.0;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};

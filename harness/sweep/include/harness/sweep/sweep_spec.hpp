@@ -5,6 +5,7 @@
 ///
 /// JSON form:
 ///   { "base": {trial config} | "base_file": "relative/or/absolute.json",
+///     "set": {"controller.slip.creep_check": "excited", ...},  // written into the base first
 ///     "axes": [ {"path": "controller.admittance.stiffness_N_per_m[2]", "values": [100, 300]},
 ///               {"paths": ["a", "b"], "values": [...]},        // several fields, one value
 ///               {"path": "...", "uniform": [lo, hi]},           // sampled per trial

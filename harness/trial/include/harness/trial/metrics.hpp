@@ -37,6 +37,8 @@
 /// - slip_tilt_estimate_deg: the payload's turn in the grasp it estimated in the creep window
 ///   (NaN if it never got there).
 /// - slip_residual_max_N: largest |low-passed f + m_hat s - drift| where gross slip is checked.
+/// - creep_r_z_change_m, creep_r_z_change_std_m: r_z's change from the CoM lock to the excited
+///   check window and its std (slip.creep_check excited, layer 0; NaN without the check).
 /// - grip_force_N: largest grip force commanded (layer 0; gripper.grip_rule).
 /// - grip_required_force_N: the force its last measured load asked for (staged lift, then CoM
 ///   lock; NaN with grip_rule fixed), also where above the gripper's maximum (grip_insufficient).
@@ -96,6 +98,8 @@ struct TrialMetricsRow {
   double slip_detected_s = 0.0;
   double slip_tilt_estimate_deg = 0.0;
   double slip_residual_max_N = 0.0;
+  double creep_r_z_change_m = 0.0;
+  double creep_r_z_change_std_m = 0.0;
   double grip_force_N = 0.0;
   double grip_required_force_N = 0.0;
   double sensor_noisier = 0.0;
@@ -134,6 +138,8 @@ void visit(V& v, TrialMetricsRow& r) {
   v("slip_detected_s", r.slip_detected_s);
   v("slip_tilt_estimate_deg", r.slip_tilt_estimate_deg);
   v("slip_residual_max_N", r.slip_residual_max_N);
+  v("creep_r_z_change_m", r.creep_r_z_change_m);
+  v("creep_r_z_change_std_m", r.creep_r_z_change_std_m);
   v("grip_force_N", r.grip_force_N);
   v("grip_required_force_N", r.grip_required_force_N);
   v("sensor_noisier", r.sensor_noisier);
@@ -200,6 +206,8 @@ class TrialMetrics {
   bool slip_detected_ = false;
   double slip_detected_s_ = std::numeric_limits<double>::quiet_NaN();
   double slip_tilt_estimate_deg_ = std::numeric_limits<double>::quiet_NaN();
+  double creep_r_z_change_m_ = std::numeric_limits<double>::quiet_NaN();
+  double creep_r_z_change_std_m_ = std::numeric_limits<double>::quiet_NaN();
   double slip_residual_max_N_ = 0.0;
   std::uint32_t sensor_exceeded_ = 0;
   double grip_force_N_ = 0.0;

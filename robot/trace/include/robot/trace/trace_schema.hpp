@@ -16,7 +16,7 @@
 
 namespace wabench::trace {
 
-inline constexpr int kTraceSchemaVersion = 5;
+inline constexpr int kTraceSchemaVersion = 6;
 
 /// Ground truth a simulator knows (metrics only; never fed to the controller).
 struct TraceTruth {
