@@ -222,11 +222,6 @@ bool WrenchAwareController::reached_reference() {
                                        : params_.task.via_tolerance_m);
 }
 
-// The creep window's hold point: reached as a via point is.
-bool WrenchAwareController::reached_check_point() {
-  return reached(params_.task.via_tolerance_m);
-}
-
 bool WrenchAwareController::reached(double tolerance_m) {
   if ((p_tcp_ - p_ref_).norm() < tolerance_m) return true;
   if (segment_.settle_timer_s >= params_.task.settle_time_s || segment_.settled_by_window) {
@@ -460,13 +455,13 @@ void WrenchAwareController::place_step(const Vec3& force_residual, double dt) {
   }
 }
 
-// Held at the pre-place point: check_delay_s to settle, then the CoM window's excitation over
+// Held above the pre-place point: check_delay_s to settle, then the CoM window's excitation over
 // check_window_s; r_z's change since the lock judged at its end, then the place once level.
 void WrenchAwareController::creep_window_step(const ConditionedWrench& cw,
                                               const Vec3& force_residual, double dt) {
   const SlipParams& sp = params_.slip;
   if (segment_.check_start_s < 0.0) {
-    if (!reached_check_point()) return;
+    if (!reached(params_.task.via_tolerance_m)) return;  // the hold point, as a via point
     segment_.check_start_s = segment_.time_s;
   }
   const double t = segment_.time_s - segment_.check_start_s - sp.check_delay_s;

@@ -114,20 +114,36 @@ void TiltRegression::add(const Vec3& f, const Vec3& tau, double r_x, double r_y)
   y_.add(f.x(), tau.y() + r_x * f.z());
 }
 
-TiltRegression::Result TiltRegression::solve(double filter_correlation) const {
-  Result r;
-  r.samples = static_cast<int>(x_.n);
-  if (x_.n < 3.0) return r;
-  const double gg = x_.cgg() + y_.cgg();
+namespace {
+
+// The one-parameter fit from the centred sums of both rows over n samples each (n >= 3):
+// regressor squared gg, regressor times torque gy, torque squared yy.
+TiltRegression::Result tilt_from_sums(double n, double gg, double gy, double yy,
+                                      double filter_correlation) {
+  TiltRegression::Result r;
+  r.samples = static_cast<int>(n);
   if (!(gg > 0.0)) return r;
-  const double gy = x_.cgy() + y_.cgy();
   r.r_z_m = gy / gg;
-  const double rss = std::max(0.0, x_.cyy() + y_.cyy() - r.r_z_m * gy);
-  const double dof = 2.0 * x_.n - 3.0;
+  const double rss = std::max(0.0, yy - r.r_z_m * gy);
+  const double dof = 2.0 * n - 3.0;
   r.white_std_m = std::sqrt(rss / dof / gg * filter_correlation);
-  r.excitation_N = std::sqrt(gg / x_.n);
+  r.excitation_N = std::sqrt(gg / n);
   r.valid = true;
   return r;
+}
+
+TiltRegression::Result too_few_samples(double n) {
+  TiltRegression::Result r;
+  r.samples = static_cast<int>(n);
+  return r;
+}
+
+}  // namespace
+
+TiltRegression::Result TiltRegression::solve(double filter_correlation) const {
+  if (x_.n < 3.0) return too_few_samples(x_.n);
+  return tilt_from_sums(x_.n, x_.cgg() + y_.cgg(), x_.cgy() + y_.cgy(), x_.cyy() + y_.cyy(),
+                        filter_correlation);
 }
 
 void DeferredTiltFit::Row::add(double gi, double ai, double bi) {
@@ -155,21 +171,11 @@ void DeferredTiltFit::add(const Vec3& f, const Vec3& tau) {
 
 TiltRegression::Result DeferredTiltFit::solve(double r_x, double r_y,
                                               double filter_correlation) const {
-  TiltRegression::Result r;
-  r.samples = static_cast<int>(x_.n);
-  if (x_.n < 3.0) return r;
-  const double gg = x_.cgg() + y_.cgg();
-  if (!(gg > 0.0)) return r;
+  if (x_.n < 3.0) return too_few_samples(x_.n);
   const double kx = -r_y;
   const double ky = r_x;
-  const double gy = x_.cgy(kx) + y_.cgy(ky);
-  r.r_z_m = gy / gg;
-  const double rss = std::max(0.0, x_.cyy(kx) + y_.cyy(ky) - r.r_z_m * gy);
-  const double dof = 2.0 * x_.n - 3.0;
-  r.white_std_m = std::sqrt(rss / dof / gg * filter_correlation);
-  r.excitation_N = std::sqrt(gg / x_.n);
-  r.valid = true;
-  return r;
+  return tilt_from_sums(x_.n, x_.cgg() + y_.cgg(), x_.cgy(kx) + y_.cgy(ky), x_.cyy(kx) + y_.cyy(ky),
+                        filter_correlation);
 }
 
 double tilt_from_com(const Vec3& r_m, double grasped_height_m, const Vec3& up_unit) {
@@ -314,10 +320,16 @@ void SlipMonitor::add_lock_sample(const Sample& s) {
 void SlipMonitor::lock_reference(const Vec3& r_lock_m, const Vec3& lever_base) {
   lock_com_m_ = r_lock_m;
   lock_lever_base_ = lever_base;
-  // r about the sensor is r + lever; the fit's r_z about the TCP is its z less the lever's.
-  const Vec3 r_sensor = r_lock_m + lever_base;
-  reference_ = lock_fit_.solve(r_sensor.x(), r_sensor.y(), filter_correlation_);
-  if (reference_.valid) reference_.r_z_m -= lever_base.z();
+  reference_ = solve_about_tcp(lock_fit_);
+}
+
+// r about the sensor is r + lever (r_x, r_y as locked); the fit's r_z about the TCP is its z
+// less the lever's.
+TiltRegression::Result SlipMonitor::solve_about_tcp(const DeferredTiltFit& fit) const {
+  const Vec3 r_sensor = lock_com_m_ + lock_lever_base_;
+  TiltRegression::Result r = fit.solve(r_sensor.x(), r_sensor.y(), filter_correlation_);
+  if (r.valid) r.r_z_m -= lock_lever_base_.z();
+  return r;
 }
 
 void SlipMonitor::add_check_sample(const Sample& s) {
@@ -328,12 +340,9 @@ void SlipMonitor::add_check_sample(const Sample& s) {
 SlipMonitor::Event SlipMonitor::finish_check(const Sample& s) {
   const SlipParams& sp = params_;
   Event e;
-  creep_checked_ = true;
   if (!sp.detection || !reference_.valid) return e;
-  const Vec3 r_sensor = lock_com_m_ + lock_lever_base_;
-  TiltRegression::Result check = check_fit_.solve(r_sensor.x(), r_sensor.y(), filter_correlation_);
+  const TiltRegression::Result check = solve_about_tcp(check_fit_);
   if (!check.valid) return e;
-  check.r_z_m -= lock_lever_base_.z();
   r_z_check_m_ = check.r_z_m;
   r_z_change_m_ = check.r_z_m - reference_.r_z_m;
   r_z_change_std_m_ = std::sqrt(reference_.white_std_m * reference_.white_std_m +

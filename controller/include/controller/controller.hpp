@@ -125,7 +125,6 @@ class WrenchAwareController {
   void start(const ControllerInput& in);
   void enter(Phase phase);
   bool reached_reference();
-  bool reached_check_point();
   bool reached(double tolerance_m);
   bool support_contact(const Vec3& excess_force_base, double dt);
   void begin_release();

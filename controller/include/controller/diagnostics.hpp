@@ -163,7 +163,7 @@ void visit(V& v, Fields<SlipDiagnostics>) {
 struct CreepDiagnostics {
   double r_z_lock_m = kNoValue;        ///< r_z at the lock, from the CoM window's excitation [m]
   double r_z_lock_std_m = kNoValue;    ///< its white-noise std [m]
-  double r_z_check_m = kNoValue;       ///< r_z of the check window at the pre-place point [m]
+  double r_z_check_m = kNoValue;       ///< r_z of the check window above the pre-place point [m]
   double r_z_change_m = kNoValue;      ///< r_z_check - r_z_lock [m]
   double r_z_change_std_m = kNoValue;  ///< its std [m]
 };
@@ -175,7 +175,7 @@ void visit(V& v, Fields<CreepDiagnostics>) {
     "r_z at the CoM lock under the excitation (sensor torque against -m_hat s), else empty [m]");
   v("creep_r_z_lock_std", &D::r_z_lock_std_m, "_m", "its white-noise std [m]");
   v("creep_r_z_check", &D::r_z_check_m, "_m",
-    "r_z of the excited check window at the pre-place point, else empty [m]");
+    "r_z of the excited check window above the pre-place point, else empty [m]");
   v("creep_r_z_change", &D::r_z_change_m, "_m", "creep_r_z_check_m - creep_r_z_lock_m [m]");
   v("creep_r_z_change_std", &D::r_z_change_std_m, "_m", "its std [m]");
 }

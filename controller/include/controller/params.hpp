@@ -148,7 +148,7 @@ enum class CreepCheck {
   /// r_z from the first creep_window_s of pre_place against slip.com_height_m, a grasped height
   /// the user states (unset: creep is not judged).
   kTransport,
-  /// r_z's change from the CoM window to an excited window held at the pre-place point, both
+  /// r_z's change from the CoM window to an excited window held above the pre-place point, both
   /// under controller.com's excitation: no prior, the payload's own r_z at the lock is the
   /// reference.
   kExcited,

@@ -199,7 +199,7 @@ class SlipMonitor {
   /// ... and the lock, with the CoM offset r_lock [m] the window gave: r_z there is creep's
   /// reference.
   void lock_reference(const Vec3& r_lock_m, const Vec3& lever_base);
-  /// One sample of the check window at the pre-place point ...
+  /// One sample of the check window above the pre-place point ...
   void add_check_sample(const Sample& s);
   /// ... and its end: r_z's change since the lock judged.
   Event finish_check(const Sample& s);
@@ -215,6 +215,8 @@ class SlipMonitor {
   /// A tilt estimated from r_est against the grasped height: the verdict's event (creep, gross
   /// slip, or levelling as slip.handling asks).
   Event judge_tilt(const Vec3& r_est, double grasped_height_m, double time_s);
+  /// A sensor-origin fit solved with the lock's r_x, r_y, its r_z moved to the TCP.
+  TiltRegression::Result solve_about_tcp(const DeferredTiltFit& fit) const;
 
   SlipParams params_;
   Vec3 gravity_base_;

@@ -176,27 +176,26 @@ void set_written(const nlohmann::json& set, nlohmann::json& base) {
   if (!set.is_object())
     throw ConfigError("invalid value at sweep.set: expected an object of \"dotted.path\": value");
   for (const auto& item : set.items()) {
-    const std::string& path = item.key();
-    const std::string where = "sweep.set." + path;
-    if (path.empty() || path.find('[') != std::string::npos || path.front() == '.' ||
-        path.back() == '.' || path.find("..") != std::string::npos)
-      throw ConfigError("invalid key " + where + ": expected a dotted path of object keys");
-    nlohmann::json* node = &base;
-    std::size_t start = 0;
-    while (true) {
-      if (!node->is_object())
-        throw ConfigError("invalid key " + where + ": " + path.substr(0, start - 1) +
-                          " is no object in the base");
-      const std::size_t dot = path.find('.', start);
-      const std::string key = path.substr(start, dot == std::string::npos ? dot : dot - start);
-      if (dot == std::string::npos) {
-        (*node)[key] = item.value();
-        break;
-      }
-      node = &(*node)[key];
-      if (node->is_null()) *node = nlohmann::json::object();
-      start = dot + 1;
+    const std::string where = "sweep.set." + item.key();
+    std::vector<PathToken> tokens;
+    try {
+      tokens = parse_json_path(item.key());
+    } catch (const ConfigError& e) {
+      throw ConfigError("invalid key " + where + ": " + e.what());
     }
+    nlohmann::json* node = &base;
+    std::string walked;
+    for (const auto& token : tokens) {
+      const std::string* key = std::get_if<std::string>(&token);
+      if (key == nullptr)
+        throw ConfigError("invalid key " + where + ": expected a dotted path of object keys");
+      if (node->is_null()) *node = nlohmann::json::object();
+      if (!node->is_object())
+        throw ConfigError("invalid key " + where + ": " + walked + " is no object in the base");
+      walked += (walked.empty() ? "" : ".") + *key;
+      node = &(*node)[*key];
+    }
+    *node = item.value();
   }
 }
 

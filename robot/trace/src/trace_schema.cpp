@@ -179,11 +179,13 @@ class DiagColumns {
 // The schema that added a record's columns: a trace of an earlier one is read without them.
 template <typename Record>
 constexpr int record_since_schema() {
-  if constexpr (std::is_same_v<Record, controller::CreepDiagnostics>) return 6;
-  return std::is_same_v<Record, controller::SensorDiagnostics> ||
-                 std::is_same_v<Record, controller::GripDiagnostics>
-             ? 5
-             : 1;
+  if constexpr (std::is_same_v<Record, controller::CreepDiagnostics>)
+    return 6;
+  else if constexpr (std::is_same_v<Record, controller::SensorDiagnostics> ||
+                     std::is_same_v<Record, controller::GripDiagnostics>)
+    return 5;
+  else
+    return 1;
 }
 
 template <typename Record, typename List>
