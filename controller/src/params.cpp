@@ -27,7 +27,7 @@ void ControllerParams::validate() const {
   if (slip.creep_check == CreepCheck::kExcited && !(com.excitation_accel_m_per_s2 > 0.0))
     fields::reject("controller.com.excitation_accel_m_per_s2", com.excitation_accel_m_per_s2,
                    "an excitation > 0 m/s^2 with controller.slip.creep_check \"excited\" (its "
-                   "r_z at the lock is the reference)");
+                   "r_z at the lock is the reference), or creep_check \"transport\"");
   if (gripper.grip_force_N > gripper.max_grip_force_N)
     fields::reject("controller.gripper.grip_force_N", gripper.grip_force_N,
                    "a force <= controller.gripper.max_grip_force_N = " +

@@ -353,7 +353,11 @@ SlipMonitor::Event SlipMonitor::finish_check(const Sample& s) {
   const Vec3 r_grasped = lock_com_m_;
   const Vec3 r_now = r_grasped + r_z_change_m_ * Vec3::UnitZ();
   tilt_deg_ = tilt_from_com(r_now, r_grasped.z(), Vec3::UnitZ()) * kRadToDeg;
-  if (!(r_z_change_m_ < -sp.creep_sigma * r_z_change_std_m_)) return e;
+  // A turn within the level tolerance is none the controller would act on (and, without noise,
+  // a rounding-size change would pass a zero std).
+  if (!(r_z_change_m_ < -sp.creep_sigma * r_z_change_std_m_) ||
+      !(tilt_deg_ > sp.level_tolerance_deg))
+    return e;
   return judge_tilt(r_now, r_grasped.z(), s.time_s);
 }
 

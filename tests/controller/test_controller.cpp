@@ -56,11 +56,11 @@ RunResult run_task(ctl::ControllerParams params, wabench::harness::RigidPlantPar
   return result;
 }
 
-const std::vector<Phase> kOneLayer = {Phase::kStartupTare,   Phase::kToStart,     Phase::kApproach,
-                                      Phase::kDescend,       Phase::kTare,        Phase::kGrasp,
-                                      Phase::kLiftClear,     Phase::kLoadCheck,   Phase::kComWindow,
-                                      Phase::kToMeasurement, Phase::kPrePlace,    Phase::kPlace,
-                                      Phase::kRelease,       Phase::kRetreatLift, Phase::kDone};
+const std::vector<Phase> kOneLayer = {
+    Phase::kStartupTare, Phase::kToStart,       Phase::kApproach,    Phase::kDescend,
+    Phase::kTare,        Phase::kGrasp,         Phase::kLiftClear,   Phase::kLoadCheck,
+    Phase::kComWindow,   Phase::kToMeasurement, Phase::kCreepWindow, Phase::kPrePlace,
+    Phase::kPlace,       Phase::kRelease,       Phase::kRetreatLift, Phase::kDone};
 
 }  // namespace
 
@@ -382,6 +382,8 @@ TEST(ControllerTask, CreepVerdictLevelsByTheTiltTheGraspedHeightImplies) {
   wabench::harness::RigidPlantParams plant;
   plant.payload_com_from_tcp_base_m = Vec3(-0.085, 0.0, -0.010);
   ctl::ControllerParams params;
+  params.com.excitation_accel_m_per_s2 = 0.0;
+  params.slip.creep_check = ctl::CreepCheck::kTransport;
   params.slip.com_height_m = 0.0;
   const auto judged = run_task(params, plant);
   ASSERT_EQ(judged.status, ctl::StepStatus::kDone) << ctl::describe_faults(judged.last.diag.faults);
@@ -411,6 +413,14 @@ TEST(ControllerTask, CreepVerdictLevelsByTheTiltTheGraspedHeightImplies) {
   EXPECT_TRUE(std::isnan(unknown.last.diag.slip.tilt_deg));
   EXPECT_NEAR(unknown.last.diag.slip.r_z_m, -0.010, 0.002);
   EXPECT_NEAR(unknown.last.diag.com.used_m.x(), -0.085, 5e-4);
+
+  // The excited check (the default) needs no grasped height: it measures r_z at the lock and
+  // judges only its change, so the same payload, not turning, gets no verdict.
+  const auto excited = run_task(ctl::ControllerParams{}, plant);
+  ASSERT_EQ(excited.status, ctl::StepStatus::kDone);
+  EXPECT_FALSE(excited.last.diag.warnings & ctl::warning::kPayloadSlipping);
+  EXPECT_NEAR(excited.last.diag.com.batch_m.z(), -0.010, 2e-3);
+  EXPECT_NEAR(excited.last.diag.com.used_m.x(), -0.085, 5e-4);
 }
 
 // The force drift the CoM fit removes at its lock steps the conditioned force; the gross-slip
@@ -544,12 +554,14 @@ TEST(ComExcitation, AHorizontalExcitationMakesRzObservable) {
   wabench::harness::RigidPlantParams plant;
   plant.payload_com_from_tcp_base_m = Vec3(-0.085, 0.0, -0.02);
   ctl::ControllerParams params;
+  params.com.excitation_accel_m_per_s2 = 0.0;
+  params.slip.creep_check = ctl::CreepCheck::kTransport;
   const auto without = run_task(params, plant);
   ASSERT_EQ(without.status, ctl::StepStatus::kDone);
   EXPECT_EQ(without.last.diag.com.rank, 2);
   EXPECT_GT(std::abs(without.last.diag.com.unobservable_direction.z()), 0.99);
 
-  params.com.excitation_accel_m_per_s2 = 2.0;
+  params.com.excitation_accel_m_per_s2 = 2.0;  // creep still judged in transport: the same phases
   double peak_accel = 0.0;
   const auto with = run_task(params, plant, 200.0, [&](const ctl::ControllerOutput& out) {
     if (out.diag.phase == Phase::kComWindow)
@@ -637,6 +649,7 @@ TEST(CreepCheck, AGraspThatHoldsGetsNoVerdict) {
 TEST(CreepCheck, TheExcitedCheckWithoutAnExcitationIsRejected) {
   ctl::ControllerParams params;
   params.slip.creep_check = ctl::CreepCheck::kExcited;
+  params.com.excitation_accel_m_per_s2 = 0.0;
   try {
     ctl::WrenchAwareController c(params);
     FAIL() << "accepted creep_check excited without an excitation";

@@ -159,19 +159,19 @@ TEST(SweepSpec, AGridOverTrialSeedNamesTheSeeds) {
 }
 
 // "set" writes keys into the base before it is resolved: two keys that are only valid together
-// (the excited creep check needs an excitation) change at once, which two axes checked one at a
+// (no excitation needs the transport creep check) change at once, which two axes checked one at a
 // time against the base cannot do.
 TEST(SweepSpec, SetWritesKeysThatBelongTogetherIntoTheBase) {
   const std::string axis =
       R"("axes": [{"path": "controller.slip.handling", "values": ["none", "level"]}])";
   const auto alone = error_of(
-      R"({"base": {}, "axes": [{"path": "controller.slip.creep_check", "values": ["excited"]}]})");
+      R"({"base": {}, "axes": [{"path": "controller.com.excitation_accel_m_per_s2", "values": [0]}]})");
   EXPECT_NE(alone.find("controller.com.excitation_accel_m_per_s2"), std::string::npos) << alone;
   const auto spec = parse(R"({"base": {"controller": {"com": {"window_s": 2.0}}}, "set": {
-      "controller.com.excitation_accel_m_per_s2": 3.0, "controller.slip.creep_check": "excited"},
+      "controller.com.excitation_accel_m_per_s2": 0.0, "controller.slip.creep_check": "transport"},
       )" + axis + "}");
-  EXPECT_EQ(spec.base.at("controller").at("slip").at("creep_check"), "excited");
-  EXPECT_EQ(spec.base.at("controller").at("com").at("excitation_accel_m_per_s2"), 3.0);
+  EXPECT_EQ(spec.base.at("controller").at("slip").at("creep_check"), "transport");
+  EXPECT_EQ(spec.base.at("controller").at("com").at("excitation_accel_m_per_s2"), 0.0);
   EXPECT_EQ(spec.base.at("controller").at("com").at("window_s"), 2.0);  // the rest kept
   EXPECT_NE(error_of(R"({"base": {}, "set": {"controller.slip.creep_chek": "excited"}})")
                 .find("creep_chek"),

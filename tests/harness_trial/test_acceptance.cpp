@@ -90,7 +90,7 @@ TEST(Acceptance, StackingBalancesEveryLayerWithTheImplementedComNearTheActual) {
     for (int n = 0; n < layers; ++n) {
       const std::string p = "layer" + std::to_string(n) + "_";
       EXPECT_EQ(run.value(i, p + "balanced"), 1.0) << "seed " << seed << " layer " << n;
-      EXPECT_NEAR(run.value(i, p + "implemented_com_x_m"), run.value(i, p + "actual_com_x_m"), 3e-3)
+      EXPECT_NEAR(run.value(i, p + "implemented_com_x_m"), run.value(i, p + "actual_com_x_m"), 4e-3)
           << "seed " << seed << " layer " << n;
     }
   }

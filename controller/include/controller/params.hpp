@@ -130,8 +130,8 @@ struct ComParams {
   /// excitation_accel_m_per_s2 sin(2 pi f t), tapered in and out over the window, along
   /// excitation_direction_base (horizontal). Gravity alone leaves r along it unobservable
   /// (eqs. 14-16 rank 2); a horizontal specific force makes the system rank 3, so r_z is
-  /// measured at the lock. 0: off [m/s^2].
-  double excitation_accel_m_per_s2 = 0.0;
+  /// measured at the lock. 0: off, the paper's window (then slip.creep_check transport) [m/s^2].
+  double excitation_accel_m_per_s2 = 3.0;
   double excitation_frequency_Hz = 2.0;           ///< [Hz]
   Vec3 excitation_direction_base{1.0, 0.0, 0.0};  ///< normalized where used
 };
@@ -168,7 +168,7 @@ struct SlipParams {
   double gross_residual_floor_N = 0.3;      ///< [N]
   double residual_time_constant_s = 0.025;  ///< low-pass of f + m_hat s [s]
   double drift_time_constant_s = 1.0;       ///< its slow drift, followed after the mass lock [s]
-  CreepCheck creep_check = CreepCheck::kTransport;
+  CreepCheck creep_check = CreepCheck::kExcited;
   /// Creep (creep_check transport): r_z from the horizontal accelerations of the first
   /// creep_window_s of pre_place ...
   double creep_window_s = 0.4;
@@ -185,7 +185,8 @@ struct SlipParams {
   /// Creep (creep_check excited): check_height_m above the corrected pre-place point (clear of
   /// the support for a payload that turned) the arm holds check_delay_s, then repeats the CoM
   /// window's excitation over check_window_s; r_z's change since the lock below -creep_sigma of
-  /// its std (both fits' white noise and r_z_change_model_std_m) is creep.
+  /// its std (both fits' white noise and r_z_change_model_std_m), implying a tilt above
+  /// level_tolerance_deg, is creep.
   double check_height_m = 0.05;         ///< [m]
   double check_delay_s = 0.3;           ///< [s]
   double check_window_s = 1.5;          ///< [s]
