@@ -614,6 +614,7 @@ void WrenchAwareController::start(const ControllerInput& in) {
   sensor_check_.reset();
   admittance_.reset(p_tcp_);
   ideal_.reset(p_tcp_);
+  excitation_offset_ = excitation_velocity_ = Vec3::Zero();
   conditioner_.reset();
   mass_estimator_.reset();
   com_accumulator_.reset();
@@ -698,6 +699,12 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
   }
 
   const bool stopped = phase_ == Phase::kFault || phase_ == Phase::kDone;
+  // The designed excitation moves the TCP off the admittance state by e, de/dt = v_exc - k e (the
+  // tracking feedback pulls it back): disturbance-free motion, so the ideal trajectory carries it.
+  excitation_offset_ +=
+      (excitation_velocity_ - params_.safety.tracking_gain_per_s * excitation_offset_) * dt;
+  const Vec3 v_excitation = stopped ? Vec3::Zero() : excitation_velocity();
+  excitation_velocity_ = v_excitation;
   if (stopped) {
     out.twist_base.setZero();
   } else {
@@ -705,8 +712,7 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
                    params_.safety.tracking_gain_per_s * (admittance_.position() - p_tcp_);
     const Vec3 w = params_.orientation.gain_per_s *
                    rotvec_from_rotation(R_target_base_ * R_actual_.transpose());
-    out.twist_base.head<3>() =
-        clamp_norm(v + excitation_velocity(), params_.admittance.max_speed_m_per_s);
+    out.twist_base.head<3>() = clamp_norm(v + v_excitation, params_.admittance.max_speed_m_per_s);
     out.twist_base.tail<3>() = clamp_norm(w, params_.orientation.max_angular_speed_rad_per_s);
   }
   out.accel_m_per_s2 = params_.safety.speedl_accel_m_per_s2;
@@ -758,7 +764,7 @@ void WrenchAwareController::fill_output(ControllerOutput& out) const {
   d.admittance.p_ref_base = p_ref_;
   d.admittance.p_virtual_base = admittance_.position();
   d.admittance.v_virtual_base = admittance_.velocity();
-  d.admittance.p_ideal_base = ideal_.position();
+  d.admittance.p_ideal_base = ideal_.position() + excitation_offset_;
   d.wrench.f_base = cw.f_base;
   d.wrench.tau_tcp_base = cw.tau_tcp_base;
   d.wrench.specific_force_base = cw.specific_force_base;

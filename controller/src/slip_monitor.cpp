@@ -274,8 +274,17 @@ SlipMonitor::Event SlipMonitor::check_creep(const Sample& s) {
   const double com_height_m = *sp.com_height_m;
   const Vec3 r_est(s.com_used_m.x(), s.com_used_m.y(), tilt_fit_.r_z_m);
   tilt_deg_ = tilt_from_com(r_est, com_height_m, Vec3::UnitZ()) * kRadToDeg;
-  if (!(tilt_fit_.r_z_m - com_height_m < -sp.creep_sigma * r_z_std_m_)) return e;
+  if (!(tilt_fit_.r_z_m - com_height_m < -sp.creep_sigma * r_z_std_m_) ||
+      !resolves_turns(r_est, sp.creep_sigma * r_z_std_m_))
+    return e;
   return judge_tilt(r_est, com_height_m, s.time_s);
+}
+
+// A turn sinks the CoM by |r_h| sin(theta): with the CoM near the grasp axis even a gross turn
+// sinks it less than the threshold, and a change of noise size would read as a turn of tens of
+// degrees (to be levelled or called gross slip). There the check judges nothing.
+bool SlipMonitor::resolves_turns(const Vec3& r_m, double threshold_m) const {
+  return r_m.head<2>().norm() * std::sin(params_.gross_tilt_deg / kRadToDeg) > threshold_m;
 }
 
 SlipMonitor::Event SlipMonitor::judge_tilt(const Vec3& r_est, double grasped_height_m,
@@ -356,7 +365,8 @@ SlipMonitor::Event SlipMonitor::finish_check(const Sample& s) {
   // A turn within the level tolerance is none the controller would act on (and, without noise,
   // a rounding-size change would pass a zero std).
   if (!(r_z_change_m_ < -sp.creep_sigma * r_z_change_std_m_) ||
-      !(tilt_deg_ > sp.level_tolerance_deg))
+      !(tilt_deg_ > sp.level_tolerance_deg) ||
+      !resolves_turns(r_grasped, sp.creep_sigma * r_z_change_std_m_))
     return e;
   return judge_tilt(r_now, r_grasped.z(), s.time_s);
 }

@@ -589,12 +589,13 @@ struct CreepRun {
 // The representative payload on the noisy rigid plant (0.1 N, 0.005 N m), the CoM window's
 // excitation at 3 m/s^2 and the excited check; the payload turns by turn_deg in the grasp over
 // 0.8 s from 3.9 s after the grasp (the transport to the measurement point).
-CreepRun run_creep(double turn_deg, ctl::SlipHandling handling) {
+CreepRun run_creep(double turn_deg, ctl::SlipHandling handling, double com_x_m = -0.085) {
   ctl::ControllerParams params;
   params.com.excitation_accel_m_per_s2 = 3.0;
   params.slip.creep_check = ctl::CreepCheck::kExcited;
   params.slip.handling = handling;
   auto plant = wabench::harness::noisy_plant_for(params);
+  plant.payload_com_from_tcp_base_m.x() = com_x_m;
   plant.grasp.turn_rate_deg_per_s = turn_deg / 0.8;
   plant.grasp.turn_start_s = 3.9;
   plant.grasp.turn_duration_s = 0.8;
@@ -643,6 +644,19 @@ TEST(CreepCheck, AGraspThatHoldsGetsNoVerdict) {
   EXPECT_LT(std::abs(d.creep.r_z_change_m), 3.0 * d.creep.r_z_change_std_m);
   EXPECT_NEAR(d.slip.tilt_deg, 0.0, 0.6);
   EXPECT_NEAR(d.com.used_m.x(), d.com.batch_m.x(), 1e-12);
+}
+
+// A CoM 1 mm from the grasp axis sinks at most 1 mm whatever the turn, so a change of noise size
+// reads as a turn of tens of degrees (gross slip, or a levelling by that much): there the check
+// judges nothing. The plant turns it 60 deg after the lock (1 sin 60 deg = 0.87 mm, about 4 sigma
+// here, which without that rule is the payload_slipping fault).
+TEST(CreepCheck, ACoMNearTheGraspAxisIsNotJudged) {
+  const CreepRun c = run_creep(60.0, ctl::SlipHandling::kLevel, -0.001);
+  ASSERT_EQ(c.run.status, ctl::StepStatus::kDone) << ctl::describe_faults(c.run.last.diag.faults);
+  const auto& d = c.run.last.diag;
+  EXPECT_LT(d.creep.r_z_change_m, -2.33 * d.creep.r_z_change_std_m);  // a change past the limit
+  EXPECT_FALSE(d.warnings & ctl::warning::kPayloadSlipping);
+  EXPECT_NEAR(d.com.used_m.x(), d.com.batch_m.x(), 1e-12);  // not levelled
 }
 
 // The check needs the lock's r_z, which only the excitation gives.

@@ -69,6 +69,19 @@ TEST(Acceptance, RepresentativeCorrectionWithinThePapersErrorAtEverySeed) {
   EXPECT_LE(median(errors), 1.5e-3);
 }
 
+// The paper's tracking figures (3.5 mm CoM x, 1.2 mm TCP x): the TCP follows the disturbance-free
+// admittance, the CoM window's designed excitation included (medians here 1.1 and 0.6 mm).
+TEST(Acceptance, RepresentativeTracksWithinThePapersRmse) {
+  const RunFolder run = load("paper_representative");
+  std::vector<double> com, tcp;
+  for (std::size_t i = 0; i < run.trials.rows.size(); ++i) {
+    com.push_back(run.value(i, "com_x_rmse_m"));
+    tcp.push_back(run.value(i, "tcp_x_rmse_m"));
+  }
+  EXPECT_LE(median(com), 1.5e-3);
+  EXPECT_LE(median(tcp), 0.8e-3);
+}
+
 TEST(Acceptance, NominalPlacementMissesTheLineByTheOffsetAndTopples) {
   const RunFolder run = load("paper_nominal");
   for (std::size_t i = 0; i < run.trials.rows.size(); ++i) {

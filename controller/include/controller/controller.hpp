@@ -172,6 +172,8 @@ class WrenchAwareController {
   ControllerParams params_;
   AdmittanceModel admittance_;
   AdmittanceModel ideal_;
+  Vec3 excitation_offset_ = Vec3::Zero();    // TCP off the admittance state by the excitation [m]
+  Vec3 excitation_velocity_ = Vec3::Zero();  // the excitation commanded last step [m/s]
   WrenchConditioner conditioner_;
   MassEstimator mass_estimator_;
   ComAccumulator com_accumulator_;

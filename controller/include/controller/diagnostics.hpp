@@ -33,7 +33,9 @@ struct AdmittanceDiagnostics {
   Vec3 p_ref_base = Vec3::Zero();      ///< current reference [m]
   Vec3 p_virtual_base = Vec3::Zero();  ///< admittance state p_a [m]
   Vec3 v_virtual_base = Vec3::Zero();  ///< admittance state v_a [m/s]
-  Vec3 p_ideal_base = Vec3::Zero();    ///< disturbance-free admittance (F = 0) [m]
+  /// disturbance-free admittance (F = 0) plus the TCP motion the CoM window's designed
+  /// excitation commands [m]
+  Vec3 p_ideal_base = Vec3::Zero();
 };
 
 template <typename V>
@@ -42,7 +44,8 @@ void visit(V& v, Fields<AdmittanceDiagnostics>) {
   v("p_ref", &D::p_ref_base, "_m", "admittance reference p_ref, base");
   v("p_virtual", &D::p_virtual_base, "_m", "admittance state p_a, base");
   v("v_virtual", &D::v_virtual_base, "_m_per_s", "admittance state v_a, base");
-  v("p_ideal", &D::p_ideal_base, "_m", "disturbance-free admittance trajectory (F = 0), base");
+  v("p_ideal", &D::p_ideal_base, "_m",
+    "disturbance-free admittance trajectory (F = 0) plus the designed excitation's motion, base");
 }
 
 /// Wrench conditioning and the admittance input (eqs. 2, 9).

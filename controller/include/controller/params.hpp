@@ -186,7 +186,8 @@ struct SlipParams {
   /// the support for a payload that turned) the arm holds check_delay_s, then repeats the CoM
   /// window's excitation over check_window_s; r_z's change since the lock below -creep_sigma of
   /// its std (both fits' white noise and r_z_change_model_std_m), implying a tilt above
-  /// level_tolerance_deg, is creep.
+  /// level_tolerance_deg, is creep. Either check judges only a CoM far enough from the grasp
+  /// axis that a turn of gross_tilt_deg would sink it past the threshold.
   double check_height_m = 0.05;         ///< [m]
   double check_delay_s = 0.3;           ///< [s]
   double check_window_s = 1.5;          ///< [s]

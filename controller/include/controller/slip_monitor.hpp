@@ -217,6 +217,8 @@ class SlipMonitor {
   Event judge_tilt(const Vec3& r_est, double grasped_height_m, double time_s);
   /// A sensor-origin fit solved with the lock's r_x, r_y, its r_z moved to the TCP.
   TiltRegression::Result solve_about_tcp(const DeferredTiltFit& fit) const;
+  /// Whether a turn of slip.gross_tilt_deg would sink a CoM at r by more than threshold_m.
+  bool resolves_turns(const Vec3& r_m, double threshold_m) const;
 
   SlipParams params_;
   Vec3 gravity_base_;

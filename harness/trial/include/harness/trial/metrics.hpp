@@ -7,8 +7,8 @@
 ///   (base axes, from the TCP), and the horizontal norm (layer 0).
 /// - com_x_rmse_m: rms of (running CoM estimate x - true r_x) from the start of the CoM window
 ///   to the end of the gripping interval (the release) - the paper's 3.5 mm (layer 0).
-/// - tcp_x_rmse_m: rms of (TCP x - ideal disturbance-free admittance x) over the same interval -
-///   the paper's 1.2 mm.
+/// - tcp_x_rmse_m: rms of (TCP x - ideal disturbance-free admittance x, the designed
+///   excitation's motion included) over the same interval - the paper's 1.2 mm.
 /// - correction_command_error_m: horizontal distance between the commanded release point and
 ///   the ideal corrected one p_place - r_xy (true r) - Table 1's 2.73 mm.
 /// - release_error_m: actual TCP at release vs the ideal corrected point - 3.38 mm.
