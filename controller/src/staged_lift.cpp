@@ -2,6 +2,7 @@
 // measured just clear of the support, the grip force set from it, and the set-down for want of
 // grip.
 #include <algorithm>
+#include <cmath>
 
 #include "controller/controller.hpp"
 
@@ -57,9 +58,15 @@ void WrenchAwareController::load_check_step(const ConditionedWrench& cw, const V
 
 bool WrenchAwareController::grip_for_load(double weight_N, double torque_h_Nm) {
   const GripperParams& grip = params_.gripper;
-  const double required_N =
-      grip_force_for_load(weight_N, torque_h_Nm, grip, params_.admittance.max_accel_m_per_s2,
-                          params_.conditioning.gravity_base_m_per_s2.norm());
+  // The load's largest inertial share: the admittance's acceleration limit in transport, in any
+  // direction, taken as vertical (1 + a / g); or the CoM and check windows' horizontal
+  // excitation, fed forward past that limit, which turns the apparent gravity and grows it by
+  // sqrt(1 + (a / g)^2) (a CoM h below the closing axis adds m a h, which this leaves out).
+  const double g = params_.conditioning.gravity_base_m_per_s2.norm();
+  const double excitation_share = std::hypot(1.0, params_.com.excitation_accel_m_per_s2 / g) - 1.0;
+  const double accel_m_per_s2 =
+      std::max(params_.admittance.max_accel_m_per_s2, g * excitation_share);
+  const double required_N = grip_force_for_load(weight_N, torque_h_Nm, grip, accel_m_per_s2, g);
   grip_.required_force_N = required_N;
   if (required_N > grip.max_grip_force_N) {
     begin_set_down();

@@ -500,6 +500,17 @@ TEST(GripRule, TheStagedLiftRaisesTheForceTheLoadAsksFor) {
   EXPECT_GE(r.last.gripper.force_N, force_at_com_window);
   EXPECT_NEAR(r.last.gripper.force_N, force_at_com_window, 0.5);
   EXPECT_EQ(r.last.diag.warnings & ctl::warning::kGripInsufficient, 0u);
+
+  // The default 3 m/s^2 excitation grows the apparent gravity by 4.5 %, less than the transport's
+  // 2.5 m/s^2 taken as vertical (25.5 %); at 9 m/s^2 it is 35.7 % and asks 118.5 1.357 / 1.255 =
+  // 128.2 N, beyond the gripper: set down.
+  ctl::ControllerParams shaken;
+  shaken.com.excitation_accel_m_per_s2 = 9.0;
+  const auto beyond = run_task(shaken, plant);
+  ASSERT_EQ(beyond.status, ctl::StepStatus::kDone);
+  EXPECT_NE(beyond.last.diag.warnings & ctl::warning::kGripInsufficient, 0u);
+  EXPECT_NEAR(beyond.last.diag.grip.required_force_N,
+              118.5 * (std::hypot(1.0, 9.0 / 9.81)) / (1.0 + 2.5 / 9.81), 0.5);
 }
 
 // A load beyond the gripper (3 kg at 100 mm: 208 N) is set back down where it was picked, and the
