@@ -456,10 +456,17 @@ void WrenchAwareController::place_step(const Vec3& force_residual, double dt) {
 }
 
 // Held above the pre-place point: check_delay_s to settle, then the CoM window's excitation over
-// check_window_s; r_z's change since the lock judged at its end, then the place once level.
+// check_window_s; r_z's change since the lock judged at its end, then the place once level. A
+// payload sagging onto the support on the way there (compensation off) is released there, as in
+// the place segments.
 void WrenchAwareController::creep_window_step(const ConditionedWrench& cw,
                                               const Vec3& force_residual, double dt) {
   const SlipParams& sp = params_.slip;
+  if (support_contact(force_residual, dt)) {
+    warnings_ |= warning::kReleasedOnContact;
+    begin_release();
+    return;
+  }
   if (segment_.check_start_s < 0.0) {
     if (!reached(params_.task.via_tolerance_m)) return;  // the hold point, as a via point
     segment_.check_start_s = segment_.time_s;

@@ -138,6 +138,24 @@ TEST(ControllerTask, ReleasesWhereASupportStopsThePayloadOnTheWayToPrePlace) {
   EXPECT_NEAR(r.release_tcp.at(0).z(), 0.040, 0.001);
 }
 
+// Without compensation the payload sags by m g / K (33 mm at 300 N/m) and meets a support below
+// the creep check's hold point (80 mm) before the check: released there, not held against it.
+TEST(ControllerTask, ReleasesWhereASupportStopsThePayloadOnTheWayToTheCreepCheck) {
+  wabench::harness::RigidPlantParams plant;
+  plant.support.tcp_z_m = 0.060;
+  ctl::ControllerParams params;
+  params.mass.compensation = false;
+  const auto r = run_task(params, plant);
+  ASSERT_EQ(r.status, ctl::StepStatus::kDone) << ctl::describe_faults(r.last.diag.faults);
+  const auto check = std::find(r.phases.begin(), r.phases.end(), Phase::kCreepWindow);
+  ASSERT_NE(check, r.phases.end());
+  ASSERT_NE(check + 1, r.phases.end());
+  EXPECT_EQ(*(check + 1), Phase::kRelease);
+  EXPECT_TRUE(released_on_contact(r));
+  EXPECT_NEAR(r.release_tcp.at(0).z(), 0.060, 0.001);
+  EXPECT_TRUE(std::isnan(r.last.diag.creep.r_z_change_m));  // not judged
+}
+
 TEST(ControllerTask, WithoutReleaseOnContactThePlaceSegmentEndsOnlyBySettling) {
   wabench::harness::RigidPlantParams plant;
   plant.support.tcp_z_m = 0.026;
