@@ -5,6 +5,7 @@ add_library(controller STATIC
   src/sensor_check.cpp
   src/slip_monitor.cpp
   src/staged_lift.cpp
+  src/excited_check.cpp
   src/controller.cpp
   src/grip.cpp
   src/mass_estimator.cpp

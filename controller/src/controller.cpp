@@ -455,35 +455,6 @@ void WrenchAwareController::place_step(const Vec3& force_residual, double dt) {
   }
 }
 
-// Held above the pre-place point: check_delay_s to settle, then the CoM window's excitation over
-// check_window_s; r_z's change since the lock judged at its end, then the place once level. A
-// payload sagging onto the support on the way there (compensation off) is released there, as in
-// the place segments.
-void WrenchAwareController::creep_window_step(const ConditionedWrench& cw,
-                                              const Vec3& force_residual, double dt) {
-  const SlipParams& sp = params_.slip;
-  if (support_contact(force_residual, dt)) {
-    warnings_ |= warning::kReleasedOnContact;
-    begin_release();
-    return;
-  }
-  if (segment_.check_start_s < 0.0) {
-    if (!reached(params_.task.via_tolerance_m)) return;  // the hold point, as a via point
-    segment_.check_start_s = segment_.time_s;
-  }
-  const double t = segment_.time_s - segment_.check_start_s - sp.check_delay_s;
-  if (t > 0.0 && t <= sp.check_window_s) {
-    slip_.add_check_sample(slip_sample(cw, force_residual, dt));
-    return;
-  }
-  if (t <= sp.check_window_s) return;
-  if (!segment_.creep_judged) {
-    segment_.creep_judged = true;
-    if (apply(slip_.finish_check(slip_sample(cw, force_residual, dt)))) return;
-  }
-  if (slip_.levelled(R_target_base_, R_actual_)) enter(Phase::kPrePlace);
-}
-
 void WrenchAwareController::release_step(const GripperState& gripper, double dt) {
   const auto& grip = params_.gripper;
   if (!gripper.moving && !gripper.object_detected) {
@@ -726,33 +697,6 @@ StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_meas
   fill_output(out);
   if (phase_ == Phase::kFault) return StepStatus::kFault;
   return phase_ == Phase::kDone ? StepStatus::kDone : StepStatus::kOk;
-}
-
-// v = (a / w) sin(w t) sin^2(pi t / T) over the CoM window's T: its acceleration is a sin-like
-// wave of amplitude about a, starting and ending at rest.
-// The same wave over the creep check's window (slip.creep_check excited), so that both windows
-// see the same motion.
-Vec3 WrenchAwareController::excitation_velocity() const {
-  const ComParams& cp = params_.com;
-  if (!(cp.excitation_accel_m_per_s2 > 0.0)) return Vec3::Zero();
-  double t = 0.0;
-  double window_s = 0.0;
-  if (phase_ == Phase::kComWindow) {
-    t = segment_.time_s - (params_.mass.compensation_ramp_s + cp.delay_s);
-    window_s = cp.window_s;
-  } else if (phase_ == Phase::kCreepWindow && segment_.check_start_s >= 0.0) {
-    t = segment_.time_s - segment_.check_start_s - params_.slip.check_delay_s;
-    window_s = params_.slip.check_window_s;
-  } else {
-    return Vec3::Zero();
-  }
-  if (t <= 0.0 || t >= window_s) return Vec3::Zero();
-  constexpr double kPi = 3.14159265358979323846;
-  const double w = 2.0 * kPi * cp.excitation_frequency_Hz;
-  const double taper = std::sin(kPi * t / window_s);
-  const Vec3 d = normal_part(cp.excitation_direction_base, up_unit());
-  if (!(d.norm() > 0.0)) return Vec3::Zero();
-  return (cp.excitation_accel_m_per_s2 / w) * std::sin(w * t) * taper * taper * d.normalized();
 }
 
 void WrenchAwareController::fill_output(ControllerOutput& out) const {
