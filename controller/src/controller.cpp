@@ -242,6 +242,13 @@ bool WrenchAwareController::support_contact(const Vec3& excess_force_base, doubl
   return segment_.contact_timer_s >= task.contact_time_s;
 }
 
+bool WrenchAwareController::released_on_support(const Vec3& excess_force_base, double dt) {
+  if (!support_contact(excess_force_base, dt)) return false;
+  warnings_ |= warning::kReleasedOnContact;
+  begin_release();
+  return true;
+}
+
 void WrenchAwareController::begin_release() {
   gripper_close_ = false;
   mass_locked_ = false;
@@ -442,10 +449,8 @@ void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const V
 
 // Pre-place and place: released on a support met early, else at the corrected place point.
 void WrenchAwareController::place_step(const Vec3& force_residual, double dt) {
-  if (support_contact(force_residual, dt)) {
-    warnings_ |= warning::kReleasedOnContact;
-    begin_release();
-  } else if (reached_reference()) {
+  if (released_on_support(force_residual, dt)) return;
+  if (reached_reference()) {
     if (phase_ == Phase::kPrePlace) {
       if (!slip_.levelled(R_target_base_, R_actual_)) return;
       enter(Phase::kPlace);

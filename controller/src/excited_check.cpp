@@ -14,16 +14,12 @@ namespace wabench::controller {
 void WrenchAwareController::creep_window_step(const ConditionedWrench& cw,
                                               const Vec3& force_residual, double dt) {
   const SlipParams& sp = params_.slip;
-  if (support_contact(force_residual, dt)) {
-    warnings_ |= warning::kReleasedOnContact;
-    begin_release();
-    return;
-  }
+  if (released_on_support(force_residual, dt)) return;
   if (segment_.check_start_s < 0.0) {
     if (!reached(params_.task.via_tolerance_m)) return;  // the hold point, as a via point
     segment_.check_start_s = segment_.time_s;
   }
-  const double t = segment_.time_s - segment_.check_start_s - sp.check_delay_s;
+  const double t = check_window_time_s();
   if (t > 0.0 && t <= sp.check_window_s) {
     slip_.add_check_sample(slip_sample(cw, force_residual, dt));
     return;
@@ -34,6 +30,11 @@ void WrenchAwareController::creep_window_step(const ConditionedWrench& cw,
     if (apply(slip_.finish_check(slip_sample(cw, force_residual, dt)))) return;
   }
   if (slip_.levelled(R_target_base_, R_actual_)) enter(Phase::kPrePlace);
+}
+
+// Time into the check window's excitation: the hold point reached, check_delay_s waited.
+double WrenchAwareController::check_window_time_s() const {
+  return segment_.time_s - segment_.check_start_s - params_.slip.check_delay_s;
 }
 
 // v = (a / w) sin(w t) sin^2(pi t / T) over the CoM window's T: its acceleration is a sin-like
@@ -49,7 +50,7 @@ Vec3 WrenchAwareController::excitation_velocity() const {
     t = segment_.time_s - (params_.mass.compensation_ramp_s + cp.delay_s);
     window_s = cp.window_s;
   } else if (phase_ == Phase::kCreepWindow && segment_.check_start_s >= 0.0) {
-    t = segment_.time_s - segment_.check_start_s - params_.slip.check_delay_s;
+    t = check_window_time_s();
     window_s = params_.slip.check_window_s;
   } else {
     return Vec3::Zero();

@@ -273,11 +273,12 @@ SlipMonitor::Event SlipMonitor::check_creep(const Sample& s) {
   if (!sp.com_height_m) return e;  // no grasped height to compare with
   const double com_height_m = *sp.com_height_m;
   const Vec3 r_est(s.com_used_m.x(), s.com_used_m.y(), tilt_fit_.r_z_m);
-  tilt_deg_ = tilt_from_com(r_est, com_height_m, Vec3::UnitZ()) * kRadToDeg;
+  const double tilt_rad = tilt_from_com(r_est, com_height_m, Vec3::UnitZ());
+  tilt_deg_ = tilt_rad * kRadToDeg;
   if (!(tilt_fit_.r_z_m - com_height_m < -sp.creep_sigma * r_z_std_m_) ||
       !resolves_turns(r_est, sp.creep_sigma * r_z_std_m_))
     return e;
-  return judge_tilt(r_est, com_height_m, s.time_s);
+  return judge_tilt(r_est, tilt_rad, s.time_s);
 }
 
 // A turn sinks the CoM by |r_h| sin(theta): with the CoM near the grasp axis even a gross turn
@@ -287,13 +288,10 @@ bool SlipMonitor::resolves_turns(const Vec3& r_m, double threshold_m) const {
   return r_m.head<2>().norm() * std::sin(params_.gross_tilt_deg / kRadToDeg) > threshold_m;
 }
 
-SlipMonitor::Event SlipMonitor::judge_tilt(const Vec3& r_est, double grasped_height_m,
-                                           double time_s) {
+SlipMonitor::Event SlipMonitor::judge_tilt(const Vec3& r_est, double tilt_rad, double time_s) {
   const SlipParams& sp = params_;
   Event e;
   const Vec3 up = Vec3::UnitZ();
-  const double tilt_rad = tilt_from_com(r_est, grasped_height_m, up);
-  tilt_deg_ = tilt_rad * kRadToDeg;
   e.creep = true;
   detected_s_ = time_s;
   if (tilt_deg_ > sp.gross_tilt_deg) {
@@ -361,14 +359,15 @@ SlipMonitor::Event SlipMonitor::finish_check(const Sample& s) {
   // sensor fit's own absolute r_z carries the mass error times the lever.
   const Vec3 r_grasped = lock_com_m_;
   const Vec3 r_now = r_grasped + r_z_change_m_ * Vec3::UnitZ();
-  tilt_deg_ = tilt_from_com(r_now, r_grasped.z(), Vec3::UnitZ()) * kRadToDeg;
+  const double tilt_rad = tilt_from_com(r_now, r_grasped.z(), Vec3::UnitZ());
+  tilt_deg_ = tilt_rad * kRadToDeg;
   // A turn within the level tolerance is none the controller would act on (and, without noise,
   // a rounding-size change would pass a zero std).
   if (!(r_z_change_m_ < -sp.creep_sigma * r_z_change_std_m_) ||
       !(tilt_deg_ > sp.level_tolerance_deg) ||
       !resolves_turns(r_grasped, sp.creep_sigma * r_z_change_std_m_))
     return e;
-  return judge_tilt(r_now, r_grasped.z(), s.time_s);
+  return judge_tilt(r_now, tilt_rad, s.time_s);
 }
 
 void SlipMonitor::record_lift(const Vec3& f_base, const Vec3& specific_force_base, double dt) {

@@ -127,6 +127,8 @@ class WrenchAwareController {
   bool reached_reference();
   bool reached(double tolerance_m);
   bool support_contact(const Vec3& excess_force_base, double dt);
+  /// A support met (support_contact): the payload released there, warning released_on_contact.
+  bool released_on_support(const Vec3& excess_force_base, double dt);
   void begin_release();
   void raise(std::uint32_t fault_bits);
   void lock_com();
@@ -159,6 +161,7 @@ class WrenchAwareController {
   void com_window_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
   void place_step(const Vec3& force_residual, double dt);
   void creep_window_step(const ConditionedWrench& cw, const Vec3& force_residual, double dt);
+  double check_window_time_s() const;
   bool excited_creep_check() const {
     return params_.slip.detection && params_.slip.creep_check == CreepCheck::kExcited;
   }

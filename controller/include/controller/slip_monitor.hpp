@@ -212,9 +212,9 @@ class SlipMonitor {
  private:
   double gross_residual_limit_N(const Sample& s) const;
   Event check_creep(const Sample& s);
-  /// A tilt estimated from r_est against the grasped height: the verdict's event (creep, gross
-  /// slip, or levelling as slip.handling asks).
-  Event judge_tilt(const Vec3& r_est, double grasped_height_m, double time_s);
+  /// The verdict's event for a tilt [rad] estimated from r_est against the grasped height (as
+  /// tilt_deg_ already holds it): creep, gross slip, or levelling as slip.handling asks.
+  Event judge_tilt(const Vec3& r_est, double tilt_rad, double time_s);
   /// A sensor-origin fit solved with the lock's r_x, r_y, its r_z moved to the TCP.
   TiltRegression::Result solve_about_tcp(const DeferredTiltFit& fit) const;
   /// Whether a turn of slip.gross_tilt_deg would sink a CoM at r by more than threshold_m.
