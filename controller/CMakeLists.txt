@@ -6,6 +6,7 @@ add_library(controller STATIC
   src/slip_monitor.cpp
   src/staged_lift.cpp
   src/excited_check.cpp
+  src/com_window.cpp
   src/controller.cpp
   src/grip.cpp
   src/mass_estimator.cpp

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -12,7 +13,7 @@ void ComAccumulator::reset() {
 }
 
 void ComAccumulator::add(const Vec3& f, const Vec3& tau, const Vec3& lever,
-                         const Vec3& force_residual) {
+                         const Vec3& force_residual, const Vec3& s) {
   ++count_;
   sum_f_ += f;
   sum_ff_ += f * f.transpose();
@@ -24,6 +25,9 @@ void ComAccumulator::add(const Vec3& f, const Vec3& tau, const Vec3& lever,
   sum_tau_cross_lever_ += tau.cross(lever);
   sum_lever_lever_ += lever * lever.transpose();
   sum_residual_ += force_residual;
+  sum_s_ += s;
+  sum_fs_ += f * s.transpose();
+  sum_ss_ += s * s.transpose();
 }
 
 Vec3 ComAccumulator::mean_lever() const {
@@ -34,12 +38,49 @@ Vec3 ComAccumulator::force_bias() const {
   return count_ > 0 ? Vec3(sum_residual_ / static_cast<double>(count_)) : Vec3::Zero();
 }
 
+Vec3 ComAccumulator::force_bias(double mass_kg) const {
+  return count_ > 0 ? Vec3((sum_f_ + mass_kg * sum_s_) / static_cast<double>(count_))
+                    : Vec3::Zero();
+}
+
+Vec3 ComAccumulator::mean_specific_force() const {
+  return count_ > 0 ? Vec3(sum_s_ / static_cast<double>(count_)) : Vec3::Zero();
+}
+
+ComAccumulator::MotionMass ComAccumulator::motion_mass(const Vec3& up) const {
+  MotionMass m;
+  if (count_ < 2) return m;
+  const double n = static_cast<double>(count_);
+  // Scatter about the means, projected normal to up: H C H with H = I - up up^T.
+  const Mat3 h = Mat3::Identity() - up * up.transpose();
+  const Mat3 c_fs = h * (sum_fs_ - sum_f_ * sum_s_.transpose() / n) * h;
+  const Mat3 c_ss = h * (sum_ss_ - sum_s_ * sum_s_.transpose() / n) * h;
+  const Mat3 c_ff = h * (sum_ff_ - sum_f_ * sum_f_.transpose() / n) * h;
+  const double den = c_ss.trace();
+  if (!(den > 0.0)) return m;
+  m.mass_kg = -c_fs.trace() / den;
+  m.information_m2_per_s4 = den;
+  // sum |df + m ds|^2 over the two horizontal axes.
+  const double rss =
+      std::max(0.0, c_ff.trace() + 2.0 * m.mass_kg * c_fs.trace() + m.mass_kg * m.mass_kg * den);
+  m.noise_std_N = std::sqrt(rss / std::max(1.0, 2.0 * n - 2.0));
+  m.valid = true;
+  return m;
+}
+
 ComNormalEquations ComAccumulator::normal_equations(bool remove_force_bias) const {
+  ComNormalEquations s = normal_equations_without(remove_force_bias ? force_bias() : Vec3::Zero());
+  s.extra_parameters = remove_force_bias ? 3 : 0;
+  s.force_bias_removed = remove_force_bias;
+  return s;
+}
+
+ComNormalEquations ComAccumulator::normal_equations_without(const Vec3& b) const {
   ComNormalEquations s;
   s.count = count_;
   const double n = static_cast<double>(count_);
-  const Vec3 b = remove_force_bias ? force_bias() : Vec3::Zero();
-  s.extra_parameters = remove_force_bias ? 3 : 0;
+  s.extra_parameters = 3;
+  s.force_bias_removed = true;
   // f' = f - b, tau' = tau + lever x b, expanded over the sums.
   const Mat3 ff = sum_ff_ - sum_f_ * b.transpose() - b * sum_f_.transpose() + n * b * b.transpose();
   s.ata = ff.trace() * Mat3::Identity() - ff;
@@ -48,6 +89,8 @@ ComNormalEquations ComAccumulator::normal_equations(bool remove_force_bias) cons
   s.btb = sum_tau2_ + 2.0 * b.dot(sum_tau_cross_lever_) +
           b.squaredNorm() * sum_lever_lever_.trace() - b.dot(sum_lever_lever_ * b);
   s.sum_f = sum_f_ - n * b;
+  s.sum_tau = sum_tau_ + sum_lever_.cross(b);
+  s.sum_ff = ff;
   return s;
 }
 
@@ -134,6 +177,145 @@ ComSolution solve_com(const ComNormalEquations& system, const ComNoiseModel& noi
   const Mat3 pb = p * bias_map;
   s.covariance_m2 = sigma * sigma * p + lever_var * p_lever + bias_var * pb * pb.transpose();
   // Singular to working precision is singular: rounding leaves a tiny last singular value.
+  s.condition_number = numerical_rank == 3 ? s.singular_values[0] / s.singular_values[2]
+                                           : std::numeric_limits<double>::infinity();
+  if (rank < 3) s.unobservable_direction = u.col(2);
+  for (int i = rank; i < 3; ++i) s.unobservable_basis.col(i) = u.col(i);
+  return s;
+}
+
+namespace {
+
+// sum_k [f_k]x Q [f_k]x^T from the scatter S = sum_k f_k f_k^T: [f]x = sum_i f_i [e_i]x.
+Mat3 skew_sandwich(const Mat3& scatter, const Mat3& q) {
+  Mat3 out = Mat3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const Mat3 ei = skew(Vec3::Unit(i));
+    for (int j = 0; j < 3; ++j) out += scatter(i, j) * ei * q * skew(Vec3::Unit(j)).transpose();
+  }
+  return out;
+}
+
+// K = C (n C + white_var I)^-1 through C's eigen-decomposition (C may be singular). The
+// iterative solver: the closed form loses the eigenvectors of nearly equal eigenvalues, which a
+// prior of a drift std on every axis has.
+Mat3 bias_gain(const Mat3& bias_cov, double n, double white_var) {
+  const Eigen::SelfAdjointEigenSolver<Mat3> prior(bias_cov);
+  Vec3 gain;
+  for (int i = 0; i < 3; ++i) {
+    const double c = std::max(0.0, prior.eigenvalues()[i]);
+    gain[i] = c > 0.0 ? c / (n * c + white_var) : 0.0;
+  }
+  return prior.eigenvectors() * gain.asDiagonal() * prior.eigenvectors().transpose();
+}
+
+// Each direction on its own, by its std under `full`: the prior can leave a direction of large
+// lambda less certain than one of smaller lambda. Reorders u and lambda with the observable ones
+// first (in lambda order) and returns their number.
+int keep_observable(const Mat3& full, int numerical_rank, double max_std_m, Mat3& u, Vec3& lambda) {
+  Mat3 ordered = Mat3::Zero();
+  Vec3 ordered_lambda = Vec3::Ones();
+  std::array<bool, 3> kept{false, false, false};
+  int rank = 0;
+  for (int i = 0; i < numerical_rank; ++i) {
+    if (std::sqrt(std::max(0.0, u.col(i).dot(full * u.col(i)))) > max_std_m) continue;
+    kept[static_cast<std::size_t>(i)] = true;
+    ordered.col(rank) = u.col(i);
+    ordered_lambda[rank] = lambda[i];
+    ++rank;
+  }
+  int next = rank;
+  for (int i = 0; i < 3; ++i)
+    if (!kept[static_cast<std::size_t>(i)]) ordered.col(next++) = u.col(i);
+  u = ordered;
+  lambda = ordered_lambda;
+  return rank;
+}
+
+}  // namespace
+
+ComSolution solve_com_with_torque_bias(const ComNormalEquations& system, const ComBiasModel& model,
+                                       double max_std_m) {
+  ComSolution s;
+  s.samples = system.count;
+  if (system.count == 0) {
+    s.condition_number = std::numeric_limits<double>::infinity();
+    s.unobservable_direction = Vec3::UnitZ();
+    return s;
+  }
+  const double n = static_cast<double>(system.count);
+  const Mat3 rs = skew(model.com_from_sensor_m);
+  const Mat3 q = rs * rs.transpose();  // the force noise's arm, per unit force variance
+  const double tau_var = model.torque_noise_std_Nm * model.torque_noise_std_Nm;
+  const double force_var = model.force_noise_std_N * model.force_noise_std_N;
+  // Per-component noise of one raw sample's residual, the weight the prior is set against.
+  const double white_var = tau_var + force_var * q.trace() / 3.0;
+  const Mat3& bias_cov = model.torque_bias_cov_Nm2;
+  // d = K (sum tau + [sum f]x r), K = C_d (n C_d + sigma^2 I)^-1: 0 without a prior, I / n for a
+  // free bias.
+  const Mat3 k = bias_gain(bias_cov, n, white_var);
+  const Mat3 sf = skew(system.sum_f);
+  const Mat3 b = sf * k;
+  Mat3 m = system.ata + b * sf;
+  m = 0.5 * (m + m.transpose());
+  const Vec3 rhs = system.atb - b * system.sum_tau;
+
+  // Iterative, as above: two excited axes give nearly equal eigenvalues.
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(m);
+  Vec3 lambda;
+  Mat3 u;
+  for (int i = 0; i < 3; ++i) {
+    lambda[i] = std::max(0.0, eig.eigenvalues()[2 - i]);
+    u.col(i) = eig.eigenvectors().col(2 - i);
+  }
+  for (int i = 0; i < 3; ++i) s.singular_values[i] = std::sqrt(lambda[i]);
+  const double eps = 1e-12 * std::max(lambda[0], std::numeric_limits<double>::min());
+  int numerical_rank = 0;
+  while (numerical_rank < 3 && lambda[numerical_rank] > eps) ++numerical_rank;
+
+  // Residual of the joint fit, sum |tau - r x f - d|^2.
+  const auto residual_ss = [&](const Vec3& r) {
+    const Vec3 d = k * (system.sum_tau + sf * r);
+    return std::max(0.0, system.btb - 2.0 * system.atb.dot(r) - 2.0 * system.sum_tau.dot(d) +
+                             r.dot(system.ata * r) - 2.0 * d.dot(sf * r) + n * d.squaredNorm());
+  };
+  const Vec3 r_num = partial_solve(u, lambda, rhs, numerical_rank);
+  const int bias_parameters = k.norm() > 0.0 ? 3 : 0;
+  const int dof =
+      std::max(1, 3 * system.count - numerical_rank - system.extra_parameters - bias_parameters);
+  s.residual_rms_Nm = std::sqrt(residual_ss(r_num) / dof);
+  // Model error widens the noise where the residual (filtered samples) is larger than expected.
+  const double expected_var = model.expected_residual_var_Nm2;
+  const double widen = expected_var > 0.0
+                           ? std::max(1.0, s.residual_rms_Nm * s.residual_rms_Nm / expected_var)
+                           : 1.0;
+  s.noise_std_Nm = std::sqrt(widen * white_var);
+
+  // r_hat = M^-1 sum_k G_k tau_k, G_k = [f_k]x - B: its covariance is
+  // M^-1 (sum G_k N_k G_k^T + (sum G_k) C_d (sum G_k)^T) M^-1.
+  const Mat3 sum_ggt = system.ata - sf * b.transpose() - b * sf.transpose() + n * b * b.transpose();
+  Mat3 force_part;
+  if (system.force_bias_removed) {
+    // The bias removal takes the force noise's mean out: only its change about the mean acts.
+    const Mat3 centred = system.sum_ff - system.sum_f * system.sum_f.transpose() / n;
+    force_part = skew_sandwich(centred, q);
+  } else {
+    force_part = skew_sandwich(system.sum_ff, q) - sf * q * b.transpose() - b * q * sf.transpose() +
+                 n * b * q * b.transpose();
+  }
+  const Mat3 noise = widen * (tau_var * sum_ggt + force_var * force_part);
+  const Mat3 sum_g = sf - n * b;
+  const Mat3 bias = sum_g * bias_cov * sum_g.transpose();
+  const auto covariance = [&](int rank) {
+    Mat3 p = Mat3::Zero();
+    for (int i = 0; i < rank; ++i) p += u.col(i) * u.col(i).transpose() / lambda[i];
+    return Mat3(p * (noise + bias) * p);
+  };
+  const int rank =
+      keep_observable(covariance(numerical_rank), numerical_rank, max_std_m, u, lambda);
+  s.rank = rank;
+  s.r_m = partial_solve(u, lambda, rhs, rank);
+  s.covariance_m2 = covariance(rank);
   s.condition_number = numerical_rank == 3 ? s.singular_values[0] / s.singular_values[2]
                                            : std::numeric_limits<double>::infinity();
   if (rank < 3) s.unobservable_direction = u.col(2);

@@ -292,10 +292,11 @@ double WrenchAwareController::tare_mean_var(double white_std) const {
 }
 
 // The mass error rescales r: r_hat = r m / m_hat (the window's forces are m_hat s), so it adds
-// (std_m / m_hat)^2 r r^T.
+// (std_m / m_hat)^2 r r^T; the joint fit has it in its bias prior.
 Mat3 WrenchAwareController::com_covariance() const {
   Mat3 c = com_.covariance_m2;
-  if (params_.com.uncertainty == ComUncertainty::kCalibrated && mass_.mass_kg > 0.0) {
+  if (params_.com.uncertainty == ComUncertainty::kCalibrated && !joint_torque_bias() &&
+      mass_.mass_kg > 0.0) {
     const double k = mass_std_kg_ / mass_.mass_kg;
     c += k * k * com_.r_m * com_.r_m.transpose();
   }
@@ -304,11 +305,20 @@ Mat3 WrenchAwareController::com_covariance() const {
 
 void WrenchAwareController::lock_com() {
   const ComParams& cp = params_.com;
-  com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift), com_noise_model(),
-                   cp.max_std_m);
+  // Twice: the mass error's torque in the bias prior is the estimate's own.
+  com_ = solve_window();
+  if (joint_torque_bias()) com_ = solve_window();
   com_locked_ = true;
+  if (params_.mass.motion_refine) {
+    const WindowMass wm = window_mass();
+    mass_.mass_kg = wm.mass_kg;
+    mass_std_kg_ = wm.std_kg;
+  }
   if (excited_creep_check()) slip_.lock_reference(com_.r_m, conditioner_.last().lever_base);
-  if (cp.remove_force_drift) remove_force_bias(com_accumulator_.force_bias());
+  if (cp.remove_force_drift) {
+    remove_force_bias(params_.mass.motion_refine ? com_accumulator_.force_bias(mass_.mass_kg)
+                                                 : com_accumulator_.force_bias());
+  }
   const bool horizontal_blind =
       com_.rank <= 1 ||
       (com_.rank == 2 && com_.unobservable_direction.head<2>().norm() > kHorizontalUnobservable);
@@ -427,7 +437,8 @@ void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const V
   const double open = ramp + cp.delay_s;
   if (segment_.time_s >= open && cw.f_base.norm() >= cp.min_force_N) {
     if (com_window_start_s_ < 0.0) com_window_start_s_ = time_s_;
-    com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base, force_residual);
+    com_accumulator_.add(cw.f_base, cw.tau_tcp_base, cw.lever_base, force_residual,
+                         cw.specific_force_base);
     if (excited_creep_check()) slip_.add_lock_sample(slip_sample(cw, force_residual, dt));
     Vec3 f = cw.f_base;
     Vec3 tau = cw.tau_tcp_base;
@@ -438,8 +449,7 @@ void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const V
       com_filtered_primed_ = true;
     }
     com_filtered_ += (dt / (cp.filter_time_constant_s + dt)) * (com_sample_ - com_filtered_);
-    com_ = solve_com(com_accumulator_.normal_equations(cp.remove_force_drift), com_noise_model(),
-                     cp.max_std_m);
+    com_ = solve_window();
   }
   if (segment_.time_s >= open + cp.window_s) {
     lock_com();

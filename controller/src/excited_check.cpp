@@ -61,7 +61,13 @@ Vec3 WrenchAwareController::excitation_velocity() const {
   const double taper = std::sin(kPi * t / window_s);
   const Vec3 d = normal_part(cp.excitation_direction_base, up_unit());
   if (!(d.norm() > 0.0)) return Vec3::Zero();
-  return (cp.excitation_accel_m_per_s2 / w) * std::sin(w * t) * taper * taper * d.normalized();
+  const double amplitude = cp.excitation_accel_m_per_s2 / w;
+  if (cp.excitation_pattern == ExcitationPattern::kLine)
+    return amplitude * std::sin(w * t) * taper * taper * d.normalized();
+  // And a quarter period later across it: the acceleration turns at constant magnitude a.
+  const Vec3 along = d.normalized();
+  const Vec3 across = up_unit().cross(along);
+  return amplitude * taper * taper * (std::sin(w * t) * along - std::cos(w * t) * across);
 }
 
 }  // namespace wabench::controller

@@ -206,7 +206,7 @@ TEST(ComEstimator, RemovesAConstantForceBiasAndItsLeverTorque) {
     const Vec3 f_meas = f + bias;
     const Vec3 tau_tcp = r.cross(f) - lever.cross(bias);
     const Vec3 s = -f / kMass;  // specific force, as the accelerometer gives it
-    acc.add(f_meas, tau_tcp, lever, f_meas + kMass * s);
+    acc.add(f_meas, tau_tcp, lever, f_meas + kMass * s, s);
   }
   EXPECT_LT((acc.force_bias() - bias).norm(), 1e-12);
   const auto plain = ctl::solve_com(acc.normal_equations(false), 1e-6, 1.0);
@@ -300,4 +300,78 @@ TEST(ComEstimator, AnUnobservableAxisReportsNoStd) {
   EXPECT_GT(std_m.x(), 1e-5);
   EXPECT_LT(std_m.x(), 1e-3);
   EXPECT_GT(std_m.y(), 1e-5);
+}
+
+namespace {
+
+// One CoM window under a horizontal excitation of amplitude a at w (circle: both axes, a quarter
+// period apart; else x only), tapered in and out: the payload force -m s plus a constant force
+// bias, the torque about the TCP r x f_true + d + the bias's lever torque, with white noise.
+struct ExcitedWindow {
+  double mass_kg = 1.0;
+  double mass_hat_kg = 1.0;  // the mass the force residual is formed with
+  Vec3 r{-0.085, 0.0, -0.002};
+  Vec3 torque_bias{0.0, 0.0, 0.0};
+  Vec3 force_bias{0.3, -0.2, 0.4};
+  Vec3 lever{0.0, 0.0, -0.2};
+  bool circle = true;
+  double accel = 3.0;
+  double freq_Hz = 4.0;
+  double window_s = 1.5;
+  double torque_noise = 0.0;
+  double force_noise = 0.0;
+};
+
+ctl::ComAccumulator excite(const ExcitedWindow& w, std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  ctl::ComAccumulator acc;
+  const double dt = 0.002;
+  const double om = 2.0 * M_PI * w.freq_Hz;
+  for (double t = dt; t < w.window_s; t += dt) {
+    const double taper = std::pow(std::sin(M_PI * t / w.window_s), 2);
+    const Vec3 s(w.accel * taper * std::cos(om * t),
+                 w.circle ? w.accel * taper * std::sin(om * t) : 0.0, 9.81);
+    const Vec3 f_true = -w.mass_kg * s;
+    const Vec3 f = f_true + w.force_bias + w.force_noise * Vec3(n(rng), n(rng), n(rng));
+    // Measured about the sensor and moved to the TCP with the measured force.
+    const Vec3 tau_sensor = (w.r + w.lever).cross(f_true) + w.torque_bias +
+                            w.torque_noise * Vec3(n(rng), n(rng), n(rng));
+    const Vec3 tau_tcp = tau_sensor - w.lever.cross(f);
+    acc.add(f, tau_tcp, w.lever, f + w.mass_hat_kg * s, s);
+  }
+  return acc;
+}
+
+ctl::ComBiasModel bias_model(const ExcitedWindow& w, double bias_std_Nm, double mass_std_kg,
+                             const ctl::ComAccumulator& acc) {
+  ctl::ComBiasModel m;
+  const Vec3 t = w.r.cross(acc.mean_specific_force());
+  m.torque_bias_cov_Nm2 = bias_std_Nm * bias_std_Nm * Eigen::Matrix3d::Identity() +
+                          mass_std_kg * mass_std_kg * t * t.transpose();
+  m.torque_noise_std_Nm = std::max(w.torque_noise, 1e-6);
+  m.force_noise_std_N = w.force_noise;
+  m.com_from_sensor_m = w.r + w.lever;
+  return m;
+}
+
+}  // namespace
+
+// Two excited axes measure r from the force's changes: neither a torque bias nor a mass error
+// (the window's mean force scaled) reaches it, where the plain fit takes both whole.
+TEST(ComJointBias, TwoExcitedAxesMeasureTheOffsetFreeOfTorqueBiasAndMassError) {
+  std::mt19937_64 rng(3);
+  ExcitedWindow w;
+  w.torque_bias = Vec3(0.01, -0.02, 0.005);  // 1-2 mm at 1 kg in the plain fit
+  w.mass_hat_kg = 1.02;                      // 2 %: 1.7 mm of r_x in the plain fit
+  const ctl::ComAccumulator acc = excite(w, rng);
+  const ctl::ComNormalEquations system =
+      acc.normal_equations_without(acc.force_bias(w.mass_hat_kg));
+  const auto plain = ctl::solve_com(system, 1e-6, 1.0);
+  EXPECT_GT((plain.r_m - w.r).head<2>().norm(), 1e-3);
+  // A prior far wider than the bias: the changes decide.
+  const auto joint = ctl::solve_com_with_torque_bias(system, bias_model(w, 1.0, 1.0, acc), 1.0);
+  ASSERT_EQ(joint.rank, 3);
+  EXPECT_NEAR(joint.r_m.x(), w.r.x(), 1e-6);
+  EXPECT_NEAR(joint.r_m.y(), w.r.y(), 1e-6);
+  EXPECT_NEAR(joint.r_m.z(), w.r.z(), 1e-6);
 }

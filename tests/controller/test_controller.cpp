@@ -604,6 +604,45 @@ TEST(ComExcitation, AHorizontalExcitationMakesRzObservable) {
   EXPECT_EQ(with.phases, without.phases);
 }
 
+// A sensor drifting since the tare (0.1 N/s along the sensor's z, 2 mN m/s about x and y): the
+// lift's mass carries the force drift and the plain fit the torque drift and the mass error. The
+// circle excites both horizontal axes; the mass from the window's motion and r with the torque
+// bias estimated take neither.
+TEST(ComExcitation, TheCircleWithTheJointFitTakesNoDriftSinceTheTare) {
+  wabench::harness::RigidPlantParams plant;
+  plant.payload_com_from_tcp_base_m = Vec3(-0.085, 0.0, -0.02);
+  plant.wrench_drift_per_s << 0.0, 0.0, 0.1, 0.002, 0.002, 0.0;
+  ctl::ControllerParams params;
+  params.com.excitation_frequency_Hz = 4.0;
+  // The drift the controller is told of: about what the plant's gives since the tare.
+  params.sensor.force_drift_N_per_sqrt_s = 0.2;
+  params.sensor.torque_drift_Nm_per_sqrt_s = 0.005;
+  const auto plain = run_task(params, plant);
+  ASSERT_EQ(plain.status, ctl::StepStatus::kDone);
+  const Vec3 plain_error = plain.last.diag.com.batch_m - plant.payload_com_from_tcp_base_m;
+
+  params.com.excitation_pattern = ctl::ExcitationPattern::kCircle;
+  params.com.torque_bias = ctl::ComTorqueBias::kEstimated;
+  params.mass.motion_refine = true;
+  double peak_across = 0.0;
+  const auto joint = run_task(params, plant, 200.0, [&](const ctl::ControllerOutput& out) {
+    if (out.diag.phase == Phase::kComWindow)
+      peak_across = std::max(peak_across, std::abs(out.diag.wrench.specific_force_base.y()));
+  });
+  ASSERT_EQ(joint.status, ctl::StepStatus::kDone);
+  EXPECT_GT(peak_across, 2.0);  // the circle's second axis reached the tool
+  EXPECT_EQ(joint.last.diag.com.rank, 3);
+  const Vec3 joint_error = joint.last.diag.com.batch_m - plant.payload_com_from_tcp_base_m;
+  // Measured: mass error 25.9 g plain, 0.43 g joint; horizontal r error 1.61 mm plain, 0.59 mm
+  // joint (the drift's trend within the window is what is left).
+  EXPECT_GT(std::abs(plain.last.diag.mass.mass_kg - plant.payload_mass_kg), 0.02);
+  EXPECT_GT(plain_error.head<2>().norm(), 1.5e-3);
+  EXPECT_LT(std::abs(joint.last.diag.mass.mass_kg - plant.payload_mass_kg), 1e-3);
+  EXPECT_LT(joint_error.head<2>().norm(), 0.75e-3);
+  EXPECT_LT(std::abs(joint_error.z()), 0.1e-3);
+  EXPECT_EQ(joint.phases, plain.phases);
+}
+
 // ---- creep seen without a prior (controller.slip.creep_check excited) -----------------------
 
 namespace {

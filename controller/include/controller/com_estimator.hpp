@@ -12,8 +12,11 @@ struct ComNormalEquations {
   Vec3 atb = Vec3::Zero();
   double btb = 0.0;
   int count = 0;
-  int extra_parameters = 0;   ///< parameters estimated besides r (3 with the force bias)
-  Vec3 sum_f = Vec3::Zero();  ///< sum of the forces [N], for the effect of a torque bias
+  int extra_parameters = 0;         ///< parameters estimated besides r (3 with the force bias)
+  Vec3 sum_f = Vec3::Zero();        ///< sum of the forces [N], for the effect of a torque bias
+  Vec3 sum_tau = Vec3::Zero();      ///< sum of the torques [N m], for a torque bias estimated
+  Mat3 sum_ff = Mat3::Zero();       ///< sum of f f^T [N^2]
+  bool force_bias_removed = false;  ///< f is f - b, b the window's mean force residual
 };
 
 /// The noise the CoM window's torques carry, for the covariance and the rank decision.
@@ -47,22 +50,43 @@ class ComAccumulator {
   void reset();
   /// Adds one sample: force f [N] and torque about the TCP tau [N m], base axes.
   void add(const Vec3& f_base, const Vec3& tau_tcp_base) {
-    add(f_base, tau_tcp_base, Vec3::Zero(), Vec3::Zero());
+    add(f_base, tau_tcp_base, Vec3::Zero(), Vec3::Zero(), Vec3::Zero());
   }
-  /// The same with the lever p_tcp - p_sensor [m] the torque was moved by and the force
-  /// residual f + m_hat s [N], for normal_equations(true).
+  /// The same with the lever p_tcp - p_sensor [m] the torque was moved by, the force residual
+  /// f + m_hat s [N] (for normal_equations(true)) and the specific force s = a - g [m/s^2] (for
+  /// force_bias(m) and motion_mass()).
   void add(const Vec3& f_base, const Vec3& tau_tcp_base, const Vec3& lever_base,
-           const Vec3& force_residual_base);
+           const Vec3& force_residual_base, const Vec3& specific_force_base);
 
   int count() const { return count_; }
   /// Mean lever p_tcp - p_sensor of the samples [m] (the force noise's arm in the torque).
   Vec3 mean_lever() const;
   /// Mean force residual: the force bias normal_equations(true) removes [N].
   Vec3 force_bias() const;
+  /// The force bias mean(f + m s) for the mass m instead of the samples' m_hat [N].
+  Vec3 force_bias(double mass_kg) const;
+  /// Mean specific force of the samples [m/s^2].
+  Vec3 mean_specific_force() const;
   /// The system over the samples as given, or with force_bias() removed from each.
   ComNormalEquations normal_equations(bool remove_force_bias) const;
+  /// The system with the force bias b removed from each sample (f' = f - b, tau' = tau + lever x
+  /// b).
+  ComNormalEquations normal_equations_without(const Vec3& bias_base) const;
   /// Sample (f', tau') with force_bias() so far removed, for per-sample estimates.
   void unbias(Vec3& f_base, Vec3& tau_tcp_base, const Vec3& lever_base) const;
+
+  /// Eq. 8 from the window's motion alone: m = -sum(df . ds) / sum(|ds|^2) over the parts of the
+  /// force's and the specific force's changes about their means normal to `up`. A constant force
+  /// bias (drift since the tare) drops out with the means, so under a horizontal excitation this
+  /// mass carries no tare drift. information_m2_per_s4 is sum(|ds|^2); noise_std_N the per-sample
+  /// rms of df + m ds per horizontal axis (filtered samples).
+  struct MotionMass {
+    double mass_kg = 0.0;
+    double information_m2_per_s4 = 0.0;
+    double noise_std_N = 0.0;
+    bool valid = false;
+  };
+  MotionMass motion_mass(const Vec3& up) const;
 
  private:
   int count_ = 0;
@@ -76,6 +100,9 @@ class ComAccumulator {
   Vec3 sum_tau_cross_lever_ = Vec3::Zero();
   Mat3 sum_lever_lever_ = Mat3::Zero();
   Vec3 sum_residual_ = Vec3::Zero();
+  Vec3 sum_s_ = Vec3::Zero();
+  Mat3 sum_fs_ = Mat3::Zero();  // f s^T
+  Mat3 sum_ss_ = Mat3::Zero();  // s s^T
 };
 
 /// Solution of the CoM system with its quality.
@@ -115,6 +142,34 @@ inline ComSolution solve_com(const ComAccumulator& acc, double torque_noise_std_
                              double max_std_m) {
   return solve_com(acc.normal_equations(false), torque_noise_std_Nm, max_std_m);
 }
+
+/// What the joint estimate of r and a constant torque bias d needs besides the sums.
+struct ComBiasModel {
+  /// Prior covariance of d: the torque drift since the tare, the tare's own error and the
+  /// mass error's torque (m_hat - m) r x mean(s) [N^2 m^2].
+  Mat3 torque_bias_cov_Nm2 = Mat3::Zero();
+  /// Torque and force noise per raw sample [N m, N], white or its equivalent: a drift of rate q
+  /// within the window acts on a regressor of angular frequency w as white noise of variance
+  /// q^2 / (w^2 dt).
+  double torque_noise_std_Nm = 0.0;
+  double force_noise_std_N = 0.0;
+  /// The residual's variance per component the noise should leave on the (filtered) samples;
+  /// a larger one widens the covariance (model error) [N^2 m^2]. 0: never widened.
+  double expected_residual_var_Nm2 = 0.0;
+  /// The CoM seen from the sensor, r + lever [m]: the force noise's arm in the torque residual
+  /// (tau - r x f carries -(r + lever) x n_f).
+  Vec3 com_from_sensor_m = Vec3::Zero();
+};
+
+/// r and a constant torque bias d together: tau_k = r x f_k + d + noise, d with the prior
+/// covariance of `model` (the maximum a posteriori estimate). Gravity alone leaves d and r's
+/// part normal to the mean force confounded (the prior then decides, as the calibrated model's
+/// covariance does); the window's changes of f (a horizontal excitation in two directions)
+/// measure r free of d. The covariance is the estimator's own: white torque noise, the force
+/// noise through r + lever (only its change over the window when the force bias is removed),
+/// and the prior's bias, widened by the residual where it is larger. Real-time safe.
+ComSolution solve_com_with_torque_bias(const ComNormalEquations& system, const ComBiasModel& model,
+                                       double max_std_m);
 
 /// Standard deviation per base axis from a covariance of r; NaN (no std) on an axis the
 /// unobservable directions reach (their share of the axis above 0.1), never a tiny one.

@@ -226,6 +226,18 @@ class WrenchAwareController {
   /// Variance of the last tare's mean from white noise of this std per sample.
   double tare_mean_var(double white_std) const;
   Mat3 com_covariance() const;
+  /// com.torque_bias estimated (with the calibrated uncertainty).
+  bool joint_torque_bias() const;
+  struct WindowMass {
+    double mass_kg;
+    double std_kg;
+  };
+  /// The mass the CoM window's force bias is formed with (mass.motion_refine).
+  WindowMass window_mass() const;
+  /// Eqs. 14-16 over the CoM window's samples so far.
+  ComSolution solve_window() const;
+  double com_window_length_s() const;  // since the first CoM sample [s]
+  double drift_white_equivalent_s() const;
 
   double filter_correlation_ = 1.0;  // filtered samples per independent one
   double tare_end_s_ = 0.0;          // when the last tare's window ended

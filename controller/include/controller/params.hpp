@@ -83,6 +83,10 @@ struct MassParams {
   double min_specific_force_m_per_s2 = 2.0;  ///< samples with smaller |a - g| (or |s_z|) skipped
   bool compensation = true;                  ///< feed F_exc = m_hat (a - g) into the admittance
   double compensation_ramp_s = 0.2;          ///< F_exc ramps in over this time after the lock [s]
+  /// At the CoM lock, the mass measured again from the CoM window's horizontal excitation (the
+  /// force's response to the specific force's changes, which no constant drift since the tare
+  /// reaches) and combined with the lift's by their variances; false: the lift's mass only.
+  bool motion_refine = false;
 };
 
 /// What the controller assumes of its force/torque sensor, for the uncertainty it reports: take
@@ -100,6 +104,21 @@ struct SensorNoiseParams {
 };
 
 enum class ComEstimateSource { kBatch, kFiltered };
+
+/// What the CoM fit does with a torque bias constant over its window.
+enum class ComTorqueBias {
+  /// Left in the fit; its prior std widens the covariance (the calibrated model's term).
+  kCovariance,
+  /// Estimated with r under its prior (drift since the tare, tare error, the mass error's
+  /// torque): an excitation in two horizontal directions then measures r free of it.
+  kEstimated,
+};
+
+/// The shape of the CoM window's horizontal excitation.
+enum class ExcitationPattern {
+  kLine,    ///< along excitation_direction_base
+  kCircle,  ///< along it and, a quarter period later, across it: both horizontal axes excited
+};
 
 /// How the CoM estimate's uncertainty (and so its rank decision) is computed.
 enum class ComUncertainty {
@@ -134,6 +153,9 @@ struct ComParams {
   double excitation_accel_m_per_s2 = 3.0;
   double excitation_frequency_Hz = 2.0;           ///< [Hz]
   Vec3 excitation_direction_base{1.0, 0.0, 0.0};  ///< normalized where used
+  ExcitationPattern excitation_pattern = ExcitationPattern::kLine;
+  /// com.uncertainty calibrated only (white_noise keeps the paper's plain fit).
+  ComTorqueBias torque_bias = ComTorqueBias::kCovariance;
 };
 
 /// What the controller does once it sees the payload turning in the grasp.
@@ -352,6 +374,7 @@ void visit(V& v, MassParams& p) {
   v("min_specific_force_m_per_s2", p.min_specific_force_m_per_s2, fields::kPositive);
   v("compensation", p.compensation);
   v("compensation_ramp_s", p.compensation_ramp_s, fields::kNonNegative);
+  v("motion_refine", p.motion_refine);
 }
 template <typename V>
 void visit(V& v, ComParams& p) {
@@ -367,6 +390,8 @@ void visit(V& v, ComParams& p) {
   v("excitation_accel_m_per_s2", p.excitation_accel_m_per_s2, fields::kNonNegative);
   v("excitation_frequency_Hz", p.excitation_frequency_Hz, fields::kPositive);
   v("excitation_direction_base", p.excitation_direction_base);
+  v("excitation_pattern", p.excitation_pattern);
+  v("torque_bias", p.torque_bias);
 }
 template <typename V>
 void visit(V& v, SlipParams& p) {
@@ -481,6 +506,16 @@ inline const std::array<fields::EnumName<MassMethod>, 2>& enum_table(MassMethod)
 inline const std::array<fields::EnumName<ComUncertainty>, 2>& enum_table(ComUncertainty) {
   static const std::array<fields::EnumName<ComUncertainty>, 2> t{
       {{ComUncertainty::kCalibrated, "calibrated"}, {ComUncertainty::kWhiteNoise, "white_noise"}}};
+  return t;
+}
+inline const std::array<fields::EnumName<ComTorqueBias>, 2>& enum_table(ComTorqueBias) {
+  static const std::array<fields::EnumName<ComTorqueBias>, 2> t{
+      {{ComTorqueBias::kCovariance, "covariance"}, {ComTorqueBias::kEstimated, "estimated"}}};
+  return t;
+}
+inline const std::array<fields::EnumName<ExcitationPattern>, 2>& enum_table(ExcitationPattern) {
+  static const std::array<fields::EnumName<ExcitationPattern>, 2> t{
+      {{ExcitationPattern::kLine, "line"}, {ExcitationPattern::kCircle, "circle"}}};
   return t;
 }
 inline const std::array<fields::EnumName<CreepCheck>, 2>& enum_table(CreepCheck) {
