@@ -309,12 +309,16 @@ void WrenchAwareController::lock_com() {
   com_ = solve_window();
   if (joint_torque_bias()) com_ = solve_window();
   com_locked_ = true;
+  const double window_mass_kg = mass_.mass_kg;
   if (params_.mass.motion_refine) {
     const WindowMass wm = window_mass();
     mass_.mass_kg = wm.mass_kg;
     mass_std_kg_ = wm.std_kg;
   }
-  if (excited_creep_check()) slip_.lock_reference(com_.r_m, conditioner_.last().lever_base);
+  if (excited_creep_check()) {
+    slip_.lock_reference(com_.r_m, conditioner_.last().lever_base,
+                         params_.mass.motion_refine ? window_mass_kg / mass_.mass_kg : 1.0);
+  }
   if (cp.remove_force_drift) {
     remove_force_bias(params_.mass.motion_refine ? com_accumulator_.force_bias(mass_.mass_kg)
                                                  : com_accumulator_.force_bias());

@@ -324,10 +324,16 @@ void SlipMonitor::add_lock_sample(const Sample& s) {
   add_sensor_sample(lock_fit_, s);
 }
 
-void SlipMonitor::lock_reference(const Vec3& r_lock_m, const Vec3& lever_base) {
+void SlipMonitor::lock_reference(const Vec3& r_lock_m, const Vec3& lever_base, double mass_ratio) {
   lock_com_m_ = r_lock_m;
   lock_lever_base_ = lever_base;
   reference_ = solve_about_tcp(lock_fit_);
+  if (mass_ratio != 1.0 && reference_.valid) {
+    // r_z about the sensor scales with 1 / m_hat: as the check's mass would have given it.
+    const double z_sensor = (reference_.r_z_m + lever_base.z()) * mass_ratio;
+    reference_.r_z_m = z_sensor - lever_base.z();
+    reference_.white_std_m *= mass_ratio;
+  }
 }
 
 // r about the sensor is r + lever (r_x, r_y as locked); the fit's r_z about the TCP is its z

@@ -640,6 +640,10 @@ TEST(ComExcitation, TheCircleWithTheJointFitTakesNoDriftSinceTheTare) {
   EXPECT_LT(std::abs(joint.last.diag.mass.mass_kg - plant.payload_mass_kg), 1e-3);
   EXPECT_LT(joint_error.head<2>().norm(), 0.75e-3);
   EXPECT_LT(std::abs(joint_error.z()), 0.1e-3);
+  // The creep check's reference is rescaled to the refined mass: its fit's r scales with
+  // 1 / m_hat (2.6 % of the 0.2 m lever here would read as a 5 mm sink).
+  EXPECT_EQ(joint.last.diag.warnings & ctl::warning::kPayloadSlipping, 0u)
+      << ctl::describe_warnings(joint.last.diag.warnings);
   EXPECT_EQ(joint.phases, plain.phases);
 }
 

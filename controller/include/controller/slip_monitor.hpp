@@ -197,8 +197,9 @@ class SlipMonitor {
   /// slip.creep_check excited: one sample of the CoM window (its excitation) ...
   void add_lock_sample(const Sample& s);
   /// ... and the lock, with the CoM offset r_lock [m] the window gave: r_z there is creep's
-  /// reference.
-  void lock_reference(const Vec3& r_lock_m, const Vec3& lever_base);
+  /// reference. The fit's force is -m_hat s: mass_ratio is the window's m_hat over the one the
+  /// check will use (mass.motion_refine changes it at the lock), which scales the fit's r.
+  void lock_reference(const Vec3& r_lock_m, const Vec3& lever_base, double mass_ratio = 1.0);
   /// One sample of the check window above the pre-place point ...
   void add_check_sample(const Sample& s);
   /// ... and its end: r_z's change since the lock judged.
