@@ -28,6 +28,10 @@ void ComAccumulator::add(const Vec3& f, const Vec3& tau, const Vec3& lever,
   sum_s_ += s;
   sum_fs_ += f * s.transpose();
   sum_ss_ += s * s.transpose();
+  sum_prefix_ += prefix_s_;
+  sum_j_prefix_ += static_cast<double>(count_) * prefix_s_;
+  sum_prefix_prefix_ += prefix_s_ * prefix_s_.transpose();
+  prefix_s_ += s;
 }
 
 Vec3 ComAccumulator::mean_lever() const {
@@ -64,6 +68,17 @@ ComAccumulator::MotionMass ComAccumulator::motion_mass(const Vec3& up) const {
   const double rss =
       std::max(0.0, c_ff.trace() + 2.0 * m.mass_kg * c_fs.trace() + m.mass_kg * m.mass_kg * den);
   m.noise_std_N = std::sqrt(rss / std::max(1.0, 2.0 * n - 2.0));
+  // X_j = (P_n - P_(j-1)) - (n - j + 1) mean(s), horizontal: sum |X_j|^2 from the prefix sums.
+  const Vec3 total = h * prefix_s_;
+  const Vec3 mean = h * sum_s_ / n;
+  const Vec3 sp = h * sum_prefix_;
+  const double tails2 = n * total.squaredNorm() - 2.0 * total.dot(sp) +
+                        (h * sum_prefix_prefix_ * h).trace();
+  // sum (n - j + 1) (P_n - P_(j-1)) = P_n n (n + 1) / 2 - ((n + 1) sum P_(j-1) - sum j P_(j-1)).
+  const Vec3 weighted = total * (n * (n + 1.0) / 2.0) - ((n + 1.0) * sp - h * sum_j_prefix_);
+  const double counts2 = n * (n + 1.0) * (2.0 * n + 1.0) / 6.0;
+  m.walk_m2_per_s4 =
+      std::max(0.0, tails2 - 2.0 * mean.dot(weighted) + mean.squaredNorm() * counts2);
   m.valid = true;
   return m;
 }
@@ -244,12 +259,16 @@ ComSolution solve_com_with_torque_bias(const ComNormalEquations& system, const C
     return s;
   }
   const double n = static_cast<double>(system.count);
+  // The torque residual's covariance per raw sample from force-like noise: the force noise at
+  // r + lever, the inertial noise at its own arm.
   const Mat3 rs = skew(model.com_from_sensor_m);
-  const Mat3 q = rs * rs.transpose();  // the force noise's arm, per unit force variance
+  const Mat3 ra = skew(model.inertial_arm_m);
+  const Mat3 q = model.force_noise_std_N * model.force_noise_std_N * rs * rs.transpose() +
+                 model.inertial_noise_std_N * model.inertial_noise_std_N * ra * ra.transpose();
   const double tau_var = model.torque_noise_std_Nm * model.torque_noise_std_Nm;
-  const double force_var = model.force_noise_std_N * model.force_noise_std_N;
+  const double force_var = 1.0;  // in q
   // Per-component noise of one raw sample's residual, the weight the prior is set against.
-  const double white_var = tau_var + force_var * q.trace() / 3.0;
+  const double white_var = tau_var + q.trace() / 3.0;
   const Mat3& bias_cov = model.torque_bias_cov_Nm2;
   // d = K (sum tau + [sum f]x r), K = C_d (n C_d + sigma^2 I)^-1: 0 without a prior, I / n for a
   // free bias.

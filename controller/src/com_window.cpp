@@ -20,15 +20,21 @@ WrenchAwareController::WindowMass WrenchAwareController::window_mass() const {
   const ComAccumulator::MotionMass mm = com_accumulator_.motion_mass(up_unit());
   if (!mm.valid || !(mass_std_kg_ > 0.0)) return w;
   const SensorNoiseParams& sn = sensor_check_.effective();
-  const double white_var = sn.force_noise_std_N * sn.force_noise_std_N;
+  // White force noise, and the accelerometer's through the inertial force of the tool (its
+  // removal) and of the payload (the regressor): (m_tool + m) n_a.
+  const double inertial_N = (params_.tool.mass_kg + mass_.mass_kg) * sn.accel_noise_std_m_per_s2;
+  const double white_var = sn.force_noise_std_N * sn.force_noise_std_N + inertial_N * inertial_N;
   const double drift_var = sn.force_drift_N_per_sqrt_s * sn.force_drift_N_per_sqrt_s;
   // The residual's variance on the filtered samples the noise explains (a larger one widens).
   const double expected_var =
       white_var / filter_correlation_ + drift_var * com_window_length_s() / 6.0;
   const double widen =
       expected_var > 0.0 ? std::max(1.0, mm.noise_std_N * mm.noise_std_N / expected_var) : 1.0;
+  // The drift within the window, projected on the excitation exactly (MotionMass::walk).
+  const double info = mm.information_m2_per_s4;
   const double motion_var =
-      widen * (white_var + drift_var * drift_white_equivalent_s()) / mm.information_m2_per_s4;
+      widen * white_var / info +
+      drift_var * params_.safety.nominal_period_s * mm.walk_m2_per_s4 / (info * info);
   if (!(motion_var > 0.0)) return w;
   const double lift_var = mass_std_kg_ * mass_std_kg_;
   const double var = 1.0 / (1.0 / lift_var + 1.0 / motion_var);
@@ -60,10 +66,18 @@ ComSolution WrenchAwareController::solve_window() const {
   model.torque_noise_std_Nm = std::sqrt(tau_white + tau_drift * equivalent_s);
   model.force_noise_std_N = std::sqrt(f_white + f_drift * equivalent_s);
   model.com_from_sensor_m = com_.r_m + com_accumulator_.mean_lever();
-  // Per component, the force noise acts through r + lever: |r + lever|^2 2/3 on average.
+  // The tool's CoM from the sensor, base axes.
+  const Vec6 pose = (Vec6() << p_tcp_, rotvec_from_rotation(R_actual_)).finished();
+  const Vec3 tool_com = tool_frames(pose, params_.tool).R_base_sensor * params_.tool.com_sensor_m;
+  model.inertial_noise_std_N = params_.tool.mass_kg * sn.accel_noise_std_m_per_s2;
+  model.inertial_arm_m = model.com_from_sensor_m - tool_com;
+  // Per component, a force noise acts through its arm a: |a|^2 2/3 on average.
   const double arm2 = 2.0 * model.com_from_sensor_m.squaredNorm() / 3.0;
-  model.expected_residual_var_Nm2 = (tau_white + f_white * arm2) / filter_correlation_ +
-                                    (tau_drift + f_drift * arm2) * com_window_length_s() / 6.0;
+  const double inertial_var = model.inertial_noise_std_N * model.inertial_noise_std_N * 2.0 *
+                              model.inertial_arm_m.squaredNorm() / 3.0;
+  model.expected_residual_var_Nm2 =
+      (tau_white + f_white * arm2 + inertial_var) / filter_correlation_ +
+      (tau_drift + f_drift * arm2) * com_window_length_s() / 6.0;
   return solve_com_with_torque_bias(system, model, cp.max_std_m);
 }
 

@@ -84,6 +84,9 @@ class ComAccumulator {
     double mass_kg = 0.0;
     double information_m2_per_s4 = 0.0;
     double noise_std_N = 0.0;
+    /// sum over samples j of |X_j|^2, X_j = sum over k >= j of ds_k (horizontal): a force random
+    /// walk of rate q moves the mass by q^2 dt walk_m2_per_s4 / information^2 in variance.
+    double walk_m2_per_s4 = 0.0;
     bool valid = false;
   };
   MotionMass motion_mass(const Vec3& up) const;
@@ -103,6 +106,12 @@ class ComAccumulator {
   Vec3 sum_s_ = Vec3::Zero();
   Mat3 sum_fs_ = Mat3::Zero();  // f s^T
   Mat3 sum_ss_ = Mat3::Zero();  // s s^T
+  // Prefix sums P_j = s_1 + ... + s_j, for the random walk's share of the motion mass: sums over
+  // j of P_(j-1), j P_(j-1) and P_(j-1) P_(j-1)^T.
+  Vec3 prefix_s_ = Vec3::Zero();
+  Vec3 sum_prefix_ = Vec3::Zero();
+  Vec3 sum_j_prefix_ = Vec3::Zero();
+  Mat3 sum_prefix_prefix_ = Mat3::Zero();
 };
 
 /// Solution of the CoM system with its quality.
@@ -153,6 +162,11 @@ struct ComBiasModel {
   /// q^2 / (w^2 dt).
   double torque_noise_std_Nm = 0.0;
   double force_noise_std_N = 0.0;
+  /// The accelerometer's noise through the tool's inertial force, which its removal puts in the
+  /// force at the tool's CoM [N per sample], and that force's arm in the torque residual, the
+  /// payload's CoM less the tool's, both from the sensor [m].
+  double inertial_noise_std_N = 0.0;
+  Vec3 inertial_arm_m = Vec3::Zero();
   /// The residual's variance per component the noise should leave on the (filtered) samples;
   /// a larger one widens the covariance (model error) [N^2 m^2]. 0: never widened.
   double expected_residual_var_Nm2 = 0.0;

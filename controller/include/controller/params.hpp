@@ -97,6 +97,10 @@ struct SensorNoiseParams {
   double torque_noise_std_Nm = 0.005;         ///< white torque noise per sample and axis [N m]
   double force_drift_N_per_sqrt_s = 0.1;      ///< force bias random walk [N/sqrt(s)]
   double torque_drift_Nm_per_sqrt_s = 0.002;  ///< torque bias random walk [N m/sqrt(s)]
+  /// White noise of the tool accelerometer per sample and axis [m/s^2]: with mass.motion_refine
+  /// it reaches the mass through the tool's and the payload's inertial force. No published UR
+  /// figure: the level of the harness's ur5e preset.
+  double accel_noise_std_m_per_s2 = 0.05;
   /// The tare windows' measurement raises these where the sensor is noisier (controller/
   /// sensor_check.hpp); false: the uncertainty uses the values above only (the warning
   /// sensor_noisier_than_configured is raised either way).
@@ -364,6 +368,7 @@ void visit(V& v, SensorNoiseParams& p) {
   v("torque_noise_std_Nm", p.torque_noise_std_Nm, fields::kNonNegative);
   v("force_drift_N_per_sqrt_s", p.force_drift_N_per_sqrt_s, fields::kNonNegative);
   v("torque_drift_Nm_per_sqrt_s", p.torque_drift_Nm_per_sqrt_s, fields::kNonNegative);
+  v("accel_noise_std_m_per_s2", p.accel_noise_std_m_per_s2, fields::kNonNegative);
   v("use_measured", p.use_measured);
 }
 template <typename V>
