@@ -455,7 +455,8 @@ void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const V
     com_filtered_ += (dt / (cp.filter_time_constant_s + dt)) * (com_sample_ - com_filtered_);
     com_ = solve_window();
   }
-  if (segment_.time_s >= open + cp.window_s) {
+  if (cp.target_std_m > 0.0) check_com_hold(segment_.time_s - open);
+  if (segment_.time_s >= open + com_window_end_s()) {
     lock_com();
     if (phase_ == Phase::kComWindow) enter(Phase::kToMeasurement);
   }

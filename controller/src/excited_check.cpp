@@ -6,6 +6,9 @@
 #include "controller/controller.hpp"
 
 namespace wabench::controller {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
 
 // Held above the pre-place point: check_delay_s to settle, then the CoM window's excitation over
 // check_window_s; r_z's change since the lock judged at its end, then the place once level. A
@@ -46,6 +49,12 @@ Vec3 WrenchAwareController::excitation_velocity() const {
   if (!(cp.excitation_accel_m_per_s2 > 0.0)) return Vec3::Zero();
   double t = 0.0;
   double window_s = 0.0;
+  if (phase_ == Phase::kComWindow && cp.target_std_m > 0.0) {
+    t = segment_.time_s - (params_.mass.compensation_ramp_s + cp.delay_s);
+    const double taper = com_window_taper(t);
+    if (!(taper > 0.0)) return Vec3::Zero();
+    return excitation_wave(t, taper);
+  }
   if (phase_ == Phase::kComWindow) {
     t = segment_.time_s - (params_.mass.compensation_ramp_s + cp.delay_s);
     window_s = cp.window_s;
@@ -56,9 +65,13 @@ Vec3 WrenchAwareController::excitation_velocity() const {
     return Vec3::Zero();
   }
   if (t <= 0.0 || t >= window_s) return Vec3::Zero();
-  constexpr double kPi = 3.14159265358979323846;
+  return excitation_wave(t, std::sin(kPi * t / window_s));
+}
+
+// The wave at t [s] under the taper's square root `taper`.
+Vec3 WrenchAwareController::excitation_wave(double t, double taper) const {
+  const ComParams& cp = params_.com;
   const double w = 2.0 * kPi * cp.excitation_frequency_Hz;
-  const double taper = std::sin(kPi * t / window_s);
   const Vec3 d = normal_part(cp.excitation_direction_base, up_unit());
   if (!(d.norm() > 0.0)) return Vec3::Zero();
   const double amplitude = cp.excitation_accel_m_per_s2 / w;
@@ -68,6 +81,51 @@ Vec3 WrenchAwareController::excitation_velocity() const {
   const Vec3 along = d.normalized();
   const Vec3 across = up_unit().cross(along);
   return amplitude * taper * taper * (std::sin(w * t) * along - std::cos(w * t) * across);
+}
+
+// com.target_std_m: sin(pi t / T) over the first half of T = window_s, 1 over the hold, and the
+// second half after it.
+double WrenchAwareController::com_window_taper(double t) const {
+  const double window_s = params_.com.window_s;
+  const double half = 0.5 * window_s;
+  if (t <= 0.0 || t >= com_window_end_s()) return -1.0;
+  if (t < half) return std::sin(kPi * t / window_s);
+  if (!segment_.com_hold_done || t < half + segment_.com_hold_s) return 1.0;
+  return std::sin(kPi * (t - segment_.com_hold_s) / window_s);
+}
+
+double WrenchAwareController::com_window_end_s() const {
+  const ComParams& cp = params_.com;
+  if (!(cp.target_std_m > 0.0)) return cp.window_s;
+  // Open-ended until the hold is decided.
+  return segment_.com_hold_done ? cp.window_s + segment_.com_hold_s : cp.max_window_s + cp.window_s;
+}
+
+// Once per excitation period from the taper's first half on (every window_s / 2 without an
+// excitation): the hold ends at the target, when the std stopped falling, or before the cap.
+void WrenchAwareController::check_com_hold(double t) {
+  const ComParams& cp = params_.com;
+  const double half = 0.5 * cp.window_s;
+  if (segment_.com_hold_done || t < half) return;
+  const double period =
+      cp.excitation_accel_m_per_s2 > 0.0 ? 1.0 / cp.excitation_frequency_Hz : half;
+  const double hold_s = segment_.com_checks * period;
+  if (t < half + hold_s) return;
+  double std_h = HUGE_VAL;
+  if (com_.samples > 0) {
+    const Vec3 std_m = axis_std(com_covariance(), com_);
+    if (std::isfinite(std_m.x()) && std::isfinite(std_m.y()))
+      std_h = std::max(std_m.x(), std_m.y());
+  }
+  const bool reached = std_h <= cp.target_std_m;
+  const bool stalled = segment_.com_checks > 0 && !(std_h < 0.99 * segment_.com_last_std_m);
+  const bool capped = cp.window_s + hold_s + period > cp.max_window_s;
+  segment_.com_last_std_m = std_h;
+  ++segment_.com_checks;
+  if (reached || stalled || capped) {
+    segment_.com_hold_done = true;
+    segment_.com_hold_s = hold_s;
+  }
 }
 
 }  // namespace wabench::controller

@@ -647,6 +647,53 @@ TEST(ComExcitation, TheCircleWithTheJointFitTakesNoDriftSinceTheTare) {
   EXPECT_EQ(joint.phases, plain.phases);
 }
 
+// com.target_std_m: the window's length at its lock [s] (its samples).
+double locked_window_s(const ctl::ControllerParams& params,
+                       const wabench::harness::RigidPlantParams& plant) {
+  const auto run = run_task(params, plant);
+  EXPECT_EQ(run.status, ctl::StepStatus::kDone);
+  return run.last.diag.com.samples * params.safety.nominal_period_s;
+}
+
+// The window ends at the target, when the std stops falling, or at the cap.
+TEST(ComTargetStd, TheWindowEndsAtTheTargetWhenTheStdStallsOrAtTheCap) {
+  wabench::harness::RigidPlantParams plant;
+  plant.force_noise_std_N = 0.1;
+  plant.torque_noise_std_Nm = 0.005;
+  ctl::ControllerParams params;
+  params.com.excitation_pattern = ctl::ExcitationPattern::kCircle;
+  params.com.torque_bias = ctl::ComTorqueBias::kEstimated;
+  params.com.max_window_s = 3.0;
+  const double fixed_s = locked_window_s(params, plant);
+  EXPECT_NEAR(fixed_s, params.com.window_s, 0.01);
+  // Met at the first check (the taper's first half): the window is window_s.
+  params.com.target_std_m = 0.01;
+  EXPECT_NEAR(locked_window_s(params, plant), params.com.window_s, 0.01);
+  // Never met, still falling: held to the cap (whole excitation periods within it).
+  params.com.target_std_m = 1e-6;
+  const double capped_s = locked_window_s(params, plant);
+  EXPECT_GT(capped_s, params.com.max_window_s - 1.0 / params.com.excitation_frequency_Hz - 0.01);
+  EXPECT_LE(capped_s, params.com.max_window_s + 0.01);
+  // Without an excitation the horizontal std is the torque drift's, which grows with the window:
+  // it stops falling at the second check (one check, window_s / 2, of hold).
+  params.com.excitation_accel_m_per_s2 = 0.0;
+  params.slip.creep_check = ctl::CreepCheck::kTransport;
+  EXPECT_NEAR(locked_window_s(params, plant), 1.5 * params.com.window_s, 0.01);
+}
+
+TEST(ComTargetStd, TheCapMayNotBeShorterThanTheWindow) {
+  ctl::ControllerParams params;
+  params.com.target_std_m = 5e-4;
+  params.com.max_window_s = 1.0;
+  try {
+    ctl::WrenchAwareController c(params);
+    FAIL() << "accepted max_window_s below window_s";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.com.max_window_s"), std::string::npos)
+        << e.what();
+  }
+}
+
 // ---- creep seen without a prior (controller.slip.creep_check excited) -----------------------
 
 namespace {

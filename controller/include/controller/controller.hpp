@@ -171,6 +171,7 @@ class WrenchAwareController {
   void fill_output(ControllerOutput& out) const;
   /// The CoM window's designed excitation velocity now [m/s, base] (com.excitation_*).
   Vec3 excitation_velocity() const;
+  Vec3 excitation_wave(double t, double taper) const;
 
   ControllerParams params_;
   AdmittanceModel admittance_;
@@ -205,6 +206,11 @@ class WrenchAwareController {
     double regrip_s = 0.0;        // since the load was measured (a raised force takes hold)
     double check_start_s = -1.0;  // the creep window's hold point reached (segment time)
     bool creep_judged = false;    // the creep window's verdict taken
+    // com.target_std_m: the CoM window's hold at full excitation, in whole checks.
+    double com_hold_s = 0.0;      // its length (decided once com_hold_done)
+    bool com_hold_done = false;   // the taper's second half has begun
+    int com_checks = 0;           // checks taken
+    double com_last_std_m = 0.0;  // the horizontal std at the last check
   };
   Segment segment_;
   int layer_ = 0;
@@ -237,6 +243,11 @@ class WrenchAwareController {
   /// Eqs. 14-16 over the CoM window's samples so far.
   ComSolution solve_window() const;
   double com_window_length_s() const;  // since the first CoM sample [s]
+  /// com.target_std_m: the hold's check at t [s] into the window (after the taper's first half).
+  void check_com_hold(double t);
+  /// The excitation's taper at t [s] into the CoM window; negative outside it.
+  double com_window_taper(double t) const;
+  double com_window_end_s() const;  // its length: window_s, plus the hold
   double drift_white_equivalent_s() const;
 
   double filter_correlation_ = 1.0;  // filtered samples per independent one

@@ -160,6 +160,13 @@ struct ComParams {
   ExcitationPattern excitation_pattern = ExcitationPattern::kLine;
   /// com.uncertainty calibrated only (white_noise keeps the paper's plain fit).
   ComTorqueBias torque_bias = ComTorqueBias::kCovariance;
+  /// > 0: the window ends when it knows enough. Its first half (window_s / 2, the excitation's
+  /// taper rising) is followed by a hold at full excitation, checked once per excitation period
+  /// (or every window_s / 2 without one): when the reported horizontal std (the larger of x and
+  /// y) is at most target_std_m, stopped falling (above 0.99 of the last check's) or the window
+  /// would pass max_window_s, the taper's second half ends it. 0: the fixed window_s [m].
+  double target_std_m = 0.0;
+  double max_window_s = 4.0;  ///< the cap of a target_std_m window [s]
 };
 
 /// What the controller does once it sees the payload turning in the grasp.
@@ -397,6 +404,8 @@ void visit(V& v, ComParams& p) {
   v("excitation_direction_base", p.excitation_direction_base);
   v("excitation_pattern", p.excitation_pattern);
   v("torque_bias", p.torque_bias);
+  v("target_std_m", p.target_std_m, fields::kNonNegative);
+  v("max_window_s", p.max_window_s, fields::kPositive);
 }
 template <typename V>
 void visit(V& v, SlipParams& p) {
