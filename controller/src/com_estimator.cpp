@@ -72,8 +72,8 @@ ComAccumulator::MotionMass ComAccumulator::motion_mass(const Vec3& up) const {
   const Vec3 total = h * prefix_s_;
   const Vec3 mean = h * sum_s_ / n;
   const Vec3 sp = h * sum_prefix_;
-  const double tails2 = n * total.squaredNorm() - 2.0 * total.dot(sp) +
-                        (h * sum_prefix_prefix_ * h).trace();
+  const double tails2 =
+      n * total.squaredNorm() - 2.0 * total.dot(sp) + (h * sum_prefix_prefix_ * h).trace();
   // sum (n - j + 1) (P_n - P_(j-1)) = P_n n (n + 1) / 2 - ((n + 1) sum P_(j-1) - sum j P_(j-1)).
   const Vec3 weighted = total * (n * (n + 1.0) / 2.0) - ((n + 1.0) * sp - h * sum_j_prefix_);
   const double counts2 = n * (n + 1.0) * (2.0 * n + 1.0) / 6.0;

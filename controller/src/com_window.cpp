@@ -32,9 +32,8 @@ WrenchAwareController::WindowMass WrenchAwareController::window_mass() const {
       expected_var > 0.0 ? std::max(1.0, mm.noise_std_N * mm.noise_std_N / expected_var) : 1.0;
   // The drift within the window, projected on the excitation exactly (MotionMass::walk).
   const double info = mm.information_m2_per_s4;
-  const double motion_var =
-      widen * white_var / info +
-      drift_var * params_.safety.nominal_period_s * mm.walk_m2_per_s4 / (info * info);
+  const double motion_var = widen * white_var / info + drift_var * params_.safety.nominal_period_s *
+                                                           mm.walk_m2_per_s4 / (info * info);
   if (!(motion_var > 0.0)) return w;
   const double lift_var = mass_std_kg_ * mass_std_kg_;
   const double var = 1.0 / (1.0 / lift_var + 1.0 / motion_var);

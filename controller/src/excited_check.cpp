@@ -90,15 +90,16 @@ double WrenchAwareController::com_window_taper(double t) const {
   const double half = 0.5 * window_s;
   if (t <= 0.0 || t >= com_window_end_s()) return -1.0;
   if (t < half) return std::sin(kPi * t / window_s);
-  if (!segment_.com_hold_done || t < half + segment_.com_hold_s) return 1.0;
-  return std::sin(kPi * (t - segment_.com_hold_s) / window_s);
+  if (!segment_.com_hold.done || t < half + segment_.com_hold.length_s) return 1.0;
+  return std::sin(kPi * (t - segment_.com_hold.length_s) / window_s);
 }
 
 double WrenchAwareController::com_window_end_s() const {
   const ComParams& cp = params_.com;
   if (!(cp.target_std_m > 0.0)) return cp.window_s;
   // Open-ended until the hold is decided.
-  return segment_.com_hold_done ? cp.window_s + segment_.com_hold_s : cp.max_window_s + cp.window_s;
+  return segment_.com_hold.done ? cp.window_s + segment_.com_hold.length_s
+                                : cp.max_window_s + cp.window_s;
 }
 
 // Once per excitation period from the taper's first half on (every window_s / 2 without an
@@ -106,10 +107,10 @@ double WrenchAwareController::com_window_end_s() const {
 void WrenchAwareController::check_com_hold(double t) {
   const ComParams& cp = params_.com;
   const double half = 0.5 * cp.window_s;
-  if (segment_.com_hold_done || t < half) return;
+  if (segment_.com_hold.done || t < half) return;
   const double period =
       cp.excitation_accel_m_per_s2 > 0.0 ? 1.0 / cp.excitation_frequency_Hz : half;
-  const double hold_s = segment_.com_checks * period;
+  const double hold_s = segment_.com_hold.checks * period;
   if (t < half + hold_s) return;
   double std_h = HUGE_VAL;
   if (com_.samples > 0) {
@@ -118,13 +119,14 @@ void WrenchAwareController::check_com_hold(double t) {
       std_h = std::max(std_m.x(), std_m.y());
   }
   const bool reached = std_h <= cp.target_std_m;
-  const bool stalled = segment_.com_checks > 0 && !(std_h < 0.99 * segment_.com_last_std_m);
+  const bool stalled =
+      segment_.com_hold.checks > 0 && !(std_h < 0.99 * segment_.com_hold.last_std_m);
   const bool capped = cp.window_s + hold_s + period > cp.max_window_s;
-  segment_.com_last_std_m = std_h;
-  ++segment_.com_checks;
+  segment_.com_hold.last_std_m = std_h;
+  ++segment_.com_hold.checks;
   if (reached || stalled || capped) {
-    segment_.com_hold_done = true;
-    segment_.com_hold_s = hold_s;
+    segment_.com_hold.done = true;
+    segment_.com_hold.length_s = hold_s;
   }
 }
 

@@ -62,6 +62,27 @@ TEST(TrialMetrics, CorrectedPlacementOnARigidPlant) {
   EXPECT_GT(m.duration_s, 10.0);
 }
 
+// Under the CoM window's excitation r_z is observable: its estimate, std and error are reported;
+// without an excitation (rank 2 along gravity) they are empty, not a zero estimate.
+TEST(TrialMetrics, RzIsReportedWhereTheExcitationMakesItObservable) {
+  const ctl::Vec3 r(-0.085, 0.0, -0.02);
+  const auto excited = run(ctl::ControllerParams{}, r);
+  EXPECT_NEAR(excited.com_estimate_z_m, r.z(), 2e-3);
+  EXPECT_NEAR(excited.com_error_z_m, excited.com_estimate_z_m - r.z(), 1e-15);
+  EXPECT_GT(excited.com_std_z_m, 0.0);
+  EXPECT_NEAR(excited.com_z_score_z, excited.com_error_z_m / excited.com_std_z_m, 1e-12);
+  EXPECT_NEAR(excited.com_window_s, ctl::ComParams{}.window_s, 0.01);
+  ctl::ControllerParams plain;
+  plain.com.excitation_accel_m_per_s2 = 0.0;
+  plain.slip.creep_check = ctl::CreepCheck::kTransport;
+  const auto unexcited = run(plain, r);
+  EXPECT_TRUE(std::isnan(unexcited.com_estimate_z_m));
+  EXPECT_TRUE(std::isnan(unexcited.com_std_z_m));
+  EXPECT_TRUE(std::isnan(unexcited.com_error_z_m));
+  EXPECT_TRUE(std::isnan(unexcited.com_z_score_z));
+  EXPECT_TRUE(std::isfinite(unexcited.com_std_x_m));
+}
+
 TEST(TrialMetrics, NominalPlacementMissesByTheOffset) {
   ctl::ControllerParams params;
   params.placement.correction = false;

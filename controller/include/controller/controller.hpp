@@ -207,10 +207,12 @@ class WrenchAwareController {
     double check_start_s = -1.0;  // the creep window's hold point reached (segment time)
     bool creep_judged = false;    // the creep window's verdict taken
     // com.target_std_m: the CoM window's hold at full excitation, in whole checks.
-    double com_hold_s = 0.0;      // its length (decided once com_hold_done)
-    bool com_hold_done = false;   // the taper's second half has begun
-    int com_checks = 0;           // checks taken
-    double com_last_std_m = 0.0;  // the horizontal std at the last check
+    struct ComHold {
+      double length_s = 0.0;    // decided once done
+      bool done = false;        // the taper's second half has begun
+      int checks = 0;           // checks taken
+      double last_std_m = 0.0;  // the horizontal std at the last check
+    } com_hold;
   };
   Segment segment_;
   int layer_ = 0;

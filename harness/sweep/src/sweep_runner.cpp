@@ -393,7 +393,7 @@ nlohmann::json summarize_folder(const std::string& dir) {
     // Calibration of the reported CoM std, over the trials that report one: the share whose
     // error lies within two reported sigma (95 % for a calibrated Gaussian), and the rms error
     // (bias included) over the rms reported std (1 when calibrated).
-    for (const char* axis : {"x", "y"}) {
+    for (const char* axis : {"x", "y", "z"}) {
       const auto z = table.find_column(std::string("com_z_score_") + axis);
       const auto e = table.find_column(std::string("com_error_") + axis + "_m");
       const auto sd = table.find_column(std::string("com_std_") + axis + "_m");

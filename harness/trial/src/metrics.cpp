@@ -136,6 +136,7 @@ void TrialMetrics::add(const controller::ControllerOutput& out, const controller
       condition_ = d.com.condition_number;
       com_std_ = d.com.std_m;
       com_rank_ = d.com.rank;
+      com_samples_ = d.com.samples;
       place_cmd_ = d.placement.place_cmd_base;
       release_tcp_ = p_tcp;
     }
@@ -198,6 +199,8 @@ TrialMetricsRow TrialMetrics::finish() const {
     r.release_error_m = r.execution_error_m = r.release_com_to_line_m = nan;
     r.placed_com_to_line_m = r.com_condition_number = nan;
     r.com_std_x_m = r.com_std_y_m = r.com_rank = r.com_z_score_x = r.com_z_score_y = nan;
+    r.com_estimate_z_m = r.com_std_z_m = r.com_error_z_m = r.com_z_score_z = nan;
+    r.com_window_s = nan;
     return r;
   }
   r.mass_error_kg = mass_hat_kg_ - true_mass_kg_;
@@ -224,6 +227,13 @@ TrialMetricsRow TrialMetrics::finish() const {
   r.com_rank = com_rank_;
   r.com_z_score_x = com_std_.x() > 0.0 ? r.com_error_x_m / com_std_.x() : nan;
   r.com_z_score_y = com_std_.y() > 0.0 ? r.com_error_y_m / com_std_.y() : nan;
+  // r_z where the controller reports a std for it (rank 3 under the excitation).
+  const bool z_observed = std::isfinite(com_std_.z());
+  r.com_estimate_z_m = z_observed ? r_hat_.z() : nan;
+  r.com_std_z_m = z_observed ? com_std_.z() : nan;
+  r.com_error_z_m = z_observed ? r_hat_.z() - true_r_.z() : nan;
+  r.com_z_score_z = z_observed && com_std_.z() > 0.0 ? r.com_error_z_m / com_std_.z() : nan;
+  r.com_window_s = com_samples_ * params_.safety.nominal_period_s;
   return r;
 }
 

@@ -31,6 +31,10 @@
 ///   (layer 0; NaN where it reports none: an unobservable direction reaches the axis).
 /// - com_rank: observable directions of r at the lock (layer 0).
 /// - com_z_score_x, com_z_score_y: com_error / com_std per axis (NaN without a std).
+/// - com_estimate_z_m, com_std_z_m, com_error_z_m, com_z_score_z: r_z as estimated at the lock
+///   (layer 0; placement stays horizontal, eqs. 17-18), its reported std and its error; NaN where
+///   r_z is unobservable (no excitation: rank 2 along gravity).
+/// - com_window_s: the CoM window's samples times the control period (layer 0).
 /// - slip_detected: 1 if the controller saw the payload slip (warning or fault payload_slipping,
 ///   layer 0), from the wrench alone; compare with slip_rotation_deg.
 /// - slip_detected_s: controller time it did (NaN if it did not).
@@ -94,6 +98,11 @@ struct TrialMetricsRow {
   double com_rank = 0.0;
   double com_z_score_x = 0.0;
   double com_z_score_y = 0.0;
+  double com_estimate_z_m = 0.0;
+  double com_std_z_m = 0.0;
+  double com_error_z_m = 0.0;
+  double com_z_score_z = 0.0;
+  double com_window_s = 0.0;
   double slip_detected = 0.0;
   double slip_detected_s = 0.0;
   double slip_tilt_estimate_deg = 0.0;
@@ -134,6 +143,11 @@ void visit(V& v, TrialMetricsRow& r) {
   v("com_rank", r.com_rank);
   v("com_z_score_x", r.com_z_score_x);
   v("com_z_score_y", r.com_z_score_y);
+  v("com_estimate_z_m", r.com_estimate_z_m);
+  v("com_std_z_m", r.com_std_z_m);
+  v("com_error_z_m", r.com_error_z_m);
+  v("com_z_score_z", r.com_z_score_z);
+  v("com_window_s", r.com_window_s);
   v("slip_detected", r.slip_detected);
   v("slip_detected_s", r.slip_detected_s);
   v("slip_tilt_estimate_deg", r.slip_tilt_estimate_deg);
@@ -192,6 +206,7 @@ class TrialMetrics {
   double condition_ = 0.0;
   controller::Vec3 com_std_ = controller::Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   int com_rank_ = 0;
+  int com_samples_ = 0;
   controller::Vec3 place_cmd_ = controller::Vec3::Zero();
   controller::Vec3 release_tcp_ = controller::Vec3::Zero();
   bool released0_ = false;

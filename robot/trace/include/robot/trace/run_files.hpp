@@ -7,7 +7,7 @@
 
 namespace wabench::trace {
 
-inline constexpr int kResultSchemaVersion = 3;
+inline constexpr int kResultSchemaVersion = 4;
 
 /// SHA-256 of data, lower-case hex.
 std::string sha256_hex(const std::string& data);
