@@ -6,7 +6,8 @@
 RUN_DIR holds config.json, trials.csv and trace.csv (`wabench run`) or trace_<index>.csv (a
 sweep's trace_trials; --trace picks one). Writes into DIR (default RUN_DIR/plots/, for a sweep's
 trace RUN_DIR/plots/trial_<index>/):
-  com_estimate.png    CoM estimate x and y from the CoM window to the release (paper Fig. 4 top)
+  com_estimate.png    CoM estimate x, y and z from the CoM window to the release, each with its
+                      reported 2-sigma band, zoomed to the estimate (paper Fig. 4 top)
   tcp_tracking.png    TCP x vs the disturbance-free admittance trajectory (Fig. 4 bottom),
                       and the z deviation (the payload's sag)
   placement.png       x-z side view at the release (Figs. 5 and 7), Table 1's values
@@ -177,28 +178,36 @@ def plot_com(tr, sl, window, release_t, end_label, metrics, title, out_dir):
     t = tr["time_s"][sl]
     estimating = tr["com_samples"][sl] > 0
     in_window = estimating & (t >= window[0]) & (t < window[1])
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6.4), sharex=True)
-    for ax, c in zip(axes, "xy"):
+    # The axis is zoomed to the estimate once it has half the window's samples: the single
+    # sample's spread and the reference before the grasp would flatten it.
+    settled = estimating & (t >= 0.5 * (window[0] + window[1]))
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8.4), sharex=True)
+    for ax, c in zip(axes, "xyz"):
         ax.axvspan(window[0], window[1], color="tab:blue", alpha=0.08, label="CoM window")
-        # The single-sample estimate is shown only while it feeds the window (frozen after).
-        sample = np.where(in_window, tr["com_sample_%s_m" % c][sl], np.nan) * MM
-        ax.plot(t, sample, color="0.6", lw=0.5, alpha=0.6, label="single-sample (f x tau)/|f|^2")
-        ax.plot(t, np.where(estimating, tr["com_batch_%s_m" % c][sl], np.nan) * MM,
-                color="tab:blue", lw=1.6, label="batch estimate (eq. 15)")
-        ax.plot(t, np.where(estimating, tr["com_filtered_%s_m" % c][sl], np.nan) * MM,
-                color="tab:red", lw=1.2, label="filtered estimate")
-        ax.plot(t, tr["true_com_%s_m" % c][sl] * MM, color="tab:green", lw=1.4, ls="--",
-                label="reference (true r)")
-        # Limits from the estimates and the reference: the single-sample spread may exceed them.
-        keys = ["com_batch_%s_m", "com_filtered_%s_m"]
-        vals = np.concatenate([tr[k % c][sl][estimating] for k in keys] +
-                              [tr["true_com_%s_m" % c][sl]]) * MM
+        batch = np.where(estimating, tr["com_batch_%s_m" % c][sl], np.nan) * MM
+        std = np.where(estimating, tr["com_std_%s_m" % c][sl], np.nan) * MM
+        if c != "z":
+            # The single-sample estimate is shown only while it feeds the window (frozen after).
+            sample = np.where(in_window, tr["com_sample_%s_m" % c][sl], np.nan) * MM
+            ax.plot(t, sample, color="0.6", lw=0.5, alpha=0.6,
+                    label="single-sample (f x tau)/|f|^2")
+        ax.fill_between(t, batch - 2.0 * std, batch + 2.0 * std, color="tab:blue", alpha=0.18,
+                        lw=0, label="reported 2 sigma")
+        ax.plot(t, batch, color="tab:blue", lw=1.6, label="batch estimate (eq. 15)")
+        if c != "z":
+            ax.plot(t, np.where(estimating, tr["com_filtered_%s_m" % c][sl], np.nan) * MM,
+                    color="tab:red", lw=1.2, label="filtered estimate")
+        true = tr["true_com_%s_m" % c][sl] * MM
+        ax.plot(t, true, color="tab:green", lw=1.4, ls="--", label="reference (true r)")
+        vals = np.concatenate([batch[settled], (batch + 2.0 * std)[settled],
+                               (batch - 2.0 * std)[settled], true[settled]])
         vals = vals[np.isfinite(vals)]
         if vals.size:
             lo, hi = vals.min(), vals.max()
-            pad = max(2.0, 0.15 * (hi - lo))
+            pad = max(0.5, 0.15 * (hi - lo))
             ax.set_ylim(lo - pad, hi + pad)
-        ax.set_ylabel("CoM offset r_%s (mm)" % c)
+        unobserved = " (unobservable)" if not np.isfinite(std[settled]).any() else ""
+        ax.set_ylabel("CoM offset r_%s (mm)%s" % (c, unobserved))
         ax.grid(alpha=0.3)
         ax.axvline(release_t, color="k", lw=0.8, ls=":")
     mark_phases(axes[0], tr, sl)
@@ -209,7 +218,7 @@ def plot_com(tr, sl, window, release_t, end_label, metrics, title, out_dir):
                  % (fmt_mm(rmse), fmt_mm(metrics["com_x_rmse_m"])),
                  transform=axes[0].transAxes, va="bottom", fontsize=8,
                  bbox=dict(facecolor="white", alpha=0.8, edgecolor="0.7"))
-    axes[1].set_xlabel("controller time (s); shaded: CoM window, dotted: " + end_label)
+    axes[2].set_xlabel("controller time (s); shaded: CoM window, dotted: " + end_label)
     fig.tight_layout()
     save(fig, out_dir, "com_estimate.png")
 
@@ -457,7 +466,8 @@ def plot_stacking(cfg, row, header, title, out_dir, trials_path):
 
 TRACE_COLUMNS = [
     "time_s", "layer", "com_samples",
-    "com_batch_x_m", "com_batch_y_m", "com_filtered_x_m", "com_filtered_y_m",
+    "com_batch_x_m", "com_batch_y_m", "com_batch_z_m", "com_filtered_x_m", "com_filtered_y_m",
+    "com_std_x_m", "com_std_y_m", "com_std_z_m",
     "com_sample_x_m", "com_sample_y_m", "true_com_x_m", "true_com_y_m", "true_com_z_m",
     "tcp_x_m", "tcp_y_m", "tcp_z_m", "p_ideal_x_m", "p_ideal_z_m",
     "payload_com_x_m", "payload_com_y_m", "payload_com_z_m",

@@ -1,6 +1,10 @@
 wabench_add_test(test_trial_metrics test_metrics.cpp)
 target_link_libraries(test_trial_metrics PRIVATE trial_metrics rigid_plant)
 target_compile_definitions(test_trial_metrics PRIVATE WABENCH_RESULTS_DIR="${PROJECT_SOURCE_DIR}/results")
+wabench_add_test(test_grasp_tare test_grasp_tare.cpp LABEL physics)
+target_link_libraries(test_grasp_tare PRIVATE trial trace)
+target_compile_definitions(test_grasp_tare PRIVATE
+                           WABENCH_SWEEPS_DIR="${PROJECT_SOURCE_DIR}/sweeps")
 wabench_add_test(test_trial_config test_trial_config.cpp)
 target_link_libraries(test_trial_config PRIVATE trial config_test_support)
 
