@@ -117,6 +117,21 @@ void ComAccumulator::unbias(Vec3& f, Vec3& tau, const Vec3& lever) const {
 
 namespace {
 
+// The eigen-decomposition in descending order (rounding negatives clamped), the singular values
+// into s, and the numerical rank: the eigenvalues above 1e-12 of the largest.
+int descending(const Eigen::SelfAdjointEigenSolver<Mat3>& eig, Vec3& lambda, Mat3& u,
+               ComSolution& s) {
+  for (int i = 0; i < 3; ++i) {
+    lambda[i] = std::max(0.0, eig.eigenvalues()[2 - i]);
+    u.col(i) = eig.eigenvectors().col(2 - i);
+  }
+  for (int i = 0; i < 3; ++i) s.singular_values[i] = std::sqrt(lambda[i]);
+  const double eps = 1e-12 * std::max(lambda[0], std::numeric_limits<double>::min());
+  int rank = 0;
+  while (rank < 3 && lambda[rank] > eps) ++rank;
+  return rank;
+}
+
 // r = sum over the first n eigen-directions (descending) of u (u . b) / lambda.
 Vec3 partial_solve(const Mat3& u, const Vec3& lambda, const Vec3& atb, int n) {
   Vec3 r = Vec3::Zero();
@@ -138,19 +153,10 @@ ComSolution solve_com(const ComNormalEquations& system, const ComNoiseModel& noi
   }
   Eigen::SelfAdjointEigenSolver<Mat3> eig;
   eig.computeDirect(system.ata);
-  // Descending order; clamp rounding negatives.
   Vec3 lambda;
   Mat3 u;
-  for (int i = 0; i < 3; ++i) {
-    lambda[i] = std::max(0.0, eig.eigenvalues()[2 - i]);
-    u.col(i) = eig.eigenvectors().col(2 - i);
-  }
-  for (int i = 0; i < 3; ++i) s.singular_values[i] = std::sqrt(lambda[i]);
-
   // Numerical rank first (relative to the largest), for the residual.
-  const double eps = 1e-12 * std::max(lambda[0], std::numeric_limits<double>::min());
-  int numerical_rank = 0;
-  while (numerical_rank < 3 && lambda[numerical_rank] > eps) ++numerical_rank;
+  const int numerical_rank = descending(eig, lambda, u, s);
   const Vec3 r_num = partial_solve(u, lambda, system.atb, numerical_rank);
   // |tau - A r|^2 = b'b - 2 r'A'b + r'A'A r
   const double rss =
@@ -283,14 +289,7 @@ ComSolution solve_com_with_torque_bias(const ComNormalEquations& system, const C
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(m);
   Vec3 lambda;
   Mat3 u;
-  for (int i = 0; i < 3; ++i) {
-    lambda[i] = std::max(0.0, eig.eigenvalues()[2 - i]);
-    u.col(i) = eig.eigenvectors().col(2 - i);
-  }
-  for (int i = 0; i < 3; ++i) s.singular_values[i] = std::sqrt(lambda[i]);
-  const double eps = 1e-12 * std::max(lambda[0], std::numeric_limits<double>::min());
-  int numerical_rank = 0;
-  while (numerical_rank < 3 && lambda[numerical_rank] > eps) ++numerical_rank;
+  const int numerical_rank = descending(eig, lambda, u, s);
 
   // Residual of the joint fit, sum |tau - r x f - d|^2.
   const auto residual_ss = [&](const Vec3& r) {
