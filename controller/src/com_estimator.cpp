@@ -132,6 +132,15 @@ int descending(const Eigen::SelfAdjointEigenSolver<Mat3>& eig, Vec3& lambda, Mat
   return rank;
 }
 
+// The condition number (singular to working precision is singular: rounding leaves a tiny last
+// singular value) and the unobservable directions u_rank..u_2 of a solution of rank `rank`.
+void set_observability(const Mat3& u, int numerical_rank, int rank, ComSolution& s) {
+  s.condition_number = numerical_rank == 3 ? s.singular_values[0] / s.singular_values[2]
+                                           : std::numeric_limits<double>::infinity();
+  if (rank < 3) s.unobservable_direction = u.col(2);
+  for (int i = rank; i < 3; ++i) s.unobservable_basis.col(i) = u.col(i);
+}
+
 // r = sum over the first n eigen-directions (descending) of u (u . b) / lambda.
 Vec3 partial_solve(const Mat3& u, const Vec3& lambda, const Vec3& atb, int n) {
   Vec3 r = Vec3::Zero();
@@ -197,11 +206,7 @@ ComSolution solve_com(const ComNormalEquations& system, const ComNoiseModel& noi
   }
   const Mat3 pb = p * bias_map;
   s.covariance_m2 = sigma * sigma * p + lever_var * p_lever + bias_var * pb * pb.transpose();
-  // Singular to working precision is singular: rounding leaves a tiny last singular value.
-  s.condition_number = numerical_rank == 3 ? s.singular_values[0] / s.singular_values[2]
-                                           : std::numeric_limits<double>::infinity();
-  if (rank < 3) s.unobservable_direction = u.col(2);
-  for (int i = rank; i < 3; ++i) s.unobservable_basis.col(i) = u.col(i);
+  set_observability(u, numerical_rank, rank, s);
   return s;
 }
 
@@ -272,7 +277,6 @@ ComSolution solve_com_with_torque_bias(const ComNormalEquations& system, const C
   const Mat3 q = model.force_noise_std_N * model.force_noise_std_N * rs * rs.transpose() +
                  model.inertial_noise_std_N * model.inertial_noise_std_N * ra * ra.transpose();
   const double tau_var = model.torque_noise_std_Nm * model.torque_noise_std_Nm;
-  const double force_var = 1.0;  // in q
   // Per-component noise of one raw sample's residual, the weight the prior is set against.
   const double white_var = tau_var + q.trace() / 3.0;
   const Mat3& bias_cov = model.torque_bias_cov_Nm2;
@@ -321,7 +325,7 @@ ComSolution solve_com_with_torque_bias(const ComNormalEquations& system, const C
     force_part = skew_sandwich(system.sum_ff, q) - sf * q * b.transpose() - b * q * sf.transpose() +
                  n * b * q * b.transpose();
   }
-  const Mat3 noise = widen * (tau_var * sum_ggt + force_var * force_part);
+  const Mat3 noise = widen * (tau_var * sum_ggt + force_part);
   const Mat3 sum_g = sf - n * b;
   const Mat3 bias = sum_g * bias_cov * sum_g.transpose();
   const auto covariance = [&](int rank) {
@@ -334,10 +338,7 @@ ComSolution solve_com_with_torque_bias(const ComNormalEquations& system, const C
   s.rank = rank;
   s.r_m = partial_solve(u, lambda, rhs, rank);
   s.covariance_m2 = covariance(rank);
-  s.condition_number = numerical_rank == 3 ? s.singular_values[0] / s.singular_values[2]
-                                           : std::numeric_limits<double>::infinity();
-  if (rank < 3) s.unobservable_direction = u.col(2);
-  for (int i = rank; i < 3; ++i) s.unobservable_basis.col(i) = u.col(i);
+  set_observability(u, numerical_rank, rank, s);
   return s;
 }
 
