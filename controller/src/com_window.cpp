@@ -46,9 +46,10 @@ WrenchAwareController::WindowMass WrenchAwareController::window_mass() const {
 ComSolution WrenchAwareController::solve_window() const {
   const ComParams& cp = params_.com;
   const WindowMass wm = window_mass();
-  ComNormalEquations system = com_accumulator_.normal_equations(cp.remove_force_drift);
-  if (cp.remove_force_drift && params_.mass.motion_refine)
-    system = com_accumulator_.normal_equations_without(com_accumulator_.force_bias(wm.mass_kg));
+  const ComNormalEquations system =
+      cp.remove_force_drift
+          ? com_accumulator_.normal_equations_without(window_force_bias(wm.mass_kg))
+          : com_accumulator_.normal_equations(false);
   if (!joint_torque_bias()) return solve_com(system, com_noise_model(), cp.max_std_m);
   const SensorNoiseParams& sn = sensor_check_.effective();
   const ComNoiseModel noise = com_noise_model();
@@ -80,6 +81,13 @@ ComSolution WrenchAwareController::solve_window() const {
   return solve_com_with_torque_bias(system, model, cp.max_std_m);
 }
 
+// The CoM window's force bias mean(f + m s): for the window's mass m with mass.motion_refine,
+// else as the samples formed it with m_hat.
+Vec3 WrenchAwareController::window_force_bias(double mass_kg) const {
+  return params_.mass.motion_refine ? com_accumulator_.force_bias(mass_kg)
+                                    : com_accumulator_.force_bias();
+}
+
 double WrenchAwareController::com_window_length_s() const {
   return com_window_start_s_ >= 0.0 ? time_s_ - com_window_start_s_ : 0.0;
 }
@@ -87,9 +95,8 @@ double WrenchAwareController::com_window_length_s() const {
 // A drift of rate q within the window acts on a regressor of angular frequency w (the
 // excitation's) as white noise of variance q^2 / (w^2 dt) per sample: this is 1 / (w^2 dt) [s].
 double WrenchAwareController::drift_white_equivalent_s() const {
-  const ComParams& cp = params_.com;
-  if (!(cp.excitation_accel_m_per_s2 > 0.0)) return 0.0;
-  const double w = 2.0 * 3.14159265358979323846 * cp.excitation_frequency_Hz;
+  if (!(params_.com.excitation_accel_m_per_s2 > 0.0)) return 0.0;
+  const double w = excitation_angular_frequency();
   return 1.0 / (w * w * params_.safety.nominal_period_s);
 }
 

@@ -319,10 +319,7 @@ void WrenchAwareController::lock_com() {
     slip_.lock_reference(com_.r_m, conditioner_.last().lever_base,
                          params_.mass.motion_refine ? window_mass_kg / mass_.mass_kg : 1.0);
   }
-  if (cp.remove_force_drift) {
-    remove_force_bias(params_.mass.motion_refine ? com_accumulator_.force_bias(mass_.mass_kg)
-                                                 : com_accumulator_.force_bias());
-  }
+  if (cp.remove_force_drift) remove_force_bias(window_force_bias(mass_.mass_kg));
   const bool horizontal_blind =
       com_.rank <= 1 ||
       (com_.rank == 2 && com_.unobservable_direction.head<2>().norm() > kHorizontalUnobservable);
@@ -455,7 +452,7 @@ void WrenchAwareController::com_window_step(const ConditionedWrench& cw, const V
     com_filtered_ += (dt / (cp.filter_time_constant_s + dt)) * (com_sample_ - com_filtered_);
     com_ = solve_window();
   }
-  if (cp.target_std_m > 0.0) check_com_hold(segment_.time_s - open);
+  if (cp.target_std_m > 0.0) check_com_hold(com_window_time_s());
   if (segment_.time_s >= open + com_window_end_s()) {
     lock_com();
     if (phase_ == Phase::kComWindow) enter(Phase::kToMeasurement);

@@ -47,31 +47,32 @@ double WrenchAwareController::check_window_time_s() const {
 Vec3 WrenchAwareController::excitation_velocity() const {
   const ComParams& cp = params_.com;
   if (!(cp.excitation_accel_m_per_s2 > 0.0)) return Vec3::Zero();
-  double t = 0.0;
-  double window_s = 0.0;
-  if (phase_ == Phase::kComWindow && cp.target_std_m > 0.0) {
-    t = segment_.time_s - (params_.mass.compensation_ramp_s + cp.delay_s);
-    const double taper = com_window_taper(t);
-    if (!(taper > 0.0)) return Vec3::Zero();
-    return excitation_wave(t, taper);
-  }
   if (phase_ == Phase::kComWindow) {
-    t = segment_.time_s - (params_.mass.compensation_ramp_s + cp.delay_s);
-    window_s = cp.window_s;
-  } else if (phase_ == Phase::kCreepWindow && segment_.check_start_s >= 0.0) {
-    t = check_window_time_s();
-    window_s = params_.slip.check_window_s;
-  } else {
-    return Vec3::Zero();
+    const double t = com_window_time_s();
+    const double taper = com_window_taper(t);
+    return taper < 0.0 ? Vec3::Zero() : excitation_wave(t, taper);
   }
+  if (phase_ != Phase::kCreepWindow || segment_.check_start_s < 0.0) return Vec3::Zero();
+  const double t = check_window_time_s();
+  const double window_s = params_.slip.check_window_s;
   if (t <= 0.0 || t >= window_s) return Vec3::Zero();
   return excitation_wave(t, std::sin(kPi * t / window_s));
+}
+
+// Time into the CoM window: the compensation's ramp and com.delay_s after the mass lock.
+double WrenchAwareController::com_window_time_s() const {
+  return segment_.time_s - (params_.mass.compensation_ramp_s + params_.com.delay_s);
+}
+
+// The excitation's angular frequency w = 2 pi f [rad/s].
+double WrenchAwareController::excitation_angular_frequency() const {
+  return 2.0 * kPi * params_.com.excitation_frequency_Hz;
 }
 
 // The wave at t [s] under the taper's square root `taper`.
 Vec3 WrenchAwareController::excitation_wave(double t, double taper) const {
   const ComParams& cp = params_.com;
-  const double w = 2.0 * kPi * cp.excitation_frequency_Hz;
+  const double w = excitation_angular_frequency();
   const Vec3 d = normal_part(cp.excitation_direction_base, up_unit());
   if (!(d.norm() > 0.0)) return Vec3::Zero();
   const double amplitude = cp.excitation_accel_m_per_s2 / w;
@@ -83,13 +84,13 @@ Vec3 WrenchAwareController::excitation_wave(double t, double taper) const {
   return amplitude * taper * taper * (std::sin(w * t) * along - std::cos(w * t) * across);
 }
 
-// com.target_std_m: sin(pi t / T) over the first half of T = window_s, 1 over the hold, and the
+// sin(pi t / T) over T = window_s; with com.target_std_m its first half, 1 over the hold, and the
 // second half after it.
 double WrenchAwareController::com_window_taper(double t) const {
   const double window_s = params_.com.window_s;
   const double half = 0.5 * window_s;
   if (t <= 0.0 || t >= com_window_end_s()) return -1.0;
-  if (t < half) return std::sin(kPi * t / window_s);
+  if (!(params_.com.target_std_m > 0.0) || t < half) return std::sin(kPi * t / window_s);
   if (!segment_.com_hold.done || t < half + segment_.com_hold.length_s) return 1.0;
   return std::sin(kPi * (t - segment_.com_hold.length_s) / window_s);
 }

@@ -172,6 +172,7 @@ class WrenchAwareController {
   /// The CoM window's designed excitation velocity now [m/s, base] (com.excitation_*).
   Vec3 excitation_velocity() const;
   Vec3 excitation_wave(double t, double taper) const;
+  double excitation_angular_frequency() const;  // 2 pi com.excitation_frequency_Hz [rad/s]
 
   ControllerParams params_;
   AdmittanceModel admittance_;
@@ -245,6 +246,8 @@ class WrenchAwareController {
   /// Eqs. 14-16 over the CoM window's samples so far.
   ComSolution solve_window() const;
   double com_window_length_s() const;  // since the first CoM sample [s]
+  double com_window_time_s() const;    // into the CoM window (its excitation's clock) [s]
+  Vec3 window_force_bias(double mass_kg) const;
   /// com.target_std_m: the hold's check at t [s] into the window (after the taper's first half).
   void check_com_hold(double t);
   /// The excitation's taper at t [s] into the CoM window; negative outside it.
