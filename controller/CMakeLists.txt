@@ -12,6 +12,7 @@ add_library(controller STATIC
   src/mass_estimator.cpp
   src/params.cpp
   src/placement.cpp
+  src/tool_identification.cpp
   src/wrench_conditioning.cpp)
 target_include_directories(controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(controller PUBLIC Eigen3::Eigen PRIVATE wabench_warnings)

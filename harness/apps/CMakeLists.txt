@@ -10,6 +10,7 @@ add_executable(wabench
   commands_sweep.cpp
   commands_bench.cpp
   commands_recorded.cpp
+  commands_tool.cpp
   # `wabench serve`: the virtual UR5e over the Bullet simulation.
   wabench_serve.cpp)
 target_link_libraries(wabench PRIVATE trial sweep sensor_noise hardware CLI11::CLI11 wabench_warnings)

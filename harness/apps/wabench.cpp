@@ -2,7 +2,8 @@
 // Carlo sweeps on all cores (sweep), shard merging (merge), comparing two runs (compare),
 // throughput at several thread counts (bench), the virtual UR5e over RTDE (serve), the wrist
 // sensor's noise and drift from a still stretch of a trace (sensor-noise), and recorded runs:
-// their metrics (metrics), open-loop replay (replay) and simulated twin (twin).
+// their metrics (metrics), open-loop replay (replay) and simulated twin (twin); the tool's mass
+// and CoM identified by the CoM window's motion (identify-tool).
 //
 // Each subcommand is a Command (command.hpp) in the table below; a new one is a class with its
 // options and run(), and a row here.
@@ -20,16 +21,17 @@ namespace {
 
 // Every subcommand, in the order `wabench --help` lists them.
 constexpr CommandFactory kCommands[] = {
-    make_run_command,           // commands_sweep.cpp
-    make_sweep_command,         // commands_sweep.cpp
-    make_merge_command,         // commands_sweep.cpp
-    make_serve_command,         // wabench_serve.cpp
-    make_compare_command,       // commands_sweep.cpp
-    make_bench_command,         // commands_bench.cpp
-    make_sensor_noise_command,  // commands_recorded.cpp
-    make_metrics_command,       // commands_recorded.cpp
-    make_replay_command,        // commands_recorded.cpp
-    make_twin_command,          // commands_recorded.cpp
+    make_run_command,            // commands_sweep.cpp
+    make_sweep_command,          // commands_sweep.cpp
+    make_merge_command,          // commands_sweep.cpp
+    make_serve_command,          // wabench_serve.cpp
+    make_compare_command,        // commands_sweep.cpp
+    make_bench_command,          // commands_bench.cpp
+    make_sensor_noise_command,   // commands_recorded.cpp
+    make_metrics_command,        // commands_recorded.cpp
+    make_replay_command,         // commands_recorded.cpp
+    make_twin_command,           // commands_recorded.cpp
+    make_identify_tool_command,  // commands_tool.cpp
 };
 
 int run_command(Command& command) {

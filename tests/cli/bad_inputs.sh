@@ -55,6 +55,8 @@ printf '{"replay_runs": ["recorded"], "axes": [{"path": "sensor.preset", "values
 printf '{"replay_runs": ["recorded"], "trials_per_cell": 3}' > replay_key.json
 printf '{"replay_runs": ["recorded"], "axes": []}' > replay_ok.json
 printf '{"twin": {"tolerances": {"mass_kg": -1}}}' > twin_tolerance.json
+printf '{"controller": {"com": {"excitation_accel_m_per_s2": 0}, "slip": {"creep_check": "transport"}}}' \
+  > no_excitation.json
 
 fail=0
 rows=0
@@ -129,6 +131,12 @@ check twin_out_exists "--out done exists and is not an empty folder" "$wabench" 
 check twin_tolerance "invalid value at twin.tolerances.mass_kg: got -1" "$wabench" run twin_tolerance.json --out t1
 check runner_out_not_empty "--out done exists and is not an empty folder; a robot run is never overwritten" "$runner" "$sweeps/virtual_ur5e.json" --out done
 check runner_out_and_trace "--trace excludes --out" "$runner" "$sweeps/virtual_ur5e.json" --out r4 --trace r4.csv
+check tool_window_range "--id-window-s: Value 1 not in range 2" "$wabench" identify-tool "$sweeps/paper_representative.json" --id-window-s 1
+check tool_blocks_per_period "tool_identification.window_s: expected at least one excitation period per block: got 8.000000 s at 2.000000 Hz" "$wabench" identify-tool "$sweeps/paper_representative.json" --id-blocks 64
+check tool_no_excitation "controller.com.excitation_accel_m_per_s2: the tool identification needs an excitation" "$wabench" identify-tool no_excitation.json
+check tool_out_exists "--out a_file exists; it is never overwritten" "$wabench" identify-tool "$sweeps/paper_representative.json" --out a_file
+check tool_sweep_config "unknown key axes in the trial config" "$wabench" identify-tool "$sweeps/quick.json"
+check runner_tool_blocks "tool_identification.window_s: expected at least one excitation period per block" "$runner" "$sweeps/virtual_ur5e.json" --identify-tool --id-blocks 64
 
 [ "$(cat a_file)" = "not a folder" ] || { echo "FAIL: --out a_file changed the file"; fail=$((fail + 1)); }
 echo "$((rows - fail)) passed, $fail failed"

@@ -5,7 +5,8 @@ wabench_add_test(test_controller
   test_placement.cpp
   test_sensor_check.cpp
   test_slip_monitor.cpp
-  test_controller.cpp)
+  test_controller.cpp
+  test_tool_identification.cpp)
 target_link_libraries(test_controller PRIVATE controller rigid_plant)
 
 # Own binary: it replaces the global operator new to count allocations.

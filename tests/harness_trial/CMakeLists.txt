@@ -5,6 +5,10 @@ wabench_add_test(test_grasp_tare test_grasp_tare.cpp LABEL physics)
 target_link_libraries(test_grasp_tare PRIVATE trial trace)
 target_compile_definitions(test_grasp_tare PRIVATE
                            WABENCH_SWEEPS_DIR="${PROJECT_SOURCE_DIR}/sweeps")
+wabench_add_test(test_tool_identification_sim test_tool_identification.cpp LABEL physics)
+target_link_libraries(test_tool_identification_sim PRIVATE trial robot_config)
+target_compile_definitions(test_tool_identification_sim PRIVATE
+                           WABENCH_SWEEPS_DIR="${PROJECT_SOURCE_DIR}/sweeps")
 wabench_add_test(test_trial_config test_trial_config.cpp)
 target_link_libraries(test_trial_config PRIVATE trial config_test_support)
 

@@ -232,16 +232,16 @@ TEST(RunnerEndToEnd, ProtectiveStopInjectedByServeStopsTheRunner) {
 
 // A robot run folder recorded from `wabench serve` with `serve_config`, the runner given
 // `runner_config` (the config a user writes: its scene is what they measured).
-std::string record_run(const std::string& dir, const json& serve_config,
-                       const json& runner_config) {
+std::string record_run(const std::string& dir, const json& serve_config, const json& runner_config,
+                       std::vector<std::string> runner_extra = {}) {
   write_json(dir + "/serve.json", serve_config);
   write_json(dir + "/runner.json", runner_config);
   test::Process serve(serve_args(dir + "/serve.json", {"--exit-after-program"}),
                       dir + "/serve.err");
   const Ports ports = start_serve(serve);
   if (ports.rtde.empty()) return "";
-  test::Process runner(runner_args(dir + "/runner.json", ports, {"--out", dir + "/run"}),
-                       dir + "/runner.err");
+  runner_extra.insert(runner_extra.begin(), {"--out", dir + "/run"});
+  test::Process runner(runner_args(dir + "/runner.json", ports, runner_extra), dir + "/runner.err");
   EXPECT_EQ(runner.wait(120s), 0) << runner.err();
   EXPECT_EQ(serve.wait(30s), 0) << serve.err();
   return dir + "/run";
@@ -368,6 +368,32 @@ TEST(RobotRun, DryRunFolder) {
   EXPECT_NE(out.find("is a dry run"), std::string::npos) << out;
   ASSERT_EQ(wabench(dir, {"metrics", dir + "/dry"}, out), 0) << out;
   EXPECT_EQ(trace::read_csv(dir + "/dry/trials.csv").rows.at(0).at(4), "timeout") << out;
+}
+
+// The tool identification as a runner mode: over RTDE against the virtual UR5e (the URDF's
+// gripper: 1.1 kg, CoM 72.7 mm along the flange's z; the ur5e sensor preset), tool.json in the
+// run folder. Measured: 1.1001 kg (std 2.0 g), CoM z 72.68 mm (std 0.18 mm).
+TEST(RobotRun, ToolIdentificationFindsTheServedGripper) {
+  const std::string dir = test::fresh_dir("tool_identification");
+  json config = e2e_config();
+  config["sensor"] = {{"preset", "ur5e"}};
+  const std::string run = record_run(dir, config, config, {"--identify-tool"});
+  ASSERT_FALSE(run.empty());
+  const json manifest = config::read_json_file(run + "/manifest.json");
+  EXPECT_EQ(manifest.at("task"), "identify_tool");
+  EXPECT_EQ(manifest.at("stop_reason"), "done");
+  const json tool = config::read_json_file(run + "/tool.json");
+  const json& t = tool.at("controller").at("tool");
+  const json& id = tool.at("identified");
+  const double mass = t.at("mass_kg").get<double>();
+  const double mass_std = id.at("mass_std_kg").get<double>();
+  EXPECT_LT(std::abs(mass - 1.1), std::max(4.0 * mass_std, 0.002)) << tool.dump(2);
+  const double truth[3] = {0.0, 0.0, 0.08 / 1.1};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double c = t.at("com_sensor_m").at(i).get<double>();
+    const double sd = id.at("com_std_sensor_m").at(i).get<double>();
+    EXPECT_LT(std::abs(c - truth[i]), std::max(4.0 * sd, 0.2e-3)) << i << " " << tool.dump(2);
+  }
 }
 
 // The twin fails, naming the row, when the robot's payload is not the one the config describes.

@@ -104,19 +104,30 @@ inline constexpr double kPeriodTolerance = 0.01;
 /// period: non-finite, <= 0, jittered by more than 1 %, or too long). k - 1 cycles were missed.
 int period_count(double dt, const SafetyParams& safety);
 
+/// What a control loop drives, one step() per cycle: the task (WrenchAwareController) or the
+/// tool's identification (ToolIdentifier, controller/tool_identification.hpp).
+class CycleController {
+ public:
+  virtual ~CycleController() = default;
+  /// Back to the first stage; the next step() takes its pose as the start.
+  virtual void reset() = 0;
+  /// One control cycle, dt [s] after the previous one. Never allocates or throws.
+  virtual StepStatus step(const ControllerInput& in, double dt, ControllerOutput& out) = 0;
+};
+
 /// The wrench-aware admittance controller of the paper (eqs. 1-18).
-class WrenchAwareController {
+class WrenchAwareController final : public CycleController {
  public:
   /// Validates params (throws std::invalid_argument naming the field).
   explicit WrenchAwareController(const ControllerParams& params);
 
   /// Back to the first phase; the next step() takes its pose as the start.
-  void reset();
+  void reset() override;
 
   /// One control cycle, dt [s] after the previous one: k = period_count(dt) periods of the fixed
   /// period (safety.nominal_period_s) on every timer and k steps of the admittance's one
   /// discretization; k = 0 is the kBadPeriod fault. Never allocates or throws.
-  StepStatus step(const ControllerInput& in, double dt, ControllerOutput& out);
+  StepStatus step(const ControllerInput& in, double dt, ControllerOutput& out) override;
 
   const ControllerParams& params() const { return params_; }
   Phase phase() const { return phase_; }

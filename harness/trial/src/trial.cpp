@@ -65,10 +65,15 @@ std::string trial_status(controller::StepStatus last, const controller::Controll
 }
 
 TrialResult run_trial(const TrialConfig& config, const std::string& trace_path) {
+  ctl::WrenchAwareController controller(config.controller);
+  return run_trial(config, controller, trace_path);
+}
+
+TrialResult run_trial(const TrialConfig& config, controller::CycleController& controller,
+                      const std::string& trace_path) {
   TrialResult result;
   SimulatedUr5e sim(config);
   World& world = sim.world();
-  ctl::WrenchAwareController controller(config.controller);
   TrialMetrics metrics(config.controller, sim.scene().bar_center_xy_base_m.x());
 
   std::unique_ptr<trace::CsvFile> trace_file;

@@ -7,6 +7,10 @@
 // and runner sections resolved, the rest as written), manifest.json (kind robot or
 // robot-dry-run, the robot, versions, config hash, start time; the stop once it ended),
 // trace.csv and timings.csv. `wabench metrics DIR` completes it.
+//
+// With --identify-tool it runs the tool identification in place of the task (gripper empty:
+// still, lift, the CoM window's excitation, back down) and prints the controller.tool snippet
+// with its std; with --out DIR also as DIR/tool.json (manifest task "identify_tool").
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <ctime>
@@ -14,7 +18,9 @@
 #include <iostream>
 #include <optional>
 
+#include "controller/tool_identification.hpp"
 #include "robot/config/controller_config.hpp"
+#include "robot/config/tool_identification.hpp"
 #include "robot/rtde/error.hpp"
 #include "robot/runner/runner.hpp"
 #include "robot/trace/run_files.hpp"
@@ -46,7 +52,7 @@ std::string utc_now() {
 class RobotRunFolder {
  public:
   RobotRunFolder(const std::string& dir, const nlohmann::json& config, bool dry_run,
-                 const wabench::runner::RunnerParams& runner)
+                 const wabench::runner::RunnerParams& runner, const char* task)
       : dir_(dir) {
     namespace fs = std::filesystem;
     if (fs::exists(dir) && (!fs::is_directory(dir) || !fs::is_empty(dir)))
@@ -59,6 +65,7 @@ class RobotRunFolder {
     wabench::trace::write_json_atomic(dir + "/config.json", config);
     manifest_ = {{"schema_version", wabench::trace::kResultSchemaVersion},
                  {"kind", dry_run ? "robot-dry-run" : "robot"},
+                 {"task", task},
                  {"config_hash", wabench::trace::config_hash(config)},
                  {"runner_version", build.version},
                  {"program_version", build.version},
@@ -74,6 +81,9 @@ class RobotRunFolder {
   }
   std::string trace_path() const { return dir_ + "/trace.csv"; }
   std::string timings_path() const { return dir_ + "/timings.csv"; }
+  void write_tool(const nlohmann::json& tool) const {
+    wabench::trace::write_json_atomic(dir_ + "/tool.json", tool);
+  }
   void ended(const wabench::runner::RunResult& r) {
     manifest_["controller_version"] = r.controller_version;
     manifest_["stop_reason"] = wabench::runner::stop_reason_name(r.reason);
@@ -103,6 +113,20 @@ class RobotRunFolder {
   std::optional<wabench::trace::RunFolderLock> lock_;
   nlohmann::json manifest_;
 };
+// The identification's snippet to stdout and into the folder's tool.json; false without one.
+bool report_tool(const wabench::controller::ToolIdentifier& identifier,
+                 const wabench::controller::ToolIdentificationParams& params,
+                 const RobotRunFolder* folder) {
+  if (!identifier.estimate().valid) {
+    std::cerr << "the tool identification did not finish (stage "
+              << wabench::controller::tool_id_stage_name(identifier.stage()) << "): no estimate\n";
+    return false;
+  }
+  const nlohmann::json tool = wabench::config::tool_snippet(identifier.estimate(), params);
+  std::cout << tool.dump(2) << "\n";
+  if (folder != nullptr) folder->write_tool(tool);
+  return true;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -126,6 +150,12 @@ int main(int argc, char** argv) {
                  "complete it with `wabench metrics DIR`")
       ->excludes(trace_option);
   app.add_flag("--dry-run", options.dry_run, "read and compute, but command zero");
+  bool identify_tool = false;
+  wabench::controller::ToolIdentificationParams tool_id;
+  app.add_flag("--identify-tool", identify_tool,
+               "identify the tool (controller.tool mass and CoM), gripper empty, in place of the "
+               "task: still, lift, the CoM window's excitation, back down");
+  wabench::config::add_tool_id_options(app, tool_id);
   app.add_option("--max-duration", options.max_duration_s, "stop after this robot time [s]");
   app.add_option("--realtime-priority", options.realtime_priority,
                  "SCHED_FIFO priority 1-99 for the control loop (0: normal scheduling)")
@@ -153,12 +183,14 @@ int main(int argc, char** argv) {
     if (script_port != 0) runner.script_port = script_port;
     runner.validate();
     wabench::runner::check_control_period(runner, controller);
+    if (identify_tool) tool_id.validate(controller);
     if (!out_dir.empty()) {
       // The config as run: what a replay or a twin needs to repeat it.
       nlohmann::json as_run = j;
       as_run["controller"] = wabench::config::to_json(controller);
       as_run["runner"] = wabench::runner::to_json(runner);
-      folder.emplace(out_dir, as_run, options.dry_run, runner);
+      folder.emplace(out_dir, as_run, options.dry_run, runner,
+                     identify_tool ? "identify_tool" : "pick_place");
       options.trace_path = folder->trace_path();
       options.timings_path = folder->timings_path();
     }
@@ -172,9 +204,12 @@ int main(int argc, char** argv) {
     g_runner = &r;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    const auto result = r.run();
+    std::optional<wabench::controller::ToolIdentifier> identifier;
+    if (identify_tool) identifier.emplace(controller, tool_id);
+    const auto result = identifier ? r.run(*identifier) : r.run();
     g_runner = nullptr;
     if (folder) folder->ended(result);
+    if (identifier && !report_tool(*identifier, tool_id, folder ? &*folder : nullptr)) return 1;
     std::cerr << "ended: " << wabench::runner::stop_reason_name(result.reason) << " ("
               << result.message << ") after " << result.cycles << " cycles, arm "
               << (result.arm_still ? "still" : "NOT confirmed still") << "\n";

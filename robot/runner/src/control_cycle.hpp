@@ -40,7 +40,7 @@ struct RunnerContext {
 
 /// The parts Ur5eRunner::run() made for the cycle; every member outlives the cycle.
 struct CycleParts {
-  controller::WrenchAwareController& controller;
+  controller::CycleController& controller;  ///< the task's, or the tool identification
   SafetySupervisor& safety;
   RobotLink& link;  ///< opened by open_robot_link()
   RunResult& result;
@@ -91,7 +91,7 @@ class ControlCycle {
   const std::atomic<bool>& stop_requested_;
   const SafetyLimits& limits_;
   const double period_s_;
-  controller::WrenchAwareController& controller_;
+  controller::CycleController& controller_;
   SafetySupervisor& safety_;
   RobotLink& link_;
   RunResult& result_;

@@ -20,8 +20,12 @@ Ur5eRunner::Ur5eRunner(const controller::ControllerParams& controller, const Run
 // The three stages: setup (throws SetupFailure), the cycle until the run is over (the stop
 // included), shutdown.
 RunResult Ur5eRunner::run() {
-  RunResult result;
   controller::WrenchAwareController controller(controller_params_);
+  return run(controller);
+}
+
+RunResult Ur5eRunner::run(controller::CycleController& controller) {
+  RunResult result;
   SafetySupervisor safety(params_.safety);
   RobotLink link;
   open_robot_link(link, params_, options_, output_rate_hz_, log_, result);

@@ -6,6 +6,7 @@
 #include <array>
 #include <string>
 
+#include "controller/controller.hpp"
 #include "harness/trial/metrics.hpp"
 #include "harness/trial/trial_config.hpp"
 
@@ -35,5 +36,10 @@ std::string trial_status(controller::StepStatus last, const controller::Controll
 /// Runs the trial; writes the 500 Hz trace to trace_path unless it is empty. Throws
 /// std::invalid_argument for a config the world cannot build.
 TrialResult run_trial(const TrialConfig& config, const std::string& trace_path = "");
+
+/// The same loop driving `controller` in place of the task's (e.g. the tool identification,
+/// controller/tool_identification.hpp); the metrics are the task's, empty where it did none.
+TrialResult run_trial(const TrialConfig& config, controller::CycleController& controller,
+                      const std::string& trace_path = "");
 
 }  // namespace wabench::harness

@@ -104,6 +104,9 @@ class Ur5eRunner {
 
   /// Runs the task; see the file comment. Throws SetupFailure before anything was commanded.
   RunResult run();
+  /// The same with `controller` in the task controller's place (the tool identification,
+  /// controller/tool_identification.hpp), built from the same controller parameters.
+  RunResult run(controller::CycleController& controller);
 
   /// Asks the loop to stop (async-signal-safe: sets an atomic flag).
   void request_stop() { stop_requested_.store(true); }
