@@ -47,6 +47,22 @@ Vec3 ComAccumulator::force_bias(double mass_kg) const {
                     : Vec3::Zero();
 }
 
+Mat3 ComAccumulator::residual_scatter(double mass_kg) const {
+  if (count_ == 0) return Mat3::Zero();
+  const double m = mass_kg;
+  const Mat3 ee = sum_ff_ + m * (sum_fs_ + sum_fs_.transpose()) + m * m * sum_ss_;
+  const Vec3 e = sum_f_ + m * sum_s_;
+  return ee - e * e.transpose() / static_cast<double>(count_);
+}
+
+void remove_force_error(ComNormalEquations& system, const Mat3& scatter, const Vec3& lever) {
+  const Mat3 M = scatter.trace() * Mat3::Identity() - scatter;
+  system.ata -= M;
+  system.atb += M * lever;
+  system.btb = std::max(0.0, system.btb - lever.dot(M * lever));
+  system.sum_ff -= scatter;
+}
+
 Vec3 ComAccumulator::mean_specific_force() const {
   return count_ > 0 ? Vec3(sum_s_ / static_cast<double>(count_)) : Vec3::Zero();
 }

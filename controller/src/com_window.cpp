@@ -46,10 +46,12 @@ WrenchAwareController::WindowMass WrenchAwareController::window_mass() const {
 ComSolution WrenchAwareController::solve_window() const {
   const ComParams& cp = params_.com;
   const WindowMass wm = window_mass();
-  const ComNormalEquations system =
+  ComNormalEquations system =
       cp.remove_force_drift
           ? com_accumulator_.normal_equations_without(window_force_bias(wm.mass_kg))
           : com_accumulator_.normal_equations(false);
+  if (cp.remove_force_error)
+    remove_force_error(system, force_error_scatter(wm.mass_kg), com_accumulator_.mean_lever());
   if (!joint_torque_bias()) return solve_com(system, com_noise_model(), cp.max_std_m);
   const SensorNoiseParams& sn = sensor_check_.effective();
   const ComNoiseModel noise = com_noise_model();
@@ -86,6 +88,19 @@ ComSolution WrenchAwareController::solve_window() const {
 Vec3 WrenchAwareController::window_force_bias(double mass_kg) const {
   return params_.mass.motion_refine ? com_accumulator_.force_bias(mass_kg)
                                     : com_accumulator_.force_bias();
+}
+
+// The regressor's error within the window: the residual's scatter, less what the residual
+// carries and the force does not, the accelerometer's noise through the payload's inertial
+// force (the force has it through the tool's only), at its filtered variance.
+Mat3 WrenchAwareController::force_error_scatter(double mass_kg) const {
+  const Mat3 scatter = com_accumulator_.residual_scatter(mass_kg);
+  const SensorNoiseParams& sn = sensor_check_.effective();
+  const double m_tool = params_.tool.mass_kg;
+  const double extra = ((m_tool + mass_kg) * (m_tool + mass_kg) - m_tool * m_tool) *
+                       sn.accel_noise_std_m_per_s2 * sn.accel_noise_std_m_per_s2 /
+                       filter_correlation_ * com_accumulator_.count();
+  return scatter - extra * Mat3::Identity();
 }
 
 double WrenchAwareController::com_window_length_s() const {

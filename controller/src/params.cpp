@@ -28,6 +28,10 @@ void ControllerParams::validate() const {
     fields::reject("controller.com.excitation_accel_m_per_s2", com.excitation_accel_m_per_s2,
                    "an excitation > 0 m/s^2 with controller.slip.creep_check \"excited\" (its "
                    "r_z at the lock is the reference), or creep_check \"transport\"");
+  if (com.remove_force_error && !com.remove_force_drift)
+    fields::reject("controller.com.remove_force_error", "true",
+                   "false unless controller.com.remove_force_drift is true (the error is taken "
+                   "about the window's mean force bias)");
   if (com.target_std_m > 0.0 && com.max_window_s < com.window_s)
     fields::reject("controller.com.max_window_s", com.max_window_s,
                    "a cap >= controller.com.window_s = " + number_text(com.window_s) +

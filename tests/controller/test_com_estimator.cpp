@@ -320,6 +320,7 @@ struct ExcitedWindow {
   double window_s = 1.5;
   double torque_noise = 0.0;
   double force_noise = 0.0;
+  double force_walk_N_per_sqrt_s = 0.0;  // a random walk on the force bias within the window
 };
 
 ctl::ComAccumulator excite(const ExcitedWindow& w, std::mt19937_64& rng) {
@@ -327,12 +328,14 @@ ctl::ComAccumulator excite(const ExcitedWindow& w, std::mt19937_64& rng) {
   ctl::ComAccumulator acc;
   const double dt = 0.002;
   const double om = 2.0 * M_PI * w.freq_Hz;
+  Vec3 walk = Vec3::Zero();
   for (double t = dt; t < w.window_s; t += dt) {
+    walk += w.force_walk_N_per_sqrt_s * std::sqrt(dt) * Vec3(n(rng), n(rng), n(rng));
     const double taper = std::pow(std::sin(M_PI * t / w.window_s), 2);
     const Vec3 s(w.accel * taper * std::cos(om * t),
                  w.circle ? w.accel * taper * std::sin(om * t) : 0.0, 9.81);
     const Vec3 f_true = -w.mass_kg * s;
-    const Vec3 f = f_true + w.force_bias + w.force_noise * Vec3(n(rng), n(rng), n(rng));
+    const Vec3 f = f_true + w.force_bias + walk + w.force_noise * Vec3(n(rng), n(rng), n(rng));
     // Measured about the sensor and moved to the TCP with the measured force.
     const Vec3 tau_sensor = (w.r + w.lever).cross(f_true) + w.torque_bias +
                             w.torque_noise * Vec3(n(rng), n(rng), n(rng));
@@ -374,4 +377,41 @@ TEST(ComJointBias, TwoExcitedAxesMeasureTheOffsetFreeOfTorqueBiasAndMassError) {
   EXPECT_NEAR(joint.r_m.x(), w.r.x(), 1e-6);
   EXPECT_NEAR(joint.r_m.y(), w.r.y(), 1e-6);
   EXPECT_NEAR(joint.r_m.z(), w.r.z(), 1e-6);
+}
+
+// The torque fit's regressor is the measured force: its drift within the window shrinks r (errors
+// in variables) by about its variance over the excitation force's, here 0.4 kg at 3 m/s^2 over
+// 3 s with the ur5e preset's 0.1 N/sqrt(s) walk. Over 40 windows (measured: r_x = -85 mm comes
+// out 3.02 mm short on average, rms 3.80 mm; with the scatter removed -0.065 mm, rms 0.37 mm),
+// the plain mean error is above 1.5 mm, the corrected one within 0.2 mm and its rms below half
+// the plain one's.
+TEST(ComForceError, ADriftingForceShrinksRAndItsScatterRemovesTheShrink) {
+  ExcitedWindow w;
+  w.mass_kg = w.mass_hat_kg = 0.4;
+  w.window_s = 3.0;
+  w.force_walk_N_per_sqrt_s = 0.1;
+  w.torque_noise = 1e-4;
+  double plain_sum = 0.0, fixed_sum = 0.0, plain_sq = 0.0, fixed_sq = 0.0;
+  const int windows = 40;
+  for (int k = 0; k < windows; ++k) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(100 + k));
+    const ctl::ComAccumulator acc = excite(w, rng);
+    ctl::ComNormalEquations system = acc.normal_equations_without(acc.force_bias(w.mass_hat_kg));
+    // A prior far wider than any bias: r from the changes alone.
+    const ctl::ComBiasModel model = bias_model(w, 1.0, 0.0, acc);
+    const double plain = ctl::solve_com_with_torque_bias(system, model, 1.0).r_m.x() - w.r.x();
+    ctl::remove_force_error(system, acc.residual_scatter(w.mass_hat_kg), acc.mean_lever());
+    const double fixed = ctl::solve_com_with_torque_bias(system, model, 1.0).r_m.x() - w.r.x();
+    plain_sum += plain;
+    fixed_sum += fixed;
+    plain_sq += plain * plain;
+    fixed_sq += fixed * fixed;
+  }
+  const double plain_mean = plain_sum / windows, fixed_mean = fixed_sum / windows;
+  std::printf("r_x error mean: plain %.3f mm, corrected %.3f mm; rms %.3f / %.3f mm\n",
+              plain_mean * 1e3, fixed_mean * 1e3, std::sqrt(plain_sq / windows) * 1e3,
+              std::sqrt(fixed_sq / windows) * 1e3);
+  EXPECT_GT(plain_mean, 1.5e-3);
+  EXPECT_LT(std::abs(fixed_mean), 0.2e-3);
+  EXPECT_LT(fixed_sq, 0.25 * plain_sq);
 }

@@ -379,6 +379,11 @@ TEST(ControllerParams, BadValuesAreRejectedNamingTheField) {
       {"task.contact_force_N", [](ctl::ControllerParams& p) { p.task.contact_force_N = 0.0; }},
       {"task.contact_time_s", [](ctl::ControllerParams& p) { p.task.contact_time_s = -0.01; }},
       {"safety.max_period_s", [](ctl::ControllerParams& p) { p.safety.max_period_s = 0.001; }},
+      {"com.remove_force_error",
+       [](ctl::ControllerParams& p) {
+         p.com.remove_force_error = true;
+         p.com.remove_force_drift = false;
+       }},
   };
   for (const auto& c : cases) {
     ctl::ControllerParams p;

@@ -31,7 +31,7 @@ set_tests_properties(wabench_bad_config PROPERTIES LABELS e2e)
 # The paper's acceptance: the four scenarios at seeds 1-10 (sweeps/acceptance), then every row
 # checked against its criterion.
 foreach(scenario paper_representative paper_nominal paper_stacking compensation_off com_calibration
-                slip)
+                slip joint)
   add_test(NAME acceptance_run_${scenario}
            COMMAND sh -c "rm -rf '${CMAKE_BINARY_DIR}/acceptance/${scenario}' && '$<TARGET_FILE:wabench>' sweep '${PROJECT_SOURCE_DIR}/sweeps/acceptance/${scenario}.json' --out '${CMAKE_BINARY_DIR}/acceptance/${scenario}' --threads 1 --quiet")
   set_tests_properties(acceptance_run_${scenario} PROPERTIES LABELS e2e

@@ -69,6 +69,23 @@ TEST(Acceptance, RepresentativeCorrectionWithinThePapersErrorAtEverySeed) {
   EXPECT_LE(median(errors), 1.5e-3);
 }
 
+// The joint estimate (sweeps/monte_carlo_1000_joint.json's keys) at the same seeds: measured
+// median 0.377 mm, largest 0.640 mm; asserted within the paper's 2.73 mm at every seed, at most
+// 1 mm each and 0.5 mm at the median.
+TEST(Acceptance, JointEstimateCorrectionWithinHalfAMillimetreAtTheMedian) {
+  const RunFolder run = load("joint");
+  std::vector<double> errors;
+  for (std::size_t i = 0; i < run.trials.rows.size(); ++i) {
+    const std::string seed = run.text(i, "seed");
+    EXPECT_EQ(run.text(i, "status"), "ok") << "seed " << seed;
+    EXPECT_EQ(run.value(i, "balanced"), 1.0) << "seed " << seed;
+    const double e = run.value(i, "correction_command_error_m");
+    EXPECT_LE(e, 1e-3) << "seed " << seed;
+    errors.push_back(e);
+  }
+  EXPECT_LE(median(errors), 0.5e-3);
+}
+
 // The paper's tracking figures (3.5 mm CoM x, 1.2 mm TCP x): the TCP follows the disturbance-free
 // admittance, the CoM window's designed excitation included (medians here 1.1 and 0.6 mm).
 TEST(Acceptance, RepresentativeTracksWithinThePapersRmse) {

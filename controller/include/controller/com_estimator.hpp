@@ -67,6 +67,10 @@ class ComAccumulator {
   Vec3 force_bias(double mass_kg) const;
   /// Mean specific force of the samples [m/s^2].
   Vec3 mean_specific_force() const;
+  /// Scatter about its mean of the force residual f + m s for the mass m: sum (e - mean e)(e -
+  /// mean e)^T [N^2]. For a rigid payload in translation it is the measured force's own error
+  /// within the window (the drift and the noise), which the torque fit takes as regressor.
+  Mat3 residual_scatter(double mass_kg) const;
   /// The system over the samples as given, or with force_bias() removed from each.
   ComNormalEquations normal_equations(bool remove_force_bias) const;
   /// The system with the force bias b removed from each sample (f' = f - b, tau' = tau + lever x
@@ -113,6 +117,15 @@ class ComAccumulator {
   Vec3 sum_j_prefix_ = Vec3::Zero();
   Mat3 sum_prefix_prefix_ = Mat3::Zero();
 };
+
+/// Takes the force error's share out of a system whose force bias was removed (errors in
+/// variables): a force error e in the regressor adds sum(|e|^2 I - e e^T) = M to A^T A and, as
+/// the torque was moved to the TCP with the erroneous force (tau carries -lever x e), -M lever to
+/// A^T tau and lever^T M lever to sum |tau|^2. With `scatter` = sum e e^T those are removed: r is
+/// then free of the attenuation a drifting force gives (r shrinks by about M / A^T A, which a
+/// light payload's small excitation force makes large). The scatter comes from
+/// ComAccumulator::residual_scatter.
+void remove_force_error(ComNormalEquations& system, const Mat3& scatter, const Vec3& lever);
 
 /// Solution of the CoM system with its quality.
 struct ComSolution {

@@ -259,6 +259,8 @@ class WrenchAwareController final : public CycleController {
   double com_window_length_s() const;  // since the first CoM sample [s]
   double com_window_time_s() const;    // into the CoM window (its excitation's clock) [s]
   Vec3 window_force_bias(double mass_kg) const;
+  /// com.remove_force_error: the force's error scatter within the window [N^2].
+  Mat3 force_error_scatter(double mass_kg) const;
   /// com.target_std_m: the hold's check at t [s] into the window (after the taper's first half).
   void check_com_hold(double t);
   /// The excitation's taper at t [s] into the CoM window; negative outside it.

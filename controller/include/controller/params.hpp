@@ -148,6 +148,13 @@ struct ComParams {
   /// drift since the tare: removed from the window's forces, from the torque's lever term and,
   /// after the window, from the force. Off: the paper's plain eqs. 15-16.
   bool remove_force_drift = true;
+  /// With remove_force_drift: the force's own error within the window (the drift about its mean
+  /// and the noise, measured as the scatter of f + m s) taken out of the fit's normal equations
+  /// (remove_force_error, controller/com_estimator.hpp). The torque fit takes the measured force
+  /// as its regressor, so that error shrinks r by about its variance over the excitation force's:
+  /// 0.5 mm of r_x = -85 mm for 0.4 kg over a 1.5 s window, growing with the window. Off: the
+  /// error stays in (the fit before this key).
+  bool remove_force_error = false;
   /// A designed horizontal excitation over the CoM window, fed forward into the commanded
   /// velocity (the admittance would filter a moving reference away): the tool accelerates by
   /// excitation_accel_m_per_s2 sin(2 pi f t), tapered in and out over the window, along
@@ -399,6 +406,7 @@ void visit(V& v, ComParams& p) {
   v("filter_time_constant_s", p.filter_time_constant_s, fields::kPositive);
   v("placement_source", p.placement_source);
   v("remove_force_drift", p.remove_force_drift);
+  v("remove_force_error", p.remove_force_error);
   v("excitation_accel_m_per_s2", p.excitation_accel_m_per_s2, fields::kNonNegative);
   v("excitation_frequency_Hz", p.excitation_frequency_Hz, fields::kPositive);
   v("excitation_direction_base", p.excitation_direction_base);
