@@ -107,7 +107,10 @@ class MetricsCommand final : public Command {
     if (fs::is_directory(source_)) {
       if (!config_path_.empty() || !out_dir_.empty())
         throw ConfigError("--config and --out go with a trace; a run folder is completed in place");
-      print_trial(source_, hs::complete_run_folder(source_, observed));
+      hs::CompletionNotes notes;
+      print_trial(source_, hs::complete_run_folder(source_, observed, &notes));
+      for (const auto& line : notes.replaced) std::printf("observed %s\n", line.c_str());
+      std::printf("%s\n", trace::trace_gaps_text(notes.gaps).c_str());
       std::printf("wrote %s/trials.csv and summary.json\n", source_.c_str());
     } else {
       if (config_path_.empty() || out_dir_.empty())
@@ -191,8 +194,11 @@ class TwinCommand final : public Command {
 
   // Exit 1 when a row of the comparison is outside its twin.tolerances.
   int run() override {
-    if (out_dir_.empty()) out_dir_ = (fs::path(run_dir_) / "twin").string();
-    const auto report = hs::twin_run_folder(run_dir_, out_dir_);
+    const bool default_out = out_dir_.empty();
+    if (default_out) out_dir_ = (fs::path(run_dir_) / "twin").string();
+    const auto report = hs::twin_run_folder(
+        run_dir_, out_dir_,
+        default_out ? "the default twin folder (give another with --out)" : "--out");
     std::printf("%s", hs::format_twin_table(report).c_str());
     print_trial("run ", report.run_metrics);
     print_trial("twin", report.twin_metrics);

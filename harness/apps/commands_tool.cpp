@@ -52,8 +52,10 @@ class IdentifyToolCommand final : public Command {
     const json j = config::read_json_file(config_path_);
     hs::TrialConfig config = hs::trial_config_from_json(j);
     if (command_->count("--seed") != 0) config.trial.seed = seed_;
-    if (!out_path_.empty() && std::filesystem::exists(out_path_))
-      throw config::ConfigError("--out " + out_path_ + " exists; it is never overwritten");
+    for (const auto& [option, path] : {std::pair{"--out", out_path_}, {"--trace", trace_path_}})
+      if (!path.empty() && std::filesystem::exists(path))
+        throw config::ConfigError(std::string(option) + " " + path +
+                                  " exists; it is never overwritten");
     ctl::ToolIdentifier identifier(config.controller, params_);
     const hs::TrialResult r = hs::run_trial(config, identifier, trace_path_);
     const ctl::ToolEstimate& e = identifier.estimate();

@@ -17,6 +17,7 @@
 #include "harness/virtual_robot/robotiq_socket_server.hpp"
 #include "harness/virtual_robot/virtual_ur5e_server.hpp"
 #include "robot/config/json_fields.hpp"
+#include "robot/rtde/fields.hpp"
 
 namespace wabench::apps {
 namespace {
@@ -62,9 +63,12 @@ rtde::UrcontrolVersionReply parse_controller_version(const std::string& text) {
   unsigned minor = 0;
   unsigned bugfix = 0;
   char end = 0;
-  if (std::sscanf(text.c_str(), "%u.%u.%u%c", &major, &minor, &bugfix, &end) != 3)
+  // Each number 0-999: a real controller's are small, and an overflow would wrap silently.
+  const bool digits = !text.empty() && text.find_first_not_of("0123456789.") == std::string::npos;
+  if (!digits || std::sscanf(text.c_str(), "%u.%u.%u%c", &major, &minor, &bugfix, &end) != 3 ||
+      text.size() > 11 || major > 999 || minor > 999 || bugfix > 999)
     throw std::invalid_argument("--controller-version '" + text +
-                                "': expected MAJOR.MINOR.BUGFIX, e.g. 5.15.0");
+                                "': expected MAJOR.MINOR.BUGFIX, each 0-999, e.g. 5.15.0");
   v.major = major;
   v.minor = minor;
   v.bugfix = bugfix;
@@ -170,8 +174,21 @@ int ServeCommand::run() {
     if (hs::VirtualUr5eServer* s = running.load()) schedule.on_cycle(r, *s, log);
   };
   hs::VirtualUr5eServer server(served, options);
-  for (const std::string& name : not_found_) server.set_output_not_found(name);
-  for (const std::string& name : in_use_) server.set_input_in_use(name);
+  for (const std::string& name : not_found_) {
+    if (!rtde::find_output_spec(name))
+      throw std::invalid_argument("--not-found '" + name +
+                                  "': expected an RTDE output the virtual UR5e serves (a name of "
+                                  "robot/rtde/src/fields.cpp's output table or a register)");
+    server.set_output_not_found(name);
+  }
+  for (const std::string& name : in_use_) {
+    if (!rtde::find_input_spec(name))
+      throw std::invalid_argument(
+          "--in-use '" + name +
+          "': expected an RTDE input (a name of robot/rtde/src/fields.cpp's "
+          "input table or a register)");
+    server.set_input_in_use(name);
+  }
   server.set_refuse_start(refuse_start_);
   running.store(&server);
 

@@ -55,6 +55,38 @@ printf '{"replay_runs": ["recorded"], "axes": [{"path": "sensor.preset", "values
 printf '{"replay_runs": ["recorded"], "trials_per_cell": 3}' > replay_key.json
 printf '{"replay_runs": ["recorded"], "axes": []}' > replay_ok.json
 printf '{"twin": {"tolerances": {"mass_kg": -1}}}' > twin_tolerance.json
+# Corrupted copies of a recorded folder: dry_run (kind robot-dry-run) for metrics, recorded for
+# replay and twin. corrupt NAME FROM: a copy; cell NAME COLUMN LINE VALUE: one cell replaced.
+corrupt() { rm -rf "$1" && cp -r "$2" "$1"; }
+cell() {
+  awk -F, -v OFS=, -v col="$2" -v line="$3" -v value="$4" \
+    'NR == 1 { for (i = 1; i <= NF; i++) if ($i == col) c = i } NR == line { $c = value } 1' \
+    "$1/trace.csv" > "$1/trace.tmp" && mv "$1/trace.tmp" "$1/trace.csv"
+}
+for bad in nan:q2_rad:50:nan inf:tcp_x_m:51:inf overflow:ft_raw_fz_N:52:1e999 hex:q2_rad:53:0x1p3 \
+  phase:phase_id:400:999 layer_negative:layer:401:-1 layer_999:layer:402:999 \
+  rank:com_rank:403:1e19 empty_input:q0_rad:60:; do
+  name=${bad%%:*}; rest=${bad#*:}; col=${rest%%:*}; rest=${rest#*:}; line=${rest%%:*}
+  corrupt "m_$name" dry_run && cell "m_$name" "$col" "$line" "${rest#*:}"
+done
+corrupt m_backwards dry_run && cell m_backwards timestamp_s 200 0.001
+corrupt m_gap dry_run && awk -F, -v OFS=, 'NR >= 300 { $2 = $2 + 2 } 1' dry_run/trace.csv > m_gap/trace.csv
+corrupt m_duplicate dry_run && awk -F, -v OFS=, '{ print $0 "," $8 }' dry_run/trace.csv > m_duplicate/trace.csv
+corrupt m_short_row dry_run && awk -F, 'NR == 100 { print $1 "," $2; next } 1' dry_run/trace.csv > m_short_row/trace.csv
+corrupt m_empty dry_run && : > m_empty/trace.csv
+corrupt m_binary dry_run && head -c 3000 /dev/urandom | tr -d '\n' > m_binary/trace.csv
+corrupt m_torn_header dry_run && head -c 500 dry_run/trace.csv > m_torn_header/trace.csv
+corrupt m_kind_type dry_run && sed -i 's/"kind": "robot-dry-run"/"kind": 5/' m_kind_type/manifest.json
+corrupt m_observed_type dry_run && sed -i 's/^{/{"observed": [1],/' m_observed_type/manifest.json
+corrupt m_stop_type dry_run && sed -i 's/^{/{"stop_reason": 7,/' m_stop_type/manifest.json
+corrupt m_array dry_run && printf '[1, 2]' > m_array/manifest.json
+corrupt m_folder dry_run && rm m_folder/manifest.json && mkdir m_folder/manifest.json
+corrupt m_hash dry_run && sed -i 's/^{/{"controller_hash": "0000",/' m_hash/manifest.json
+corrupt r_kind recorded && sed -i 's/"kind": "sweep"/"kind": "banana"/' r_kind/manifest.json
+corrupt r_schema recorded && sed -i 's/^{/{"trace_schema_version": 99,/' r_schema/manifest.json
+corrupt t_nan recorded && cell t_nan q2_rad 50 nan
+corrupt t_gap recorded && awk -F, -v OFS=, 'NR >= 300 { $2 = $2 + 2 } 1' recorded/trace.csv > t_gap/trace.csv
+printf 'keep me\n' > existing_trace.csv
 printf '{"controller": {"com": {"excitation_accel_m_per_s2": 0}, "slip": {"creep_check": "transport"}}}' \
   > no_excitation.json
 
@@ -137,7 +169,46 @@ check tool_no_excitation "controller.com.excitation_accel_m_per_s2: the tool ide
 check tool_out_exists "--out a_file exists; it is never overwritten" "$wabench" identify-tool "$sweeps/paper_representative.json" --out a_file
 check tool_sweep_config "unknown key axes in the trial config" "$wabench" identify-tool "$sweeps/quick.json"
 check runner_tool_blocks "tool_identification.window_s: expected at least one excitation period per block" "$runner" "$sweeps/virtual_ur5e.json" --identify-tool --id-blocks 64
+check metrics_nan "m_nan/trace.csv line 50, column q2_rad: got 'nan', expected a finite number" "$wabench" metrics m_nan
+check metrics_inf "m_inf/trace.csv line 51, column tcp_x_m: got 'inf', expected a finite number" "$wabench" metrics m_inf
+check metrics_overflow "line 52, column ft_raw_fz_N: got '1e999', expected a finite number" "$wabench" metrics m_overflow
+check metrics_hex "line 53, column q2_rad: got '0x1p3', expected a finite number" "$wabench" metrics m_hex
+check metrics_phase_id "line 400, column phase_id: got '999', expected a whole number 0 to 20" "$wabench" metrics m_phase
+check metrics_layer_negative "line 401, column layer: got '-1', expected a whole number 0 to" "$wabench" metrics m_layer_negative
+check metrics_layer_beyond "line 402, column layer: got 999, expected a layer 0 to 0 (controller.placement.layers" "$wabench" metrics m_layer_999
+check metrics_rank "line 403, column com_rank: got '1e19', expected a whole number 0 to 3" "$wabench" metrics m_rank
+check metrics_empty_input "m_empty_input/trace.csv line 60, column q0_rad: empty, expected a value" "$wabench" metrics m_empty_input
+check metrics_time_backwards "line 200, column timestamp_s: 0.001 after" "$wabench" metrics m_backwards
+check metrics_gap "line 300, column timestamp_s: a gap of 2.002000 s" "$wabench" metrics m_gap
+check metrics_duplicate_header "m_duplicate/trace.csv line 1: column q2_rad appears twice" "$wabench" metrics m_duplicate
+check metrics_short_row "m_short_row/trace.csv line 100: a row of another field count" "$wabench" metrics m_short_row
+check metrics_empty_trace "m_empty/trace.csv has no header line" "$wabench" metrics m_empty
+check metrics_binary_trace "m_binary/trace.csv has no header line" "$wabench" metrics m_binary
+check metrics_torn_header "m_torn_header/trace.csv has no header line" "$wabench" metrics m_torn_header
+check metrics_kind_type "m_kind_type/manifest.json: kind is 5, expected a string" "$wabench" metrics m_kind_type
+check metrics_observed_type "m_observed_type/manifest.json: observed is [1], expected an object" "$wabench" metrics m_observed_type
+check metrics_stop_type "m_stop_type/manifest.json: stop_reason is 7, expected a string" "$wabench" metrics m_stop_type
+check metrics_manifest_array "m_array/manifest.json: expected a JSON object, got array" "$wabench" metrics m_array
+check metrics_manifest_folder "m_folder/manifest.json is a folder: expected a JSON file" "$wabench" metrics m_folder
+check metrics_config_edited "m_hash/config.json: its controller section hashes to" "$wabench" metrics m_hash
+check replay_kind "r_kind/manifest.json: kind \"banana\" is no run of this project" "$wabench" replay r_kind
+check replay_schema "r_schema/manifest.json: trace_schema_version 99, expected 4 to" "$wabench" replay r_schema
+check replay_nan "t_nan/trace.csv line 50, column q2_rad: got 'nan'" "$wabench" replay t_nan
+check twin_nan "t_nan/trace.csv line 50, column q2_rad: got 'nan'" "$wabench" twin t_nan
+check twin_gap "t_gap/trace.csv line 300, column timestamp_s: a gap of" "$wabench" twin t_gap
+check runner_trace_exists "--trace existing_trace.csv exists; a recorded trace is never overwritten" "$runner" "$sweeps/virtual_ur5e.json" --trace existing_trace.csv
+check tool_trace_exists "--trace existing_trace.csv exists; it is never overwritten" "$wabench" identify-tool "$sweeps/paper_representative.json" --trace existing_trace.csv
+check runner_port_zero "--rtde-port: Value 0 not in range 1 to 65535" "$runner" "$sweeps/virtual_ur5e.json" --rtde-port 0
+check runner_host_empty "--host: an empty host" "$runner" "$sweeps/virtual_ur5e.json" --host ''
+check runner_duration_negative "--max-duration: Value -1 not in range 0.002" "$runner" "$sweeps/virtual_ur5e.json" --max-duration -1
+check serve_version_range "--controller-version '99999999999.0.0': expected MAJOR.MINOR.BUGFIX, each 0-999" "$wabench" serve "$sweeps/virtual_ur5e.json" --port-rtde 0 --port-script 0 --controller-version 99999999999.0.0
+check serve_not_found_name "--not-found 'no_such_output': expected an RTDE output" "$wabench" serve "$sweeps/virtual_ur5e.json" --port-rtde 0 --port-script 0 --not-found no_such_output
 
+# What the rows above must leave as it was: no twin folder, the trace untouched.
+for left in t_nan/twin t_gap/twin; do
+  [ ! -e "$left" ] || { echo "FAIL: a failed twin left $left behind"; fail=$((fail + 1)); }
+done
+[ "$(cat existing_trace.csv)" = "keep me" ] || { echo "FAIL: --trace changed existing_trace.csv"; fail=$((fail + 1)); }
 [ "$(cat a_file)" = "not a folder" ] || { echo "FAIL: --out a_file changed the file"; fail=$((fail + 1)); }
 echo "$((rows - fail)) passed, $fail failed"
 [ "$fail" -eq 0 ]

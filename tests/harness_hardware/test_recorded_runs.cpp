@@ -4,11 +4,15 @@
 // comparison passes a run against itself and fails a changed one naming the row.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
+#include <thread>
 
 #include "harness/hardware/robot_run.hpp"
 #include "harness/trial/trial_config.hpp"
@@ -249,6 +253,60 @@ TEST(Observation, ParsesLayerAndVerdict) {
   EXPECT_THROW(parse_observation("x=balanced"), config::ConfigError);
   EXPECT_THROW(parse_observation("-1=balanced"), config::ConfigError);
   EXPECT_THROW(parse_observation("balanced"), config::ConfigError);
+}
+
+// A copy of the representative scenario's folder posing as a robot run, for metrics in place.
+std::string robot_copy(const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(testing::TempDir()) / (name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::copy(folder("paper_representative"), dir, fs::copy_options::recursive);
+  nlohmann::json manifest = config::read_json_file((dir / "manifest.json").string());
+  manifest["kind"] = "robot";
+  std::ofstream((dir / "manifest.json").string()) << manifest.dump(2);
+  return dir.string();
+}
+
+TEST(Metrics, KeepsTheRecordedObservationsAndNamesOneItReplaces) {
+  const std::string dir = robot_copy("observations");
+  complete_run_folder(dir, {parse_observation("0=balanced")});
+  CompletionNotes notes;
+  complete_run_folder(dir, {}, &notes);  // nothing new: the recorded verdict stays
+  EXPECT_TRUE(notes.replaced.empty());
+  nlohmann::json manifest = config::read_json_file(dir + "/manifest.json");
+  EXPECT_EQ(manifest.at("observed"), nlohmann::json({{"0", "balanced"}}));
+  const trace::CsvTable trials = trace::read_csv(dir + "/trials.csv");
+  EXPECT_EQ(trials.rows.at(0).at(trials.column("balanced")), "1");
+  complete_run_folder(dir, {parse_observation("0=toppled")}, &notes);
+  ASSERT_EQ(notes.replaced.size(), 1u);
+  EXPECT_EQ(notes.replaced[0], "layer 0: balanced replaced by toppled");
+  manifest = config::read_json_file(dir + "/manifest.json");
+  EXPECT_EQ(manifest.at("observed"), nlohmann::json({{"0", "toppled"}}));
+  EXPECT_EQ(notes.gaps.count, 0);  // a simulated trace has none
+  std::filesystem::remove_all(dir);
+}
+
+// Two replays into one --out at once: the folder is claimed (created and locked) before the
+// replay, so exactly one succeeds and the other is refused.
+TEST(Replay, TwoWritersToOneFolderCannotBothSucceed) {
+  namespace fs = std::filesystem;
+  const std::string out = testing::TempDir() + "replay_race_" + std::to_string(::getpid());
+  fs::remove_all(out);
+  std::atomic<int> succeeded{0}, refused{0};
+  const auto replay = [&] {
+    try {
+      replay_run_folder(folder("paper_representative"), {}, out);
+      ++succeeded;
+    } catch (const std::invalid_argument&) {
+      ++refused;
+    }
+  };
+  std::thread a(replay), b(replay);
+  a.join();
+  b.join();
+  EXPECT_EQ(succeeded.load(), 1);
+  EXPECT_EQ(refused.load(), 1);
+  fs::remove_all(out);
 }
 
 }  // namespace

@@ -394,6 +394,10 @@ TEST(RobotRun, ToolIdentificationFindsTheServedGripper) {
     const double sd = id.at("com_std_sensor_m").at(i).get<double>();
     EXPECT_LT(std::abs(c - truth[i]), std::max(4.0 * sd, 0.2e-3)) << i << " " << tool.dump(2);
   }
+  // No task to measure, replay or twin.
+  std::string out;
+  EXPECT_EQ(wabench(dir, {"metrics", run}, out), 2) << out;
+  EXPECT_NE(out.find("is no pick-and-place task"), std::string::npos) << out;
 }
 
 // The twin fails, naming the row, when the robot's payload is not the one the config describes.

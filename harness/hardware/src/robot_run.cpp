@@ -1,12 +1,16 @@
 #include "harness/hardware/robot_run.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <memory>
 #include <sstream>
 
 #include "harness/trial/trial_config.hpp"
 #include "robot/config/json_fields.hpp"
 #include "robot/trace/run_files.hpp"
+#include "robot/trace/trace_reader.hpp"
 
 namespace wabench::harness {
 namespace {
@@ -28,11 +32,42 @@ json new_manifest(const char* kind, const json& config) {
 }
 
 // A new run folder: absent or empty, never overwritten.
-void create_folder(const std::string& dir, const std::string& option) {
-  if (fs::exists(dir) && (!fs::is_directory(dir) || !fs::is_empty(dir)))
+// A new run folder, locked before it is checked: of two writers one gets it, the other is
+// refused (RunFolderBusy, or the first one's files).
+std::unique_ptr<trace::RunFolderLock> claim_folder(const std::string& dir,
+                                                   const std::string& option) {
+  if (fs::exists(dir) && !fs::is_directory(dir))
     throw ConfigError(option + " " + dir + " exists and is not an empty folder; choose another " +
                       option);
   fs::create_directories(dir);
+  auto lock = std::make_unique<trace::RunFolderLock>(dir);
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().filename() != ".lock")
+      throw ConfigError(option + " " + dir + " exists and is not an empty folder; choose another " +
+                        option);
+  return lock;
+}
+
+// Observations merged by layer: the new one for a layer replaces the recorded one.
+std::vector<Observation> merge_observations(std::vector<Observation> recorded,
+                                            const std::vector<Observation>& given,
+                                            std::vector<std::string>* replaced) {
+  const auto name = [](bool balanced) { return balanced ? "balanced" : "toppled"; };
+  for (const Observation& o : given) {
+    auto same = std::find_if(recorded.begin(), recorded.end(),
+                             [&o](const Observation& r) { return r.layer == o.layer; });
+    if (same == recorded.end()) {
+      recorded.push_back(o);
+      continue;
+    }
+    if (replaced != nullptr && same->balanced != o.balanced)
+      replaced->push_back("layer " + std::to_string(o.layer) + ": " + name(same->balanced) +
+                          " replaced by " + name(o.balanced));
+    *same = o;
+  }
+  std::sort(recorded.begin(), recorded.end(),
+            [](const Observation& a, const Observation& b) { return a.layer < b.layer; });
+  return recorded;
 }
 
 json observed_json(const std::vector<Observation>& observed) {
@@ -67,6 +102,56 @@ int layer_count(const TrialConfig& c) {
   return c.controller.placement.layers;
 }
 
+// The manifest's fields the tools read, by type; an unknown kind or trace schema refused.
+void check_manifest(const json& m, const std::string& path) {
+  if (!m.is_object()) throw ConfigError(path + ": expected a JSON object, got " + m.type_name());
+  const auto need = [&](const char* key, bool ok, const std::string& expected) {
+    if (m.contains(key) && !ok)
+      throw ConfigError(path + ": " + key + " is " + m.at(key).dump() + ", expected " + expected);
+  };
+  const auto is_string = [&](const char* key) { return m.contains(key) && m.at(key).is_string(); };
+  need("kind", is_string("kind"), "a string");
+  need("stop_reason", is_string("stop_reason"), "a string");
+  need("task", is_string("task"), "a string");
+  bool observed_ok = m.contains("observed") && m.at("observed").is_object();
+  if (observed_ok)
+    for (const auto& [layer, verdict] : m.at("observed").items())
+      observed_ok &= verdict.is_string();
+  need("observed", observed_ok, "an object of layer: \"balanced\" or \"toppled\"");
+  static const char* const kKinds[] = {"sweep", "robot",  "robot-dry-run",
+                                       "trace", "replay", "twin"};
+  const std::string kind = m.value("kind", "");
+  if (std::find(std::begin(kKinds), std::end(kKinds), kind) == std::end(kKinds))
+    throw ConfigError(path + ": kind \"" + kind +
+                      "\" is no run of this project (sweep, robot, robot-dry-run, trace, replay, "
+                      "twin)");
+  if (m.contains("trace_schema_version")) {
+    const json& v = m.at("trace_schema_version");
+    if (!v.is_number_integer() || v.get<long long>() < trace::kOldestReadableSchema ||
+        v.get<long long>() > trace::kTraceSchemaVersion)
+      throw ConfigError(path + ": trace_schema_version " + v.dump() + ", expected " +
+                        std::to_string(trace::kOldestReadableSchema) + " to " +
+                        std::to_string(trace::kTraceSchemaVersion) +
+                        " (the trace schemas this version reads)");
+  }
+}
+
+// The controller and runner sections of config.json are what ran (the runner's manifest records
+// their hashes); the scene may have been corrected to the measured truth.
+void check_config_hashes(const json& manifest, const json& config, const std::string& dir) {
+  for (const char* section : {"controller", "runner"}) {
+    const std::string key = std::string(section) + "_hash";
+    if (!manifest.contains(key)) continue;
+    const json& recorded = manifest.at(key);
+    const std::string now = trace::config_hash(config.value(section, json::object()));
+    if (!recorded.is_string() || recorded.get<std::string>() != now)
+      throw ConfigError(dir + "/config.json: its " + section + " section hashes to " + now +
+                        ", but manifest.json records " + recorded.dump() + " (" + key +
+                        ") for the run: the " + section +
+                        " is not the one that ran (only the scene may be corrected)");
+  }
+}
+
 }  // namespace
 
 RecordedRun read_recorded_run(const std::string& dir) {
@@ -78,7 +163,15 @@ RecordedRun read_recorded_run(const std::string& dir) {
                         "); ur5e_rtde_runner --out and wabench run write one");
   r.manifest = config::read_json_file(dir + "/manifest.json");
   r.config = config::read_json_file(dir + "/config.json");
+  check_manifest(r.manifest, dir + "/manifest.json");
+  check_config_hashes(r.manifest, r.config, dir);
   r.kind = r.manifest.value("kind", "");
+  // A tool identification's folder (ur5e_rtde_runner --identify-tool) holds no task.
+  if (r.manifest.contains("task") &&
+      (!r.manifest.at("task").is_string() || r.manifest.at("task") != "pick_place"))
+    throw ConfigError(dir + "/manifest.json: task " + r.manifest.at("task").dump() +
+                      " is no pick-and-place task: metrics, replay and twin take a task run (a "
+                      "tool identification's result is its tool.json)");
   if (r.kind == "robot" || r.kind == "robot-dry-run")
     r.runner_stop = r.manifest.value("stop_reason", "");
   if (r.manifest.contains("observed")) {
@@ -90,10 +183,13 @@ RecordedRun read_recorded_run(const std::string& dir) {
   return r;
 }
 
-TrialResult complete_run_folder(const std::string& dir, const std::vector<Observation>& observed) {
+TrialResult complete_run_folder(const std::string& dir, const std::vector<Observation>& given,
+                                CompletionNotes* notes) {
   // The runner holds this lock while it writes the folder.
   trace::RunFolderLock lock(dir);
   RecordedRun run = read_recorded_run(dir);
+  const std::vector<Observation> observed =
+      merge_observations(run.observed, given, notes != nullptr ? &notes->replaced : nullptr);
   if (run.kind != "robot" && run.kind != "robot-dry-run")
     throw ConfigError(dir + " is a run of kind '" + run.kind +
                       "', not a robot run: its trials.csv is the simulation's; make a new folder "
@@ -101,10 +197,13 @@ TrialResult complete_run_folder(const std::string& dir, const std::vector<Observ
                       dir + "/trace.csv --config " + dir + "/config.json --out DIR");
   const TrialConfig config = trial_config_from_json(run.config);
   const trace::TraceReader reader(run.trace, dir + "/trace.csv");
+  if (notes != nullptr) notes->gaps = reader.gaps();
   const TrialResult result = metrics_from_trace(reader, config, observed, run.runner_stop);
   write_trial_files(dir, result, config.trial.seed, layer_count(config));
   run.manifest["observed"] = observed_json(observed);
   run.manifest["metrics_program_version"] = trace::build_info().version;
+  // Differs from config_hash where the scene was corrected after the run.
+  run.manifest["metrics_config_hash"] = trace::config_hash(run.config);
   trace::write_json_atomic(dir + "/manifest.json", run.manifest);
   return result;
 }
@@ -120,8 +219,7 @@ TrialResult run_folder_from_trace(const std::string& trace_path, const std::stri
   const trace::CsvTable table = trace::read_csv(trace_path);
   const trace::TraceReader reader(table, trace_path);
   const TrialResult result = metrics_from_trace(reader, config, observed);
-  create_folder(out_dir, "--out");
-  trace::RunFolderLock lock(out_dir);
+  const auto lock = claim_folder(out_dir, "--out");
   trace::write_json_atomic(out_dir + "/config.json", resolved);
   json manifest = new_manifest("trace", resolved);
   manifest["source_trace"] = fs::absolute(trace_path).lexically_normal().string();
@@ -139,17 +237,18 @@ ReplayResult replay_run_folder(const std::string& dir, const std::vector<ReplayS
                                const std::string& out_dir) {
   const RecordedRun run = read_recorded_run(dir);
   const bool keep = !out_dir.empty();
-  if (keep) create_folder(out_dir, "--out");
+  std::unique_ptr<trace::RunFolderLock> lock;
+  if (keep) lock = claim_folder(out_dir, "--out");
   ReplayResult result =
       replay_trace(run.trace, dir + "/trace.csv", run.config, settings, keep, run.runner_stop);
   if (!keep) return result;
-  trace::RunFolderLock lock(out_dir);
   trace::write_json_atomic(out_dir + "/config.json", result.config);
   json set = json::array();
   for (const auto& s : settings) set.push_back({{"path", s.path}, {"value", s.value}});
   json manifest = new_manifest("replay", result.config);
   manifest["source_run"] = fs::absolute(dir).lexically_normal().string();
-  manifest["source_config_hash"] = run.manifest.value("config_hash", "");
+  manifest["source_config_hash"] = trace::config_hash(run.config);
+  manifest["source_manifest_config_hash"] = run.manifest.value("config_hash", "");
   manifest["source_kind"] = run.kind;
   manifest["settings"] = set;
   manifest["open_loop"] = result.variant;
@@ -174,43 +273,59 @@ ReplayResult replay_run_folder(const std::string& dir, const std::vector<ReplayS
   return result;
 }
 
-TwinReport twin_run_folder(const std::string& dir, const std::string& out_dir) {
+TwinReport twin_run_folder(const std::string& dir, const std::string& out_dir,
+                           const std::string& out_option) {
   const RecordedRun run = read_recorded_run(dir);
   if (run.kind == "robot-dry-run")
     throw ConfigError(dir +
                       " is a dry run: the arm was commanded to stand still, so no twin moves "
                       "like it; record a run without --dry-run");
   const TrialConfig run_config = trial_config_from_json(run.config);
-  TrialConfig config = run_config;
-  const int latency = command_latency_from_trace(run.trace);
-  if (latency >= 0) config.trial.command_latency_cycles = latency;
-  create_folder(out_dir, "--out");
-  trace::RunFolderLock lock(out_dir);
-  const json twin_config = to_json(config);
-  trace::write_json_atomic(out_dir + "/config.json", twin_config);
-  json manifest = new_manifest("twin", twin_config);
-  manifest["source_run"] = fs::absolute(dir).lexically_normal().string();
-  manifest["source_config_hash"] = run.manifest.value("config_hash", "");
-  manifest["command_latency_cycles"] = config.trial.command_latency_cycles;
-  trace::write_json_atomic(out_dir + "/manifest.json", manifest);
-
-  const TrialResult twin = run_trial(config, out_dir + "/trace.csv");
-  write_trial_files(out_dir, twin, config.trial.seed, layer_count(config));
+  // The run is checked (its trace read whole, its metrics) before anything is simulated.
   const trace::TraceReader reader(run.trace, dir + "/trace.csv");
   const TrialResult run_metrics =
       metrics_from_trace(reader, run_config, run.observed, run.runner_stop);
-  const trace::CsvTable twin_trace = trace::read_csv(out_dir + "/trace.csv");
-  TwinReport report =
-      compare_with_twin(run.trace, run_metrics, twin_trace, twin, config.twin.tolerances);
-  report.command_latency_cycles = config.trial.command_latency_cycles;
-  json j = to_json(report);
-  j["run"] = manifest["source_run"];
-  j["tolerances"] = config::write_section(config.twin.tolerances);
-  trace::write_json_atomic(out_dir + "/twin.json", j);
-  manifest["completed"] = true;
-  manifest["passed"] = report.passed();
-  trace::write_json_atomic(out_dir + "/manifest.json", manifest);
-  return report;
+  TrialConfig config = run_config;
+  const int latency = command_latency_from_trace(run.trace);
+  if (latency >= 0) config.trial.command_latency_cycles = latency;
+  const bool existed = fs::exists(out_dir);
+  const auto lock = claim_folder(out_dir, out_option);
+  try {
+    const json twin_config = to_json(config);
+    trace::write_json_atomic(out_dir + "/config.json", twin_config);
+    json manifest = new_manifest("twin", twin_config);
+    manifest["source_run"] = fs::absolute(dir).lexically_normal().string();
+    manifest["source_config_hash"] = trace::config_hash(run.config);
+    manifest["source_manifest_config_hash"] = run.manifest.value("config_hash", "");
+    manifest["command_latency_cycles"] = config.trial.command_latency_cycles;
+    trace::write_json_atomic(out_dir + "/manifest.json", manifest);
+
+    const TrialResult twin = run_trial(config, out_dir + "/trace.csv");
+    write_trial_files(out_dir, twin, config.trial.seed, layer_count(config));
+    const trace::CsvTable twin_trace = trace::read_csv(out_dir + "/trace.csv");
+    TwinReport report =
+        compare_with_twin(run.trace, run_metrics, twin_trace, twin, config.twin.tolerances);
+    report.command_latency_cycles = config.trial.command_latency_cycles;
+    report.gaps = reader.gaps();
+    json j = to_json(report);
+    j["run"] = manifest["source_run"];
+    j["tolerances"] = config::write_section(config.twin.tolerances);
+    trace::write_json_atomic(out_dir + "/twin.json", j);
+    manifest["completed"] = true;
+    manifest["passed"] = report.passed();
+    trace::write_json_atomic(out_dir + "/manifest.json", manifest);
+    return report;
+  } catch (...) {
+    // Nothing half-written stays: the folder goes (its contents, if it was there before).
+    std::error_code ec;
+    if (!existed) {
+      fs::remove_all(out_dir, ec);
+    } else {
+      for (const auto& entry : fs::directory_iterator(out_dir, ec))
+        if (entry.path().filename() != ".lock") fs::remove_all(entry.path(), ec);
+    }
+    throw;
+  }
 }
 
 bool is_replay_sweep(const json& config) {

@@ -95,6 +95,11 @@ TrialResult metrics_from_trace(const trace::TraceReader& reader, const TrialConf
   for (std::size_t i = 0; i < reader.rows(); ++i) {
     const ctl::ControllerInput in = reader.input(i);
     out = reader.output(i);
+    if (out.diag.layer >= layers)
+      throw config::ConfigError(reader.where() + " line " + std::to_string(i + 2) +
+                                ", column layer: got " + std::to_string(out.diag.layer) +
+                                ", expected a layer 0 to " + std::to_string(layers - 1) +
+                                " (controller.placement.layers of its config)");
     const trace::TraceTruth truth = has_truth ? *reader.truth(i) : scene.next(in, out.diag);
     metrics.add(out, in.tcp_pose_base.head<3>(), truth);
   }

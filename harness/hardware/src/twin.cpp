@@ -297,7 +297,11 @@ nlohmann::json to_json(const TwinReport& r) {
           {"run_status", r.run_metrics.status},
           {"twin_status", r.twin_metrics.status},
           {"rows", rows},
-          {"phases", r.phases}};
+          {"phases", r.phases},
+          {"run_gaps",
+           {{"count", r.gaps.count},
+            {"largest_s", r.gaps.largest_s},
+            {"largest_line", r.gaps.largest_line}}}};
 }
 
 std::string format_twin_table(const TwinReport& r) {
@@ -318,6 +322,7 @@ std::string format_twin_table(const TwinReport& r) {
   std::snprintf(line, sizeof line, "%zu rows, %ld failed; twin command latency %d cycles\n",
                 r.rows.size(), failed, r.command_latency_cycles);
   out += line;
+  out += trace_gaps_text(r.gaps) + "\n";
   return out;
 }
 

@@ -1,6 +1,7 @@
 #include "robot/config/json_fields.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -66,6 +67,8 @@ void JsonReader::read(const nlohmann::json& j, std::string& v, const std::string
 }
 
 nlohmann::json read_json_file(const std::string& path) {
+  if (std::filesystem::is_directory(path))
+    throw ConfigError(path + " is a folder: expected a JSON file");
   std::ifstream in(path);
   if (!in) throw ConfigError("cannot open config file " + path);
   // A key given twice in one object would silently keep the last value: refuse it, naming

@@ -67,6 +67,10 @@ class RobotRunFolder {
                  {"kind", dry_run ? "robot-dry-run" : "robot"},
                  {"task", task},
                  {"config_hash", wabench::trace::config_hash(config)},
+                 // What ran: metrics, replay and twin refuse a config.json whose controller or
+                 // runner section is not this (a corrected scene is allowed).
+                 {"controller_hash", wabench::trace::config_hash(config.at("controller"))},
+                 {"runner_hash", wabench::trace::config_hash(config.at("runner"))},
                  {"runner_version", build.version},
                  {"program_version", build.version},
                  {"build_type", build.build_type},
@@ -127,39 +131,63 @@ bool report_tool(const wabench::controller::ToolIdentifier& identifier,
   if (folder != nullptr) folder->write_tool(tool);
   return true;
 }
-}  // namespace
 
-int main(int argc, char** argv) {
-  CLI::App app{"Runs the wrench-aware admittance task on a UR5e over RTDE"};
+// The command line, checked as it is parsed (each value in its range, exit 2 naming it).
+struct CommandLine {
   std::string config_path;
   std::string host;
   int rtde_port = 0;
   int script_port = 0;
+  std::string out_dir;
+  bool identify_tool = false;
+  wabench::controller::ToolIdentificationParams tool_id;
   wabench::runner::RunnerOptions options;
-  app.add_option("config", config_path, "trial config (JSON): its controller and runner sections")
+};
+
+void add_options(CLI::App& app, CommandLine& c) {
+  app.add_option("config", c.config_path, "trial config (JSON): its controller and runner sections")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("--host", host, "robot address (overrides runner.robot_host)");
-  app.add_option("--rtde-port", rtde_port, "RTDE port (overrides runner.rtde_port)");
-  app.add_option("--script-port", script_port, "script port (overrides runner.script_port)");
-  std::string out_dir;
+  const CLI::Validator non_empty(
+      [](std::string& value) { return value.empty() ? std::string("an empty host") : ""; },
+      "non-empty");
+  app.add_option("--host", c.host, "robot address (overrides runner.robot_host)")->check(non_empty);
+  app.add_option("--rtde-port", c.rtde_port, "RTDE port (overrides runner.rtde_port)")
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--script-port", c.script_port, "script port (overrides runner.script_port)")
+      ->check(CLI::Range(1, 65535));
   auto* trace_option =
-      app.add_option("--trace", options.trace_path, "trace.csv to write as it goes");
-  app.add_option("--out", out_dir,
+      app.add_option("--trace", c.options.trace_path, "trace.csv to write as it goes");
+  app.add_option("--out", c.out_dir,
                  "run folder to write (config.json, manifest.json, trace.csv, timings.csv); "
                  "complete it with `wabench metrics DIR`")
       ->excludes(trace_option);
-  app.add_flag("--dry-run", options.dry_run, "read and compute, but command zero");
-  bool identify_tool = false;
-  wabench::controller::ToolIdentificationParams tool_id;
-  app.add_flag("--identify-tool", identify_tool,
+  app.add_flag("--dry-run", c.options.dry_run, "read and compute, but command zero");
+  app.add_flag("--identify-tool", c.identify_tool,
                "identify the tool (controller.tool mass and CoM), gripper empty, in place of the "
                "task: still, lift, the CoM window's excitation, back down");
-  wabench::config::add_tool_id_options(app, tool_id);
-  app.add_option("--max-duration", options.max_duration_s, "stop after this robot time [s]");
-  app.add_option("--realtime-priority", options.realtime_priority,
+  wabench::config::add_tool_id_options(app, c.tool_id);
+  app.add_option("--max-duration", c.options.max_duration_s,
+                 "stop after this robot time [s] (one control period to 10^6 s)")
+      ->check(CLI::Range(0.002, 1e6));
+  app.add_option("--realtime-priority", c.options.realtime_priority,
                  "SCHED_FIFO priority 1-99 for the control loop (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Runs the wrench-aware admittance task on a UR5e over RTDE"};
+  CommandLine cli;
+  add_options(app, cli);
+  std::string& config_path = cli.config_path;
+  const std::string& host = cli.host;
+  const int& rtde_port = cli.rtde_port;
+  const int& script_port = cli.script_port;
+  const std::string& out_dir = cli.out_dir;
+  const bool& identify_tool = cli.identify_tool;
+  const wabench::controller::ToolIdentificationParams& tool_id = cli.tool_id;
+  wabench::runner::RunnerOptions& options = cli.options;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -183,6 +211,9 @@ int main(int argc, char** argv) {
     if (script_port != 0) runner.script_port = script_port;
     runner.validate();
     wabench::runner::check_control_period(runner, controller);
+    if (!options.trace_path.empty() && std::filesystem::exists(options.trace_path))
+      throw std::invalid_argument("--trace " + options.trace_path +
+                                  " exists; a recorded trace is never overwritten: choose another");
     if (identify_tool) tool_id.validate(controller);
     if (!out_dir.empty()) {
       // The config as run: what a replay or a twin needs to repeat it.

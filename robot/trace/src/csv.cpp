@@ -231,17 +231,28 @@ CsvTable read_csv(const std::string& path) {
   char buf[65536];
   std::size_t n = 0;
   while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  const bool failed = std::ferror(f) != 0;
   std::fclose(f);
+  if (failed) throw std::runtime_error("cannot read " + path + " (a folder, or a read error)");
+  return parse_csv(text, path);
+}
+
+CsvTable parse_csv(std::string_view text, const std::string& where) {
   CsvTable table;
   std::size_t start = 0;
+  long line_number = 0;
   bool first = true;
   while (start < text.size()) {
     const std::size_t end = text.find('\n', start);
+    ++line_number;
     if (end == std::string::npos) {  // torn last line
       ++table.dropped_rows;
+      table.torn_last_line = true;
       break;
     }
-    const std::string line = text.substr(start, end - start);
+    std::size_t stop = end;
+    if (stop > start && text[stop - 1] == '\r') --stop;  // CRLF
+    const std::string line(text.substr(start, stop - start));
     start = end + 1;
     if (first) {
       table.header = split_csv_line(line);
@@ -251,11 +262,13 @@ CsvTable read_csv(const std::string& path) {
     auto fields = split_csv_line(line);
     if (fields.size() != table.header.size()) {
       ++table.dropped_rows;
+      if (table.first_bad_line == 0) table.first_bad_line = line_number;
       continue;
     }
     table.rows.push_back(std::move(fields));
   }
-  if (first) throw std::runtime_error(path + " has no header line");
+  if (first)
+    throw std::invalid_argument(where + " has no header line: expected a CSV file with a header");
   return table;
 }
 

@@ -1,7 +1,10 @@
 #include "robot/trace/trace_reader.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
@@ -20,12 +23,22 @@ const char* const kWrench[] = {"fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"
 
 double parse_trace_number(const std::string& text, const std::string& where) {
   if (text.empty()) return std::numeric_limits<double>::quiet_NaN();
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size())
-    throw std::invalid_argument(where + ": '" + text + "' is not a number");
+  double v = 0.0;
+  const char* first = text.data();
+  const char* last = first + text.size();
+  const auto [end, ec] = std::from_chars(first, last, v);
+  if (ec != std::errc() || end != last || !std::isfinite(v))
+    throw std::invalid_argument(where + ": got '" + text + "', expected a finite number");
   return v;
+}
+
+std::string trace_gaps_text(const TraceGaps& gaps) {
+  if (gaps.count == 0) return "trace: no timestamp gaps";
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "trace: %ld timestamp gap(s) (missed packages), the largest %.3f s before line %ld",
+                gaps.count, gaps.largest_s, gaps.largest_line);
+  return text;
 }
 
 TraceReader::TraceReader(const CsvTable& table, const std::string& where)
@@ -43,6 +56,87 @@ TraceReader::TraceReader(const CsvTable& table, const std::string& where)
     if (column.store_number || column.store_integer) diag_columns_.emplace_back(*c, &column);
   }
   phase_column_ = table.find_column("phase");
+  check_table();
+}
+
+std::string TraceReader::at(std::size_t row, std::size_t c) const {
+  return where_ + " line " + std::to_string(row + 2) + ", column " + table_.header[c];
+}
+
+void TraceReader::check_table() {
+  const std::vector<std::string>& header = table_.header;
+  rules_.assign(header.size(), nullptr);
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    for (std::size_t d = 0; d < c; ++d)
+      if (header[d] == header[c])
+        throw std::invalid_argument(where_ + " line 1: column " + header[c] +
+                                    " appears twice (columns " + std::to_string(d + 1) + " and " +
+                                    std::to_string(c + 1) + "): expected unique names");
+    for (const auto& column : trace_columns())
+      if (column.name == header[c]) rules_[c] = &column;
+  }
+  if (table_.first_bad_line > 0)
+    throw std::invalid_argument(where_ + " line " + std::to_string(table_.first_bad_line) +
+                                ": a row of another field count than the header's " +
+                                std::to_string(header.size()) + ": expected whole rows");
+  if (table_.rows.empty()) throw std::invalid_argument(where_ + ": holds no rows");
+  for (std::size_t i = 0; i < table_.rows.size(); ++i)
+    for (std::size_t c = 0; c < header.size(); ++c)
+      if (rules_[c] != nullptr) check_cell(i, c, *rules_[c]);
+  check_time();
+}
+
+void TraceReader::check_cell(std::size_t row, std::size_t c, const TraceColumn& rule) const {
+  const std::string& text = table_.rows[row][c];
+  if (text.empty()) {
+    if (rule.may_be_empty) return;
+    throw std::invalid_argument(at(row, c) + ": empty, expected a value");
+  }
+  if (!rule.number && !rule.integer) {  // the phase's name
+    controller::Phase phase{};
+    if (rule.name == "phase" && !controller::phase_from_name(text, phase))
+      throw std::invalid_argument(at(row, c) + ": got '" + text + "', expected a phase name");
+    return;
+  }
+  const double v = parse_trace_number(text, at(row, c));
+  if (!rule.integral) return;
+  if (v != std::floor(v) || v < static_cast<double>(rule.min_integer) ||
+      v > static_cast<double>(rule.max_integer))
+    throw std::invalid_argument(at(row, c) + ": got '" + text + "', expected a whole number " +
+                                std::to_string(rule.min_integer) + " to " +
+                                std::to_string(rule.max_integer));
+}
+
+// Timestamps strictly increasing; steps above 1.5 periods are gaps, counted, up to the limit.
+void TraceReader::check_time() {
+  const std::size_t c = col("timestamp_s");
+  const std::size_t n = table_.rows.size();
+  std::vector<double> t(n);
+  for (std::size_t i = 0; i < n; ++i) t[i] = num(i, c);
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < n && steps.size() < 1000; ++i) steps.push_back(t[i] - t[i - 1]);
+  if (!steps.empty()) {
+    std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2),
+                     steps.end());
+    gaps_.period_s = steps[steps.size() / 2];
+  }
+  for (std::size_t i = 1; i < n; ++i) {
+    const double dt = t[i] - t[i - 1];
+    if (!(dt > 0.0))
+      throw std::invalid_argument(at(i, c) + ": " + table_.rows[i][c] + " after " +
+                                  table_.rows[i - 1][c] + ", expected increasing timestamps");
+    if (dt > kMaxTraceGap_s)
+      throw std::invalid_argument(at(i, c) + ": a gap of " + std::to_string(dt) +
+                                  " s after the row before, expected at most " +
+                                  std::to_string(kMaxTraceGap_s) + " s (a continuous recording)");
+    if (dt > 1.5 * gaps_.period_s) {
+      ++gaps_.count;
+      if (dt > gaps_.largest_s) {
+        gaps_.largest_s = dt;
+        gaps_.largest_line = static_cast<long>(i) + 2;
+      }
+    }
+  }
 }
 
 std::size_t TraceReader::col(const std::string& name) const {
@@ -52,15 +146,15 @@ std::size_t TraceReader::col(const std::string& name) const {
 }
 
 double TraceReader::num(std::size_t i, std::size_t c) const {
-  return parse_trace_number(table_.rows.at(i).at(c),
-                            where_ + " row " + std::to_string(i + 1) + " " + table_.header[c]);
+  return parse_trace_number(table_.rows.at(i).at(c), at(i, c));
 }
 
 long long TraceReader::integer(std::size_t i, std::size_t c) const {
   const double v = num(i, c);
-  if (!std::isfinite(v) || v != std::floor(v))
-    throw std::invalid_argument(where_ + " row " + std::to_string(i + 1) + " " + table_.header[c] +
-                                ": expected a whole number");
+  // 2^53: every whole double up to it is exact, and the cast is defined.
+  if (!std::isfinite(v) || v != std::floor(v) || std::abs(v) > 9007199254740992.0)
+    throw std::invalid_argument(at(i, c) + ": got '" + table_.rows.at(i).at(c) +
+                                "', expected a whole number");
   return static_cast<long long>(v);
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <type_traits>
 
@@ -29,6 +30,7 @@ const char* const kWrench[] = {"fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"
 
 // The getters are the lambdas themselves (templates, not std::function), so a field costs one
 // indirect call: a trace formats about 1.8 million of them per trial.
+// An input or command value: always there.
 template <typename Get>
 void number(Columns& c, std::string name, std::string description, Get get) {
   c.push_back({std::move(name),
@@ -42,10 +44,12 @@ void number(Columns& c, std::string name, std::string description, Get get) {
                {},
                {},
                1});
+  c.back().may_be_empty = false;
 }
 
+// A flag of the input or the command: 0 or 1, always there.
 template <typename Get>
-void integer(Columns& c, std::string name, std::string description, Get get) {
+void flag(Columns& c, std::string name, std::string description, Get get) {
   c.push_back({std::move(name),
                std::move(description),
                [get](std::string& line, const Sample& s) { append_int(line, get(s)); },
@@ -54,6 +58,29 @@ void integer(Columns& c, std::string name, std::string description, Get get) {
                {},
                {},
                1});
+  TraceColumn& t = c.back();
+  t.may_be_empty = false;
+  t.integral = true;
+  t.min_integer = 0;
+  t.max_integer = 1;
+}
+
+// The whole numbers a field of type T holds.
+template <typename T>
+void integer_range(TraceColumn& t) {
+  t.integral = true;
+  if constexpr (std::is_same_v<T, bool>) {
+    t.min_integer = 0;
+    t.max_integer = 1;
+  } else if constexpr (std::is_same_v<T, controller::Phase>) {
+    t.min_integer = 0;
+    t.max_integer = controller::kPhaseCount - 1;
+  } else if constexpr (std::is_enum_v<T>) {
+    t.min_integer = 0;
+  } else if constexpr (sizeof(T) <= 4) {
+    t.min_integer = static_cast<long long>(std::numeric_limits<T>::min());
+    t.max_integer = static_cast<long long>(std::numeric_limits<T>::max());
+  }
 }
 
 // A column present only when `present` holds; empty otherwise.
@@ -152,6 +179,8 @@ class DiagColumns {
                       access(d).*member = static_cast<T>(v);
                     },
                     since_});
+      c_.back().may_be_empty = false;
+      integer_range<T>(c_.back());
     }
   }
 
@@ -214,6 +243,23 @@ void status_column(Columns& c, const std::string& column) {
   if (!found) throw std::logic_error("trace schema: no diagnostics field " + column);
 }
 
+// Counts and indices the type allows negative or larger: their own ranges. The time and the
+// phase are always there.
+void restrict_counts(Columns& c) {
+  for (TraceColumn& t : c) {
+    const std::string& n = t.name;
+    if (n == "time_s" || n == "phase") t.may_be_empty = false;
+    if (!t.integral) continue;
+    if (n == "layer" || n == "periods_this_step" || n == "missed_periods" ||
+        (n.size() > 8 && n.compare(n.size() - 8, 8, "_samples") == 0))
+      t.min_integer = 0;
+    if (n == "com_rank") {
+      t.min_integer = 0;
+      t.max_integer = 3;
+    }
+  }
+}
+
 Columns build() {
   Columns c;
   status_column(c, "time_s");
@@ -249,18 +295,18 @@ Columns build() {
        [](const Sample& s) { return s.input->tool_accelerometer_m_per_s2; });
   number(c, "gripper_width_m", "finger opening [m]",
          [](const Sample& s) { return s.input->gripper.width_m; });
-  integer(c, "gripper_moving", "fingers in motion (0/1)",
-          [](const Sample& s) { return s.input->gripper.moving ? 1 : 0; });
-  integer(c, "gripper_object_detected", "fingers stopped on an object (0/1)",
-          [](const Sample& s) { return s.input->gripper.object_detected ? 1 : 0; });
+  flag(c, "gripper_moving", "fingers in motion (0/1)",
+       [](const Sample& s) { return s.input->gripper.moving ? 1 : 0; });
+  flag(c, "gripper_object_detected", "fingers stopped on an object (0/1)",
+       [](const Sample& s) { return s.input->gripper.object_detected ? 1 : 0; });
 
   // Controller output.
   vector_of(c, "cmd", kTwist, "speedl twist commanded, base frame",
             [](const Sample& s) { return s.output->twist_base; });
   number(c, "cmd_accel_m_per_s2", "speedl acceleration argument",
          [](const Sample& s) { return s.output->accel_m_per_s2; });
-  integer(c, "cmd_gripper_close", "gripper commanded closed (0/1)",
-          [](const Sample& s) { return s.output->gripper.close ? 1 : 0; });
+  flag(c, "cmd_gripper_close", "gripper commanded closed (0/1)",
+       [](const Sample& s) { return s.output->gripper.close ? 1 : 0; });
   number(c, "cmd_grip_force_N", "grip force commanded [N]",
          [](const Sample& s) { return s.output->gripper.force_N; });
 
@@ -301,6 +347,7 @@ Columns build() {
   }
   optional_number(c, "payload_held", "simulation: payload touches both pads (0/1)", sim,
                   [](const Sample& s) { return s.truth->payload_held ? 1.0 : 0.0; });
+  integer_range<bool>(c.back());
 
   // Hardware robot status (empty in simulation).
   const auto hw = [](const Sample& s) { return s.robot != nullptr; };
@@ -308,8 +355,11 @@ Columns build() {
                                  const char* description) {
     optional_number(c, name, description, hw,
                     [member](const Sample& s) { return static_cast<double>(s.robot->*member); });
+    using T = std::remove_reference_t<decltype(std::declval<RobotStatus&>().*member)>;
+    if constexpr (!std::is_floating_point_v<T>) integer_range<T>(c.back());
   };
   visit(status_column, controller::Fields<RobotStatus>{});
+  restrict_counts(c);
   return c;
 }
 

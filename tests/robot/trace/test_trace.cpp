@@ -245,6 +245,9 @@ struct Fill {
       f = ctl::Phase::kPlace;
     else
       f = static_cast<T>(next);
+    // The rank's range is 0-3 (the reader refuses more).
+    if constexpr (std::is_same_v<Record, ctl::ComDiagnostics> && std::is_same_v<T, int>)
+      if (member == &ctl::ComDiagnostics::rank) f = 2;
     next += 1.0;
   }
 };
@@ -307,4 +310,46 @@ TEST(Csv, ReadBackDropsTornAndMalformedRows) {
   EXPECT_EQ(t.column("value"), 2u);
   EXPECT_EQ(tr::join_csv_line(t.rows[1]), "1,\"a,b\",");
   EXPECT_THROW(tr::read_csv("/nonexistent.csv"), std::runtime_error);
+}
+
+// A robot trace's missed packages are data: counted and located, not refused; a gap above
+// kMaxTraceGap_s and a timestamp that does not increase are refused naming the line. CRLF line
+// ends read as LF.
+TEST(TraceReader, CountsGapsRefusesLongOnesAndReadsCrlf) {
+  const auto trace_text = [](const std::vector<double>& stamps, const char* eol) {
+    std::string text = tr::join_csv_line(tr::trace_header()) + eol;
+    ctl::ControllerInput in;
+    ctl::ControllerOutput out;
+    for (const double t : stamps) {
+      in.timestamp_s = t;
+      out.diag.time_s = t;
+      std::string row;
+      tr::append_trace_row(row, {&in, &out, nullptr, nullptr});
+      text += row + eol;
+    }
+    return text;
+  };
+  std::vector<double> stamps;
+  for (int k = 1; k <= 50; ++k)
+    if (k != 20 && k != 30 && k != 31) stamps.push_back(0.002 * k);  // 2 gaps, 4 and 6 ms
+  const tr::CsvTable crlf = tr::parse_csv(trace_text(stamps, "\r\n"), "crlf");
+  const tr::TraceReader reader(crlf, "crlf");
+  EXPECT_EQ(reader.rows(), stamps.size());
+  EXPECT_EQ(reader.gaps().count, 2);
+  EXPECT_NEAR(reader.gaps().largest_s, 0.006, 1e-12);
+  EXPECT_EQ(reader.gaps().largest_line, 30);  // header, 28 rows, then the row after the gap
+  EXPECT_NEAR(reader.gaps().period_s, 0.002, 1e-12);
+  const auto refused = [&](std::vector<double> s) {
+    try {
+      const tr::CsvTable t = tr::parse_csv(trace_text(s, "\n"), "t");
+      const tr::TraceReader r(t, "t");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refused({0.002, 0.004, 1.5}).find("t line 4, column timestamp_s: a gap of"),
+            std::string::npos);
+  EXPECT_NE(refused({0.002, 0.004, 0.004}).find("expected increasing timestamps"),
+            std::string::npos);
 }

@@ -12,6 +12,7 @@
 #include "harness/hardware/trace_metrics.hpp"
 #include "harness/hardware/twin.hpp"
 #include "harness/sweep/sweep_runner.hpp"
+#include "robot/trace/trace_reader.hpp"
 
 namespace wabench::harness {
 
@@ -29,10 +30,18 @@ struct RecordedRun {
 /// Reads dir (config::ConfigError naming the folder and what is missing or malformed).
 RecordedRun read_recorded_run(const std::string& dir);
 
+/// What completing a folder found besides its metrics.
+struct CompletionNotes {
+  std::vector<std::string> replaced;  ///< "layer 0: balanced replaced by toppled"
+  trace::TraceGaps gaps;              ///< the trace's timestamp gaps
+};
+
 /// `wabench metrics RUN`: computes the metrics of the folder's trace and writes trials.csv and
-/// summary.json into it; the observations are stored in the manifest (and replace earlier
-/// ones). Refused while the runner still writes the folder.
-TrialResult complete_run_folder(const std::string& dir, const std::vector<Observation>& observed);
+/// summary.json into it. The observations given are added to the manifest's; one for a layer
+/// already observed replaces it (notes->replaced says so). Refused while the runner still
+/// writes the folder.
+TrialResult complete_run_folder(const std::string& dir, const std::vector<Observation>& observed,
+                                CompletionNotes* notes = nullptr);
 
 /// `wabench metrics TRACE --config C --out DIR`: a new run folder (kind "trace") from any trace.
 TrialResult run_folder_from_trace(const std::string& trace_path, const std::string& config_path,
@@ -44,9 +53,12 @@ TrialResult run_folder_from_trace(const std::string& trace_path, const std::stri
 ReplayResult replay_run_folder(const std::string& dir, const std::vector<ReplaySetting>& settings,
                                const std::string& out_dir);
 
-/// `wabench twin RUN [--out DIR]`: runs the twin into out_dir (a run folder of kind "twin" with
-/// its trace, trials.csv, summary.json and twin.json) and compares.
-TwinReport twin_run_folder(const std::string& dir, const std::string& out_dir);
+/// `wabench twin RUN [--out DIR]`: checks the run, then runs the twin into out_dir (a run folder
+/// of kind "twin" with its trace, trials.csv, summary.json and twin.json) and compares. A
+/// failure leaves no folder behind. `out_option` names out_dir in errors ("--out", or how the
+/// default was chosen).
+TwinReport twin_run_folder(const std::string& dir, const std::string& out_dir,
+                           const std::string& out_option = "--out");
 
 /// A sweep config of recorded runs: {"replay_runs": [run folders, relative to the config's
 /// folder], "axes": [controller.* axes as in any sweep], "description": "..."}.

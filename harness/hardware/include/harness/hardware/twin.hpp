@@ -12,6 +12,7 @@
 
 #include "harness/trial/trial.hpp"
 #include "robot/trace/csv.hpp"
+#include "robot/trace/trace_reader.hpp"
 
 namespace wabench::harness {
 
@@ -31,6 +32,7 @@ struct TwinReport {
   nlohmann::json phases = nlohmann::json::array();  ///< per phase: every component's figures
   TrialResult run_metrics;
   TrialResult twin_metrics;
+  trace::TraceGaps gaps;  ///< the run's timestamp gaps (missed packages)
   bool passed() const;
 };
 

@@ -89,6 +89,14 @@ struct TraceColumn {
   /// The trace schema that added the column: a trace of an earlier schema may lack it (its
   /// reader leaves the value as constructed).
   int since_schema = 1;
+  /// What its cells may hold, as TraceReader checks them: empty (a value the source leaves
+  /// out: a NaN diagnostic, the truth on hardware, the robot status in simulation) or not;
+  /// for an integral column a whole number in [min_integer, max_integer], else a finite
+  /// number (text columns: their own rule).
+  bool may_be_empty = true;
+  bool integral = false;
+  long long min_integer = -(1LL << 53);
+  long long max_integer = 1LL << 53;
 };
 
 /// Every column, in file order.
