@@ -189,16 +189,16 @@ class Rig {
 // Retry policy. The moving scenarios run in real time on a shared machine, where a host stall of
 // a few ms can stop the runner on its own missed-package policy before or during the fault.
 // - Setup faults (RunnerSetupFaults.*) run once: nothing in them is timed.
-// - A moving scenario that fails runs again (3 attempts at most) only if the host stalled the
-//   virtual robot in that attempt, read from the attempt's own server: ServerStats::overruns
-//   counts cycles that ended more than 1 ms after their 2 ms slot, skipped_periods the slots
-//   skipped for them, so skipped_periods > overruns means a cycle ended 3 ms or more late. A
-//   cycle 1-3 ms late is routine here (about every other passing attempt has one) and delays the
-//   next package by less than 5 ms: at most one missed package, which the runner tolerates. A
-//   stall that spares the cycle thread (the runner's thread or a server session not scheduled,
-//   so the watchdog misses an update) is measured by a StallProbe thread that wakes every 1 ms:
-//   a wake-up 3 ms or more late counts too. A failure without either (a wrong stop reason, a
-//   missed bound on a quiet host) fails at once.
+// - A moving scenario that fails runs again (3 attempts at most) only if the host stalled in
+//   that attempt for kStallMs (6 ms, 3 control periods) or more: the latest a virtual-robot
+//   cycle ended past its slot (ServerStats::max_late_ms, the attempt's own server), or the
+//   latest a StallProbe thread that wakes every 1 ms woke (a stall that spares the cycle
+//   thread: the runner's thread or a server session not scheduled). A shorter stall costs at
+//   most 2 packages in a row, which the runner's default policy tolerates, so a failure after
+//   it is a defect and fails at once. Measured over 20 quiet runs of the 9 moving scenarios
+//   (180 attempts, this machine, nothing else running): latest cycle 0 ms late at the median,
+//   1.7 ms at p95, 2.9 ms at most; probe 1.3 / 3.6 / 5.0 ms; none reached 6 ms. (The old
+//   conditions, a cycle 2 ms late or the probe 3 ms late, held in 25 of the 180.)
 // - Each retry goes to stderr with the failed attempt's messages and overruns. A pass after a
 //   retry ends with a "RETRIED ... passed" line, a CTest measurement "retries" and CTest details
 //   (Test.xml, for a dashboard). CTest keeps a passing test's output in
@@ -238,6 +238,10 @@ struct AttemptFailure {
   std::string message;
 };
 
+// A stall of 3 control periods: the default policy tolerates 2 missed packages in a row, so
+// a shorter one cannot stop the runner on its own.
+constexpr double kStallMs = 6.0;
+
 template <typename Scenario>
 void with_retries(Scenario scenario) {
   constexpr int kAttempts = 3;
@@ -262,10 +266,10 @@ void with_retries(Scenario scenario) {
       failures.push_back({file + ":" + std::to_string(r.line_number()), r.message()});
     }
     std::printf(
-        "%s attempt %d: %lld overruns (%lld slots skipped) in %lld cycles, stall probe %.1f ms "
-        "late at most, %zu failures\n",
-        name.c_str(), attempt, end.overruns, end.skipped_periods, end.cycles, probe_late_ms,
-        failures.size());
+        "%s attempt %d: %lld overruns (%lld slots skipped) in %lld cycles, latest cycle %.1f ms "
+        "late, stall probe %.1f ms late at most, %zu failures\n",
+        name.c_str(), attempt, end.overruns, end.skipped_periods, end.cycles, end.max_late_ms,
+        probe_late_ms, failures.size());
     std::fflush(stdout);  // before the stderr lines below, in ctest's log
     if (failures.empty()) {
       if (attempt > 1) {
@@ -278,23 +282,22 @@ void with_retries(Scenario scenario) {
       }
       return;
     }
-    // A cycle 3 ms or more late, or a thread of this process not scheduled for 3 ms or more.
-    const bool stalled = end.skipped_periods > end.overruns || probe_late_ms >= 3.0;
+    // A stall long enough to cost the runner more packages than its policy tolerates.
+    const bool stalled = end.max_late_ms >= kStallMs || probe_late_ms >= kStallMs;
     if (!stalled || attempt == kAttempts) {
       if (!stalled) {
         std::fprintf(stderr,
-                     "%s: attempt %d failed without a stall of the host (%lld overruns, %lld slots "
-                     "skipped, stall probe %.1f ms late): not retried\n",
-                     name.c_str(), attempt, end.overruns, end.skipped_periods, probe_late_ms);
+                     "%s: attempt %d failed without a stall of the host (latest cycle %.1f ms "
+                     "late, stall probe %.1f ms late, both below %.0f ms): not retried\n",
+                     name.c_str(), attempt, end.max_late_ms, probe_late_ms, kStallMs);
       }
       for (const AttemptFailure& f : failures) ADD_FAILURE() << f.where << ": " << f.message;
       return;
     }
     std::fprintf(stderr,
-                 "RETRIED %s: attempt %d of %d failed after a stall of the host (%lld overruns, "
-                 "%lld slots skipped, stall probe %.1f ms late); its failures:\n",
-                 name.c_str(), attempt, kAttempts, end.overruns, end.skipped_periods,
-                 probe_late_ms);
+                 "RETRIED %s: attempt %d of %d failed after a stall of the host (latest cycle "
+                 "%.1f ms late, stall probe %.1f ms late); its failures:\n",
+                 name.c_str(), attempt, kAttempts, end.max_late_ms, probe_late_ms);
     for (const AttemptFailure& f : failures)
       std::fprintf(stderr, "  %s: %s\n", f.where.c_str(), f.message.c_str());
     std::fflush(stderr);

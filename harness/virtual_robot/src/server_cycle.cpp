@@ -44,6 +44,12 @@ void VirtualUr5eServer::Impl::cycle_loop() {
     run_cycle();
     deadline += kPeriod;
     const Clock::time_point now = Clock::now();
+    const double late_ms = std::chrono::duration<double, std::milli>(now - deadline).count();
+    if (late_ms > stats_max_late_ms_) {
+      stats_max_late_ms_ = late_ms;
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stats_.max_late_ms = late_ms;
+    }
     if (now - deadline > kPeriod / 2) {
       // Missed the slot: skip to the next one in phase instead of running cycles back to back,
       // which would leave clients no time to answer and read as stale counters.

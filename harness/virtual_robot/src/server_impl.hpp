@@ -196,6 +196,7 @@ struct VirtualUr5eServer::Impl {
   server::InjectedFaults faults_;
   server::PendingRequests requests_;
   ServerStats stats_;
+  double stats_max_late_ms_ = 0.0;  // the cycle thread's own copy of stats_.max_late_ms
 
   // cycle thread only
   server::CycleState cycle_;

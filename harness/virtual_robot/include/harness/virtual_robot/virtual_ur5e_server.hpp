@@ -107,6 +107,7 @@ struct ServerStats {
   long long cycles = 0;            ///< controller cycles run
   long long overruns = 0;          ///< cycles that ended more than half a period late
   long long skipped_periods = 0;   ///< 2 ms slots skipped after overruns (simulated time lags)
+  double max_late_ms = 0.0;        ///< the latest a cycle ended past its slot [ms]
   long long packages_sent = 0;     ///< output data packages handed to sockets
   long long packages_dropped = 0;  ///< dropped by fault injection
   long long packages_skipped = 0;  ///< skipped because a client was not reading
