@@ -45,8 +45,8 @@ void VirtualUr5eServer::Impl::cycle_loop() {
     deadline += kPeriod;
     const Clock::time_point now = Clock::now();
     const double late_ms = std::chrono::duration<double, std::milli>(now - deadline).count();
-    if (late_ms > stats_max_late_ms_) {
-      stats_max_late_ms_ = late_ms;
+    if (late_ms > cycle_.max_late_ms) {
+      cycle_.max_late_ms = late_ms;
       const std::lock_guard<std::mutex> lock(mutex_);
       stats_.max_late_ms = late_ms;
     }

@@ -164,6 +164,7 @@ struct CycleState {
   RegisterBank outputs;
   RobotSnapshot snapshot;
   double last_stop_decel_m_per_s2 = 0.0;
+  double max_late_ms = 0.0;  // the latest a cycle ended past its slot (ServerStats' copy)
 };
 
 }  // namespace wabench::harness::server
@@ -196,7 +197,6 @@ struct VirtualUr5eServer::Impl {
   server::InjectedFaults faults_;
   server::PendingRequests requests_;
   ServerStats stats_;
-  double stats_max_late_ms_ = 0.0;  // the cycle thread's own copy of stats_.max_late_ms
 
   // cycle thread only
   server::CycleState cycle_;
