@@ -14,13 +14,6 @@ constexpr double kMinPayloadForLossCheck_kg = 0.05;
 constexpr double kHorizontalUnobservable = 0.1;  // |u_xy| above this: a horizontal blind spot
 constexpr double kLiftRecord_s = 3.0;  // the staged lift's samples kept for its slip check
 
-bool finite_input(const ControllerInput& in) {
-  return std::isfinite(in.timestamp_s) && in.q_rad.allFinite() && in.qd_rad_per_s.allFinite() &&
-         in.tcp_pose_base.allFinite() && in.tcp_speed_base.allFinite() &&
-         in.ft_raw_wrench.allFinite() && in.tool_accelerometer_m_per_s2.allFinite() &&
-         std::isfinite(in.gripper.width_m);
-}
-
 // Variance of a drifting bias averaged over a window of length w starting `gap` after a tare
 // window of length t ended, less the tare's own average: the random walk's variance rate times
 // gap + w / 3 + t / 3.
@@ -34,6 +27,13 @@ const ControllerParams& validated(const ControllerParams& params) {
 }
 
 }  // namespace
+
+bool input_is_finite(const ControllerInput& in) {
+  return std::isfinite(in.timestamp_s) && in.q_rad.allFinite() && in.qd_rad_per_s.allFinite() &&
+         in.tcp_pose_base.allFinite() && in.tcp_speed_base.allFinite() &&
+         in.ft_raw_wrench.allFinite() && in.tool_accelerometer_m_per_s2.allFinite() &&
+         std::isfinite(in.gripper.width_m);
+}
 
 int period_count(double dt, const SafetyParams& safety) {
   const double period = safety.nominal_period_s;
@@ -634,7 +634,7 @@ void WrenchAwareController::start(const ControllerInput& in) {
 
 StepStatus WrenchAwareController::step(const ControllerInput& in, double dt_measured,
                                        ControllerOutput& out) {
-  if (!finite_input(in)) faults_ |= fault::kNonFiniteInput;
+  if (!input_is_finite(in)) faults_ |= fault::kNonFiniteInput;
   const int periods = period_count(dt_measured, params_.safety);
   if (periods == 0) faults_ |= fault::kBadPeriod;
   periods_this_step_ = periods;

@@ -80,8 +80,14 @@ Vec3 WrenchAwareController::excitation_wave(double t, double taper) const {
     return amplitude * std::sin(w * t) * taper * taper * d.normalized();
   // And a quarter period later across it: the acceleration turns at constant magnitude a.
   const Vec3 along = d.normalized();
-  const Vec3 across = up_unit().cross(along);
-  return amplitude * taper * taper * (std::sin(w * t) * along - std::cos(w * t) * across);
+  return circle_excitation_velocity(cp.excitation_accel_m_per_s2, w, t, taper, along,
+                                    up_unit().cross(along));
+}
+
+Vec3 circle_excitation_velocity(double accel_m_per_s2, double w_rad_per_s, double t, double taper,
+                                const Vec3& along, const Vec3& across) {
+  const double w = w_rad_per_s;
+  return accel_m_per_s2 / w * taper * taper * (std::sin(w * t) * along - std::cos(w * t) * across);
 }
 
 // sin(pi t / T) over T = window_s; with com.target_std_m its first half, 1 over the hold, and the

@@ -19,12 +19,6 @@ void require(bool ok, const char* field, const std::string& expected) {
                                 ": expected " + expected);
 }
 
-bool finite(const ControllerInput& in) {
-  return std::isfinite(in.timestamp_s) && in.tcp_pose_base.allFinite() &&
-         in.tcp_speed_base.allFinite() && in.ft_raw_wrench.allFinite() &&
-         in.tool_accelerometer_m_per_s2.allFinite();
-}
-
 // The vector (tau x s summed) of sum tau s^T: the sum of the cross products.
 Vec3 cross_of(const Mat3& m) {
   return Vec3(m(1, 2) - m(2, 1), m(2, 0) - m(0, 2), m(0, 1) - m(1, 0));
@@ -183,10 +177,9 @@ Vec3 ToolIdentifier::feedforward_velocity(double t) const {
       return -smooth_speed(t, params_.lift_s, params_.lift_m) * up_;
     case ToolIdStage::kExcite: {
       if (t >= params_.window_s) return Vec3::Zero();
-      const double w = 2.0 * kPi * com.excitation_frequency_Hz;
-      const double taper = std::sin(kPi * t / params_.window_s);
-      return com.excitation_accel_m_per_s2 / w * taper * taper *
-             (std::sin(w * t) * along_ - std::cos(w * t) * across_);
+      return circle_excitation_velocity(com.excitation_accel_m_per_s2,
+                                        2.0 * kPi * com.excitation_frequency_Hz, t,
+                                        std::sin(kPi * t / params_.window_s), along_, across_);
     }
     default:
       return Vec3::Zero();
@@ -195,7 +188,7 @@ Vec3 ToolIdentifier::feedforward_velocity(double t) const {
 
 StepStatus ToolIdentifier::step(const ControllerInput& in, double dt_measured,
                                 ControllerOutput& out) {
-  if (!finite(in)) faults_ |= fault::kNonFiniteInput;
+  if (!input_is_finite(in)) faults_ |= fault::kNonFiniteInput;
   const int periods = period_count(dt_measured, controller_.safety);
   if (periods == 0) faults_ |= fault::kBadPeriod;
   if (faults_ != 0) {

@@ -104,6 +104,14 @@ inline constexpr double kPeriodTolerance = 0.01;
 /// period: non-finite, <= 0, jittered by more than 1 %, or too long). k - 1 cycles were missed.
 int period_count(double dt, const SafetyParams& safety);
 
+/// No NaN or inf anywhere in the input (else the kNonFiniteInput fault).
+bool input_is_finite(const ControllerInput& in);
+
+/// The CoM window's circle excitation velocity at t [s]: (a / w) taper^2 (sin(w t) along -
+/// cos(w t) across), a [m/s^2] the acceleration's magnitude, w [rad/s] its angular frequency.
+Vec3 circle_excitation_velocity(double accel_m_per_s2, double w_rad_per_s, double t, double taper,
+                                const Vec3& along, const Vec3& across);
+
 /// What a control loop drives, one step() per cycle: the task (WrenchAwareController) or the
 /// tool's identification (ToolIdentifier, controller/tool_identification.hpp).
 class CycleController {
