@@ -180,14 +180,6 @@ int main(int argc, char** argv) {
   CLI::App app{"Runs the wrench-aware admittance task on a UR5e over RTDE"};
   CommandLine cli;
   add_options(app, cli);
-  std::string& config_path = cli.config_path;
-  const std::string& host = cli.host;
-  const int& rtde_port = cli.rtde_port;
-  const int& script_port = cli.script_port;
-  const std::string& out_dir = cli.out_dir;
-  const bool& identify_tool = cli.identify_tool;
-  const wabench::controller::ToolIdentificationParams& tool_id = cli.tool_id;
-  wabench::runner::RunnerOptions& options = cli.options;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -199,31 +191,31 @@ int main(int argc, char** argv) {
   wabench::runner::RunnerParams runner;
   std::optional<RobotRunFolder> folder;
   try {
-    const auto j = wabench::config::read_json_file(config_path);
-    wabench::config::check_trial_config_sections(j, config_path);
+    const auto j = wabench::config::read_json_file(cli.config_path);
+    wabench::config::check_trial_config_sections(j, cli.config_path);
     if (j.contains("controller"))
       controller = wabench::config::controller_params_from_json(j.at("controller"));
     if (j.contains("runner")) runner = wabench::runner::runner_params_from_json(j.at("runner"));
-    resolve_relative(runner.gripper.urcap_preamble_file, config_path);
-    resolve_relative(runner.script_file, config_path);
-    if (!host.empty()) runner.robot_host = host;
-    if (rtde_port != 0) runner.rtde_port = rtde_port;
-    if (script_port != 0) runner.script_port = script_port;
+    resolve_relative(runner.gripper.urcap_preamble_file, cli.config_path);
+    resolve_relative(runner.script_file, cli.config_path);
+    if (!cli.host.empty()) runner.robot_host = cli.host;
+    if (cli.rtde_port != 0) runner.rtde_port = cli.rtde_port;
+    if (cli.script_port != 0) runner.script_port = cli.script_port;
     runner.validate();
     wabench::runner::check_control_period(runner, controller);
-    if (!options.trace_path.empty() && std::filesystem::exists(options.trace_path))
-      throw std::invalid_argument("--trace " + options.trace_path +
+    if (!cli.options.trace_path.empty() && std::filesystem::exists(cli.options.trace_path))
+      throw std::invalid_argument("--trace " + cli.options.trace_path +
                                   " exists; a recorded trace is never overwritten: choose another");
-    if (identify_tool) tool_id.validate(controller);
-    if (!out_dir.empty()) {
+    if (cli.identify_tool) cli.tool_id.validate(controller);
+    if (!cli.out_dir.empty()) {
       // The config as run: what a replay or a twin needs to repeat it.
       nlohmann::json as_run = j;
       as_run["controller"] = wabench::config::to_json(controller);
       as_run["runner"] = wabench::runner::to_json(runner);
-      folder.emplace(out_dir, as_run, options.dry_run, runner,
-                     identify_tool ? "identify_tool" : "pick_place");
-      options.trace_path = folder->trace_path();
-      options.timings_path = folder->timings_path();
+      folder.emplace(cli.out_dir, as_run, cli.options.dry_run, runner,
+                     cli.identify_tool ? "identify_tool" : "pick_place");
+      cli.options.trace_path = folder->trace_path();
+      cli.options.timings_path = folder->timings_path();
     }
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -231,16 +223,16 @@ int main(int argc, char** argv) {
   }
 
   try {
-    wabench::runner::Ur5eRunner r(controller, runner, options);
+    wabench::runner::Ur5eRunner r(controller, runner, cli.options);
     g_runner = &r;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     std::optional<wabench::controller::ToolIdentifier> identifier;
-    if (identify_tool) identifier.emplace(controller, tool_id);
+    if (cli.identify_tool) identifier.emplace(controller, cli.tool_id);
     const auto result = identifier ? r.run(*identifier) : r.run();
     g_runner = nullptr;
     if (folder) folder->ended(result);
-    if (identifier && !report_tool(*identifier, tool_id, folder ? &*folder : nullptr)) return 1;
+    if (identifier && !report_tool(*identifier, cli.tool_id, folder ? &*folder : nullptr)) return 1;
     std::cerr << "ended: " << wabench::runner::stop_reason_name(result.reason) << " ("
               << result.message << ") after " << result.cycles << " cycles, arm "
               << (result.arm_still ? "still" : "NOT confirmed still") << "\n";
