@@ -11,6 +11,7 @@ add_executable(wabench
   commands_bench.cpp
   commands_recorded.cpp
   commands_tool.cpp
+  commands_schema.cpp
   # `wabench serve`: the virtual UR5e over the Bullet simulation.
   wabench_serve.cpp)
 target_link_libraries(wabench PRIVATE trial sweep sensor_noise hardware CLI11::CLI11 wabench_warnings)

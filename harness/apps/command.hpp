@@ -54,6 +54,8 @@ std::unique_ptr<Command> make_replay_command(CLI::App& app);
 std::unique_ptr<Command> make_twin_command(CLI::App& app);
 // commands_tool.cpp
 std::unique_ptr<Command> make_identify_tool_command(CLI::App& app);
+// commands_schema.cpp
+std::unique_ptr<Command> make_schema_command(CLI::App& app);
 // wabench_serve.cpp
 std::unique_ptr<Command> make_serve_command(CLI::App& app);
 

@@ -3,7 +3,8 @@
 // throughput at several thread counts (bench), the virtual UR5e over RTDE (serve), the wrist
 // sensor's noise and drift from a still stretch of a trace (sensor-noise), and recorded runs:
 // their metrics (metrics), open-loop replay (replay) and simulated twin (twin); the tool's mass
-// and CoM identified by the CoM window's motion (identify-tool).
+// and CoM identified by the CoM window's motion (identify-tool); the trial config's JSON Schema
+// (schema).
 //
 // Each subcommand is a Command (command.hpp) in the table below; a new one is a class with its
 // options and run(), and a row here.
@@ -32,6 +33,7 @@ constexpr CommandFactory kCommands[] = {
     make_replay_command,         // commands_recorded.cpp
     make_twin_command,           // commands_recorded.cpp
     make_identify_tool_command,  // commands_tool.cpp
+    make_schema_command,         // commands_schema.cpp
 };
 
 int run_command(Command& command) {

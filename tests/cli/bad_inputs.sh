@@ -22,6 +22,11 @@ printf '{"base_file": "%s/paper_representative.json", "axes": [{"path": "control
 printf '{"base_file": "%s/paper_representative.json", "axes": [{"path": "sensor.preset", "values": ["ideal", "ur5ee"]}]}' \
   "$sweeps" > preset.json
 printf '{"runner": {"frequency_hz": 250}}' > frequency.json
+# The simulator's sections, which the runner checks against the committed schema.
+printf '{"scene": {"bogus": 1}}' > scene_key.json
+printf '{"sensor": {"force_noise_std_N": "x"}}' > sensor_type.json
+printf '{"trial": {"objects": [{"mass_kg": -1}]}}' > trial_range.json
+printf '{"twin": {"tolerances": {"mass": 1}}}' > twin_key.json
 printf 'not a folder\n' > a_file
 # Traces for sensor-noise: only the columns it reads, 500 Hz, still unless the TCP speed is set.
 noise_trace() { # ROWS MOVING_FROM MOVING_TO
@@ -198,6 +203,10 @@ check twin_nan "t_nan/trace.csv line 50, column q2_rad: got 'nan'" "$wabench" tw
 check twin_gap "t_gap/trace.csv line 300, column timestamp_s: a gap of" "$wabench" twin t_gap
 check runner_trace_exists "--trace existing_trace.csv exists; a recorded trace is never overwritten" "$runner" "$sweeps/virtual_ur5e.json" --trace existing_trace.csv
 check tool_trace_exists "--trace existing_trace.csv exists; it is never overwritten" "$wabench" identify-tool "$sweeps/paper_representative.json" --trace existing_trace.csv
+check runner_scene_key "scene_key.json: unknown key scene.bogus" "$runner" scene_key.json
+check runner_sensor_type "sensor_type.json: invalid value at sensor.force_noise_std_N: got \"x\", expected" "$runner" sensor_type.json
+check runner_trial_range "trial_range.json: invalid value at trial.objects[0].mass_kg: got -1, expected a finite number > 0" "$runner" trial_range.json
+check runner_twin_key "twin_key.json: unknown key twin.tolerances.mass" "$runner" twin_key.json
 check runner_port_zero "--rtde-port: Value 0 not in range 1 to 65535" "$runner" "$sweeps/virtual_ur5e.json" --rtde-port 0
 check runner_host_empty "--host: an empty host" "$runner" "$sweeps/virtual_ur5e.json" --host ''
 check runner_duration_negative "--max-duration: Value -1 not in range 0.002" "$runner" "$sweeps/virtual_ur5e.json" --max-duration -1

@@ -3,8 +3,10 @@
 // and skips the simulator's (scene, sensor, trial, twin), which the harness reads. The runner
 // links no harness code, yet refuses a misspelt section as wabench does: so this table, and
 // nothing else below the harness, names the simulator's sections. The generic JSON mapping
-// (json_fields.cpp) names none.
+// (json_fields.cpp) names none. The keys inside the simulator's sections the runner checks
+// against the committed JSON Schema that wabench writes from its field lists.
 #include "robot/config/json_fields.hpp"
+#include "robot/config/json_schema.hpp"
 
 namespace wabench::config {
 namespace {
@@ -34,6 +36,12 @@ void check_trial_config_sections(const nlohmann::json& config, const std::string
       throw ConfigError("unknown key " + item.key() + " in " + where + " (known: " + list + ")");
     }
   }
+}
+
+void check_trial_config_schema(const nlohmann::json& config, const std::string& where) {
+  static const nlohmann::json schema = nlohmann::json::parse(trial_config_schema_text());
+  check_trial_config_sections(config, where);
+  check_against_schema(config, schema, where);
 }
 
 }  // namespace wabench::config

@@ -203,6 +203,9 @@ int main(int argc, char** argv) {
     if (cli.script_port != 0) runner.script_port = cli.script_port;
     runner.validate();
     wabench::runner::check_control_period(runner, controller);
+    // The simulator's sections too: a run that metrics, replay and twin could not read is
+    // refused before anything moves.
+    wabench::config::check_trial_config_schema(j, cli.config_path);
     if (!cli.options.trace_path.empty() && std::filesystem::exists(cli.options.trace_path))
       throw std::invalid_argument("--trace " + cli.options.trace_path +
                                   " exists; a recorded trace is never overwritten: choose another");

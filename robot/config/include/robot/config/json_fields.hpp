@@ -32,6 +32,13 @@ class ConfigError : public std::invalid_argument {
 /// A trial config's top-level sections, one list for wabench and the UR5e runner (its table and
 /// who reads each: trial_config_sections.cpp); any other key is a ConfigError naming it.
 void check_trial_config_sections(const nlohmann::json& config, const std::string& where);
+/// The trial config's JSON Schema as committed (robot/config/trial_config.schema.json, written by
+/// `wabench schema`): every key of every section with its type and range.
+const char* trial_config_schema_text();
+/// Checks a whole trial config against that schema: the runner's check of the sections it does
+/// not read itself (scene, sensor, trial, twin), so a config it runs is one wabench reads. Throws
+/// ConfigError naming `where` and the key. Checks that relate two fields stay with wabench.
+void check_trial_config_schema(const nlohmann::json& config, const std::string& where);
 
 /// Names of an enum's values in JSON (enum_table() beside each enum's field list).
 template <typename E>
