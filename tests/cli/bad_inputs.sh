@@ -186,7 +186,7 @@ check metrics_empty_input "m_empty_input/trace.csv line 60, column q0_rad: empty
 check metrics_time_backwards "line 200, column timestamp_s: 0.001 after" "$wabench" metrics m_backwards
 check metrics_gap "line 300, column timestamp_s: a gap of 2.002000 s" "$wabench" metrics m_gap
 check metrics_duplicate_header "m_duplicate/trace.csv line 1: column q2_rad appears twice" "$wabench" metrics m_duplicate
-check metrics_short_row "m_short_row/trace.csv line 100: a row of another field count" "$wabench" metrics m_short_row
+check metrics_short_row "m_short_row/trace.csv line 100: a row of 2 fields, the header has" "$wabench" metrics m_short_row
 check metrics_empty_trace "m_empty/trace.csv has no header line" "$wabench" metrics m_empty
 check metrics_binary_trace "m_binary/trace.csv has no header line" "$wabench" metrics m_binary
 check metrics_torn_header "m_torn_header/trace.csv has no header line" "$wabench" metrics m_torn_header

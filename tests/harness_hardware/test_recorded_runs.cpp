@@ -28,6 +28,15 @@ std::string folder(const std::string& scenario) {
   return kScenarios + "/" + scenario;
 }
 
+// A changed copy of a trace, written where the readers read files.
+std::string write_table(const trace::CsvTable& t, const std::string& name) {
+  const std::string path = testing::TempDir() + name + ".csv";
+  std::ofstream out(path);
+  out << trace::join_csv_line(t.header) << "\n";
+  for (const auto& row : t.rows) out << trace::join_csv_line(row) << "\n";
+  return path;
+}
+
 // The outcome columns come from the physics after settling, which a trace does not hold.
 bool outcome_column(const std::string& name) {
   return name == "balanced" || name == "placed_com_to_line_m" ||
@@ -40,7 +49,7 @@ TEST_P(ScenarioRun, MetricsOfTheTraceAreTheTrialsMetrics) {
   const std::string dir = folder(GetParam());
   const RecordedRun run = read_recorded_run(dir);
   const TrialConfig config = trial_config_from_json(run.config);
-  const trace::TraceReader reader(run.trace, dir + "/trace.csv");
+  trace::TraceReader reader(run.trace_path);
   const TrialResult r = metrics_from_trace(reader, config, {});
   const trace::CsvTable trials = trace::read_csv(dir + "/trials.csv");
   ASSERT_EQ(trials.rows.size(), 1u);
@@ -66,16 +75,18 @@ TEST_P(ScenarioRun, ObservedVerdictFillsTheOutcome) {
   const std::string dir = folder(GetParam());
   const RecordedRun run = read_recorded_run(dir);
   const TrialConfig config = trial_config_from_json(run.config);
-  const trace::TraceReader reader(run.trace, dir + "/trace.csv");
+  const auto metrics = [&](const std::vector<Observation>& observed) {
+    trace::TraceReader reader(run.trace_path);
+    return metrics_from_trace(reader, config, observed);
+  };
   std::vector<Observation> observed;
   for (int n = 0; n < config.controller.placement.layers; ++n) observed.push_back({n, true});
-  const TrialResult all = metrics_from_trace(reader, config, observed);
+  const TrialResult all = metrics(observed);
   EXPECT_EQ(all.metrics.balanced, 1.0);
   EXPECT_EQ(all.metrics.placed_com_to_line_m, all.metrics.release_com_to_line_m);
   observed.back().balanced = false;
-  EXPECT_EQ(metrics_from_trace(reader, config, observed).metrics.balanced, 0.0);
-  EXPECT_THROW(metrics_from_trace(reader, config, {{config.controller.placement.layers, true}}),
-               config::ConfigError);
+  EXPECT_EQ(metrics(observed).metrics.balanced, 0.0);
+  EXPECT_THROW(metrics({{config.controller.placement.layers, true}}), config::ConfigError);
 }
 
 // The scene's truth (the block where the scene rests it, gripped where the TCP was when the
@@ -87,19 +98,19 @@ TEST_P(ScenarioRun, SceneTruthAgreesWithTheSimulation) {
   const std::string dir = folder(GetParam());
   const RecordedRun run = read_recorded_run(dir);
   const TrialConfig config = trial_config_from_json(run.config);
-  const trace::TraceReader reader(run.trace, dir + "/trace.csv");
+  trace::TraceReader reader(run.trace_path);
   double worst_xy = 0.0, worst_z = 0.0;
   long compared = 0;
   SceneTruth scene_truth(config);
-  for (std::size_t i = 0; i < reader.rows(); ++i) {
-    const auto out = reader.output(i);
-    const auto in = reader.input(i);
+  while (reader.next()) {
+    const auto out = reader.output();
+    const auto in = reader.input();
     const auto scene = scene_truth.next(in, out.diag);
     const auto phase = out.diag.phase;
     if (phase != controller::Phase::kComWindow && phase != controller::Phase::kToMeasurement &&
         phase != controller::Phase::kPrePlace)
       continue;
-    const auto sim = *reader.truth(i);
+    const auto sim = *reader.truth();
     const Eigen::Vector3d d = scene.com_from_tcp_base_m - sim.com_from_tcp_base_m;
     worst_xy = std::max(worst_xy, d.head<2>().norm());
     worst_z = std::max(worst_z, std::abs(d.z()));
@@ -128,13 +139,13 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ScenarioRun,
 
 TEST(Replay, NamesTheFirstCycleAChangedInputAlters) {
   const RecordedRun run = read_recorded_run(folder("paper_representative"));
-  trace::CsvTable changed = run.trace;
+  trace::CsvTable changed = trace::read_csv(run.trace_path);
   const std::size_t row = 4000;
   const std::size_t fz = changed.column("ft_raw_fz_N");
   std::string text;
   trace::append_double(text, std::stod(changed.rows[row][fz]) + 0.5);
   changed.rows[row][fz] = text;
-  const ReplayResult r = replay_trace(changed, "changed", run.config, {}, false);
+  const ReplayResult r = replay_trace(write_table(changed, "changed"), run.config, {}, "", false);
   ASSERT_TRUE(r.difference.has_value());
   EXPECT_EQ(r.difference->cycle, static_cast<long>(row));
   // In file order the commands come first of what the input reaches.
@@ -146,7 +157,7 @@ TEST(Replay, NamesTheFirstCycleAChangedInputAlters) {
 // form (17 digits, fixed notation) still replays, while one changed bit is named.
 TEST(Replay, ComparesNumbersNotTheirText) {
   const RecordedRun run = read_recorded_run(folder("paper_representative"));
-  trace::CsvTable rewritten = run.trace;
+  trace::CsvTable rewritten = trace::read_csv(run.trace_path);
   const std::size_t vz = rewritten.column("cmd_vz_m_per_s");
   const std::size_t fz = rewritten.column("ft_raw_fz_N");
   long changed_text = 0;
@@ -160,12 +171,14 @@ TEST(Replay, ComparesNumbersNotTheirText) {
     }
   }
   ASSERT_GT(changed_text, 1000);
-  EXPECT_FALSE(replay_trace(rewritten, "rewritten", run.config, {}, false).difference.has_value());
+  EXPECT_FALSE(replay_trace(write_table(rewritten, "rewritten"), run.config, {}, "", false)
+                   .difference.has_value());
   const std::size_t row = 3000;
   std::string text;
   trace::append_double(text, std::nextafter(std::stod(rewritten.rows[row][vz]), 1.0));
   rewritten.rows[row][vz] = text;
-  const ReplayResult r = replay_trace(rewritten, "rewritten", run.config, {}, false);
+  const ReplayResult r =
+      replay_trace(write_table(rewritten, "rewritten_bit"), run.config, {}, "", false);
   ASSERT_TRUE(r.difference.has_value());
   EXPECT_EQ(r.difference->cycle, static_cast<long>(row));
   EXPECT_EQ(r.difference->column, "cmd_vz_m_per_s");
@@ -174,10 +187,11 @@ TEST(Replay, ComparesNumbersNotTheirText) {
 TEST(Replay, VariantIsOpenLoopFromItsFirstChangedCommand) {
   const std::string dir = folder("paper_representative");
   const RecordedRun run = read_recorded_run(dir);
-  const ReplayResult same = replay_trace(run.trace, dir, run.config, {}, true);
-  const ReplayResult plain =
-      replay_trace(run.trace, dir, run.config,
-                   {parse_replay_setting("controller.com.remove_force_drift=false")}, true);
+  const ReplayResult same = replay_trace(run.trace_path, run.config, {}, "", true);
+  const std::string plain_trace = testing::TempDir() + "plain_replay.csv";
+  const ReplayResult plain = replay_trace(
+      run.trace_path, run.config, {parse_replay_setting("controller.com.remove_force_drift=false")},
+      plain_trace, true);
   EXPECT_TRUE(plain.variant);
   ASSERT_TRUE(plain.difference.has_value());
   EXPECT_EQ(plain.difference->column.rfind("cmd_", 0), 0u) << plain.difference->column;
@@ -185,7 +199,9 @@ TEST(Replay, VariantIsOpenLoopFromItsFirstChangedCommand) {
   // The paper's plain least squares estimates another CoM from the same recorded wrenches.
   EXPECT_NE(plain.metrics.metrics.com_error_x_m, same.metrics.metrics.com_error_x_m);
   EXPECT_EQ(plain.metrics.metrics.mass_error_kg, same.metrics.metrics.mass_error_kg);
-  EXPECT_EQ(plain.trace.rows.size(), run.trace.rows.size());
+  EXPECT_EQ(plain.cycles, same.cycles);
+  EXPECT_EQ(trace::read_csv(plain_trace).rows.size(), static_cast<std::size_t>(same.cycles));
+  EXPECT_EQ(trace::read_csv(run.trace_path).rows.size(), static_cast<std::size_t>(same.cycles));
 }
 
 TEST(Replay, SettingsAreControllerParametersOnly) {
@@ -204,9 +220,10 @@ TEST(Twin, ARunAgainstItselfPassesEveryRow) {
   const std::string dir = folder("paper_representative");
   const RecordedRun run = read_recorded_run(dir);
   const TrialConfig config = trial_config_from_json(run.config);
-  const trace::TraceReader reader(run.trace, dir);
+  trace::TraceReader reader(run.trace_path);
   const TrialResult m = metrics_from_trace(reader, config, {});
-  const TwinReport r = compare_with_twin(run.trace, m, run.trace, m, config.twin.tolerances);
+  const TwinReport r =
+      compare_with_twin(run.trace_path, m, run.trace_path, m, config.twin.tolerances);
   EXPECT_TRUE(r.passed()) << format_twin_table(r);
   EXPECT_GT(r.rows.size(), 60u);
 }
@@ -217,15 +234,16 @@ TEST(Twin, ADifferentForceFailsItsPhasesRows) {
   const std::string dir = folder("paper_representative");
   const RecordedRun run = read_recorded_run(dir);
   const TrialConfig config = trial_config_from_json(run.config);
-  const trace::TraceReader reader(run.trace, dir);
+  trace::TraceReader reader(run.trace_path);
   const TrialResult m = metrics_from_trace(reader, config, {});
-  trace::CsvTable heavier = run.trace;
+  trace::CsvTable heavier = trace::read_csv(run.trace_path);
   const std::size_t fz = heavier.column("f_z_N"), phase = heavier.column("phase");
   const double extra = 1.5 * config.twin.tolerances.force_mean_N;
   for (auto& row : heavier.rows)
     if (row[phase] == "transport" || row[phase] == "pre_place" || row[phase] == "to_measurement")
       row[fz] = std::to_string(std::stod(row[fz]) - extra);
-  const TwinReport r = compare_with_twin(heavier, m, run.trace, m, config.twin.tolerances);
+  const TwinReport r = compare_with_twin(write_table(heavier, "heavier"), m, run.trace_path, m,
+                                         config.twin.tolerances);
   EXPECT_FALSE(r.passed());
   for (const auto& row : r.rows) {
     const bool changed = row.name.rfind("pre_place@0 force mean", 0) == 0 ||
@@ -237,13 +255,17 @@ TEST(Twin, ADifferentForceFailsItsPhasesRows) {
 }
 
 TEST(Twin, LatencyIsTheMedianRoundTripLessOne) {
-  trace::CsvTable t;
-  t.header = {"phase", "echoed_counter"};
+  CommandLatency latency;
+  EXPECT_EQ(latency.cycles(), -1);
   // Counter k leaves after row k - 1 and is echoed 3 rows later: a round trip of 3 cycles.
-  for (int j = 0; j < 100; ++j) t.rows.push_back({"approach", std::to_string(std::max(0, j - 2))});
-  EXPECT_EQ(command_latency_from_trace(t), 2);
-  t.header = {"phase", "other"};
-  EXPECT_EQ(command_latency_from_trace(t), -1);
+  for (int j = 0; j < 100; ++j)
+    latency.add(static_cast<std::size_t>(j), "approach", std::to_string(std::max(0, j - 2)));
+  EXPECT_EQ(latency.cycles(), 2);
+  // Rows without an echo (a simulated trace) and the done phase count for nothing.
+  latency.add(100, "approach", "");
+  latency.add(101, "done", "1");
+  EXPECT_EQ(latency.cycles(), 2);
+  EXPECT_EQ(command_latency_from_trace(folder("paper_representative") + "/trace.csv"), -1);
 }
 
 TEST(Observation, ParsesLayerAndVerdict) {

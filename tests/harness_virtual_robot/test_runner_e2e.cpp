@@ -302,7 +302,7 @@ TEST(RobotRun, FolderMetricsReplayTwinAndReplaySweep) {
 
   // wabench run of the same seed, the round trip modelled: the metrics agree.
   json sim = config;
-  sim["trial"]["command_latency_cycles"] = command_latency_from_trace(t);
+  sim["trial"]["command_latency_cycles"] = command_latency_from_trace(run + "/trace.csv");
   write_json(dir + "/sim.json", sim);
   ASSERT_EQ(wabench(dir, {"run", dir + "/sim.json", "--out", dir + "/sim"}, out), 0) << out;
   for (const char* m : {"correction_command_error_m", "com_error_x_m", "com_error_y_m"}) {

@@ -73,32 +73,40 @@ nlohmann::json replay_config(const nlohmann::json& run_config,
   return resolve_trial_config(j);
 }
 
-ReplayResult replay_trace(const trace::CsvTable& recorded, const std::string& where,
-                          const nlohmann::json& run_config,
-                          const std::vector<ReplaySetting>& settings, bool keep_trace,
+ReplayResult replay_trace(const std::string& recorded, const nlohmann::json& run_config,
+                          const std::vector<ReplaySetting>& settings,
+                          const std::string& replay_trace_path, bool with_metrics,
                           const std::string& runner_stop) {
   ReplayResult result;
   result.variant = !settings.empty();
   result.config = replay_config(run_config, settings);
   const TrialConfig config = trial_config_from_json(result.config);
-  const trace::TraceReader reader(recorded, where);
-  const bool robot_trace = reader.rows() > 0 && reader.robot(0).has_value();
+  // The whole recording is checked before the replay writes anything.
+  trace::TraceReader(recorded).read_to_end();
+  trace::TraceReader reader(recorded);
+  const bool write_trace = !replay_trace_path.empty();
+  const bool whole = write_trace || with_metrics;  // else it may stop at the first difference
+  std::optional<trace::CsvFile> replayed;
+  if (write_trace) replayed.emplace(replay_trace_path, trace::trace_header());
+  std::string block;  // whole rows, written about a megabyte at a time
   std::optional<runner::SafetySupervisor> safety;
-  if (robot_trace) {
-    const runner::RunnerParams runner = runner::runner_params_from_json(config.runner);
-    safety.emplace(runner.safety);
-  }
   const double period = config.controller.safety.nominal_period_s;
   ctl::WrenchAwareController controller(config.controller);
   ctl::ControllerOutput out;
-  const auto& header = recorded.header;
-  if (keep_trace) result.trace.header = header;
+  const auto& header = reader.header();
+  TraceMetrics metrics(config, {});
   std::string line;
   double last_timestamp = 0.0;
-  for (std::size_t i = 0; i < reader.rows(); ++i) {
-    const ctl::ControllerInput in = reader.input(i);
-    const auto robot = reader.robot(i);
-    const auto truth = reader.truth(i);
+  bool robot_trace = false;
+  while (reader.next()) {
+    const std::size_t i = reader.row();
+    const ctl::ControllerInput in = reader.input();
+    const auto robot = reader.robot();
+    const auto truth = reader.truth();
+    if (i == 0 && robot) {
+      robot_trace = true;
+      safety.emplace(runner::runner_params_from_json(config.runner).safety);
+    }
     // As the runner steps: dt from the robot's timestamps, the first at the period.
     const double dt = robot_trace && i > 0 ? in.timestamp_s - last_timestamp : period;
     last_timestamp = in.timestamp_s;
@@ -108,24 +116,29 @@ ReplayResult replay_trace(const trace::CsvTable& recorded, const std::string& wh
     line.clear();
     trace::append_trace_row(line,
                             {&in, &out, truth ? &*truth : nullptr, robot ? &*robot : nullptr});
-    std::vector<std::string> fields = split_fields(line);
-    const auto& rec = reader.fields(i);
+    const std::vector<std::string> fields = split_fields(line);
+    const auto& rec = reader.fields();
     ++result.cycles;
     if (!result.difference) {
-      for (std::size_t c = 0; c < header.size(); ++c) {
+      for (std::size_t c = 0; c < header.size() && c < fields.size(); ++c) {
         if (fields[c] == rec[c] || same_number(fields[c], rec[c])) continue;
         if (result.variant && header[c].rfind("cmd_", 0) != 0) continue;
         result.difference = ReplayDifference{static_cast<long>(i), header[c], rec[c], fields[c]};
         break;
       }
-      if (result.difference && !result.variant && !keep_trace) break;
+      if (result.difference && !result.variant && !whole) break;
     }
-    if (keep_trace) result.trace.rows.push_back(std::move(fields));
+    if (with_metrics) metrics.add(in, out, truth);
+    if (!write_trace) continue;
+    block += line;
+    block += '\n';
+    if (block.size() >= (1u << 20)) {
+      replayed->write_lines(block);
+      block.clear();
+    }
   }
-  if (keep_trace) {
-    const trace::TraceReader replayed(result.trace, where + " (replay)");
-    result.metrics = metrics_from_trace(replayed, config, {}, runner_stop);
-  }
+  if (write_trace) replayed->write_lines(block);
+  if (with_metrics) result.metrics = metrics.finish(runner_stop);
   return result;
 }
 

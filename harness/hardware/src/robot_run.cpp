@@ -2,10 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <memory>
-#include <sstream>
 
 #include "harness/trial/trial_config.hpp"
 #include "robot/config/json_fields.hpp"
@@ -48,6 +45,18 @@ std::unique_ptr<trace::RunFolderLock> claim_folder(const std::string& dir,
   return lock;
 }
 
+// Nothing half-written stays: a folder claimed for a failed command goes (its contents, if it
+// was there before).
+void discard_folder(const std::string& dir, bool existed) {
+  std::error_code ec;
+  if (!existed) {
+    fs::remove_all(dir, ec);
+    return;
+  }
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.path().filename() != ".lock") fs::remove_all(entry.path(), ec);
+}
+
 // Observations merged by layer: the new one for a layer replaces the recorded one.
 std::vector<Observation> merge_observations(std::vector<Observation> recorded,
                                             const std::vector<Observation>& given,
@@ -74,28 +83,6 @@ json observed_json(const std::vector<Observation>& observed) {
   json j = json::object();
   for (const auto& o : observed) j[std::to_string(o.layer)] = o.balanced ? "balanced" : "toppled";
   return j;
-}
-
-void write_trace(const std::string& path, const trace::CsvTable& t) {
-  trace::CsvFile file(path, t.header);
-  std::string block;
-  for (const auto& r : t.rows) {
-    block += trace::join_csv_line(r);
-    block += '\n';
-    if (block.size() > (1u << 20)) {
-      file.write_lines(block);
-      block.clear();
-    }
-  }
-  if (!block.empty()) file.write_lines(block);
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError("cannot read " + path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 int layer_count(const TrialConfig& c) {
@@ -178,8 +165,7 @@ RecordedRun read_recorded_run(const std::string& dir) {
     for (const auto& [layer, verdict] : r.manifest.at("observed").items())
       r.observed.push_back(parse_observation(layer + "=" + verdict.get<std::string>()));
   }
-  r.trace = trace::read_csv(dir + "/trace.csv");
-  if (r.trace.rows.empty()) throw ConfigError(dir + "/trace.csv holds no rows");
+  r.trace_path = dir + "/trace.csv";
   return r;
 }
 
@@ -196,9 +182,9 @@ TrialResult complete_run_folder(const std::string& dir, const std::vector<Observ
                       "from its trace with wabench metrics " +
                       dir + "/trace.csv --config " + dir + "/config.json --out DIR");
   const TrialConfig config = trial_config_from_json(run.config);
-  const trace::TraceReader reader(run.trace, dir + "/trace.csv");
-  if (notes != nullptr) notes->gaps = reader.gaps();
+  trace::TraceReader reader(run.trace_path);
   const TrialResult result = metrics_from_trace(reader, config, observed, run.runner_stop);
+  if (notes != nullptr) notes->gaps = reader.gaps();
   write_trial_files(dir, result, config.trial.seed, layer_count(config));
   run.manifest["observed"] = observed_json(observed);
   run.manifest["metrics_program_version"] = trace::build_info().version;
@@ -216,14 +202,13 @@ TrialResult run_folder_from_trace(const std::string& trace_path, const std::stri
     throw ConfigError(config_path + " is a sweep; --config takes the trial config of the trace");
   const json resolved = resolve_trial_config(given);
   const TrialConfig config = trial_config_from_json(resolved);
-  const trace::CsvTable table = trace::read_csv(trace_path);
-  const trace::TraceReader reader(table, trace_path);
+  trace::TraceReader reader(trace_path);
   const TrialResult result = metrics_from_trace(reader, config, observed);
   const auto lock = claim_folder(out_dir, "--out");
   trace::write_json_atomic(out_dir + "/config.json", resolved);
   json manifest = new_manifest("trace", resolved);
   manifest["source_trace"] = fs::absolute(trace_path).lexically_normal().string();
-  manifest["source_trace_sha256"] = trace::sha256_hex(read_file(trace_path));
+  manifest["source_trace_sha256"] = trace::sha256_file_hex(trace_path);
   manifest["observed"] = observed_json(observed);
   trace::write_json_atomic(out_dir + "/manifest.json", manifest);
   fs::copy_file(trace_path, out_dir + "/trace.csv");
@@ -236,41 +221,47 @@ TrialResult run_folder_from_trace(const std::string& trace_path, const std::stri
 ReplayResult replay_run_folder(const std::string& dir, const std::vector<ReplaySetting>& settings,
                                const std::string& out_dir) {
   const RecordedRun run = read_recorded_run(dir);
-  const bool keep = !out_dir.empty();
-  std::unique_ptr<trace::RunFolderLock> lock;
-  if (keep) lock = claim_folder(out_dir, "--out");
-  ReplayResult result =
-      replay_trace(run.trace, dir + "/trace.csv", run.config, settings, keep, run.runner_stop);
-  if (!keep) return result;
-  trace::write_json_atomic(out_dir + "/config.json", result.config);
-  json set = json::array();
-  for (const auto& s : settings) set.push_back({{"path", s.path}, {"value", s.value}});
-  json manifest = new_manifest("replay", result.config);
-  manifest["source_run"] = fs::absolute(dir).lexically_normal().string();
-  manifest["source_config_hash"] = trace::config_hash(run.config);
-  manifest["source_manifest_config_hash"] = run.manifest.value("config_hash", "");
-  manifest["source_kind"] = run.kind;
-  manifest["settings"] = set;
-  manifest["open_loop"] = result.variant;
-  manifest["cycles"] = result.cycles;
-  if (result.variant) {
-    manifest["bit_for_bit"] = nullptr;
-  } else {
-    manifest["bit_for_bit"] = !result.difference.has_value();
+  if (out_dir.empty())
+    return replay_trace(run.trace_path, run.config, settings, "", false, run.runner_stop);
+  const bool existed = fs::exists(out_dir);
+  const auto lock = claim_folder(out_dir, "--out");
+  try {
+    // The replay's trace is written as it is replayed; the folder is complete when the
+    // manifest says so.
+    const ReplayResult result = replay_trace(run.trace_path, run.config, settings,
+                                             out_dir + "/trace.csv", true, run.runner_stop);
+    trace::write_json_atomic(out_dir + "/config.json", result.config);
+    json set = json::array();
+    for (const auto& s : settings) set.push_back({{"path", s.path}, {"value", s.value}});
+    json manifest = new_manifest("replay", result.config);
+    manifest["source_run"] = fs::absolute(dir).lexically_normal().string();
+    manifest["source_config_hash"] = trace::config_hash(run.config);
+    manifest["source_manifest_config_hash"] = run.manifest.value("config_hash", "");
+    manifest["source_kind"] = run.kind;
+    manifest["settings"] = set;
+    manifest["open_loop"] = result.variant;
+    manifest["cycles"] = result.cycles;
+    if (result.variant) {
+      manifest["bit_for_bit"] = nullptr;
+    } else {
+      manifest["bit_for_bit"] = !result.difference.has_value();
+    }
+    if (result.difference)
+      manifest[result.variant ? "first_changed_command" : "first_difference"] = {
+          {"cycle", result.difference->cycle},
+          {"column", result.difference->column},
+          {"recorded", result.difference->recorded},
+          {"replayed", result.difference->replayed}};
+    trace::write_json_atomic(out_dir + "/manifest.json", manifest);
+    const TrialConfig config = trial_config_from_json(result.config);
+    write_trial_files(out_dir, result.metrics, config.trial.seed, layer_count(config));
+    manifest["completed"] = true;
+    trace::write_json_atomic(out_dir + "/manifest.json", manifest);
+    return result;
+  } catch (...) {
+    discard_folder(out_dir, existed);
+    throw;
   }
-  if (result.difference)
-    manifest[result.variant ? "first_changed_command" : "first_difference"] = {
-        {"cycle", result.difference->cycle},
-        {"column", result.difference->column},
-        {"recorded", result.difference->recorded},
-        {"replayed", result.difference->replayed}};
-  trace::write_json_atomic(out_dir + "/manifest.json", manifest);
-  write_trace(out_dir + "/trace.csv", result.trace);
-  const TrialConfig config = trial_config_from_json(result.config);
-  write_trial_files(out_dir, result.metrics, config.trial.seed, layer_count(config));
-  manifest["completed"] = true;
-  trace::write_json_atomic(out_dir + "/manifest.json", manifest);
-  return result;
 }
 
 TwinReport twin_run_folder(const std::string& dir, const std::string& out_dir,
@@ -282,11 +273,11 @@ TwinReport twin_run_folder(const std::string& dir, const std::string& out_dir,
                       "like it; record a run without --dry-run");
   const TrialConfig run_config = trial_config_from_json(run.config);
   // The run is checked (its trace read whole, its metrics) before anything is simulated.
-  const trace::TraceReader reader(run.trace, dir + "/trace.csv");
+  trace::TraceReader reader(run.trace_path);
   const TrialResult run_metrics =
       metrics_from_trace(reader, run_config, run.observed, run.runner_stop);
   TrialConfig config = run_config;
-  const int latency = command_latency_from_trace(run.trace);
+  const int latency = command_latency_from_trace(run.trace_path);
   if (latency >= 0) config.trial.command_latency_cycles = latency;
   const bool existed = fs::exists(out_dir);
   const auto lock = claim_folder(out_dir, out_option);
@@ -302,9 +293,8 @@ TwinReport twin_run_folder(const std::string& dir, const std::string& out_dir,
 
     const TrialResult twin = run_trial(config, out_dir + "/trace.csv");
     write_trial_files(out_dir, twin, config.trial.seed, layer_count(config));
-    const trace::CsvTable twin_trace = trace::read_csv(out_dir + "/trace.csv");
-    TwinReport report =
-        compare_with_twin(run.trace, run_metrics, twin_trace, twin, config.twin.tolerances);
+    TwinReport report = compare_with_twin(run.trace_path, run_metrics, out_dir + "/trace.csv", twin,
+                                          config.twin.tolerances);
     report.command_latency_cycles = config.trial.command_latency_cycles;
     report.gaps = reader.gaps();
     json j = to_json(report);
@@ -316,14 +306,7 @@ TwinReport twin_run_folder(const std::string& dir, const std::string& out_dir,
     trace::write_json_atomic(out_dir + "/manifest.json", manifest);
     return report;
   } catch (...) {
-    // Nothing half-written stays: the folder goes (its contents, if it was there before).
-    std::error_code ec;
-    if (!existed) {
-      fs::remove_all(out_dir, ec);
-    } else {
-      for (const auto& entry : fs::directory_iterator(out_dir, ec))
-        if (entry.path().filename() != ".lock") fs::remove_all(entry.path(), ec);
-    }
+    discard_folder(out_dir, existed);
     throw;
   }
 }
@@ -379,8 +362,8 @@ SweepReport run_replay_sweep(const json& config, const std::string& base_dir,
     std::vector<ReplaySetting> settings;
     for (std::size_t a = 0; a < spec.axes.size(); ++a)
       for (const auto& p : spec.axes[a].paths) settings.push_back({p, plan.axis_values[a]});
-    const ReplayResult r = replay_trace(run.trace, run.dir + "/trace.csv", run.config, settings,
-                                        true, run.runner_stop);
+    const ReplayResult r =
+        replay_trace(run.trace_path, run.config, settings, "", true, run.runner_stop);
     TrialOutcome o;
     o.status = r.metrics.status;
     o.metrics = metric_values(r.metrics.metrics);

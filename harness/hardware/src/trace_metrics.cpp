@@ -78,46 +78,63 @@ trace::TraceTruth SceneTruth::next(const ctl::ControllerInput& in,
   return t;
 }
 
-TrialResult metrics_from_trace(const trace::TraceReader& reader, const TrialConfig& config,
-                               const std::vector<Observation>& observed,
-                               const std::string& runner_stop) {
-  TrialResult result;
+TraceMetrics::TraceMetrics(const TrialConfig& config, const std::vector<Observation>& observed)
+    : config_(config),
+      observed_(observed),
+      metrics_(config.controller, config.scene.bar_center_xy_base_m.x()),
+      scene_(config) {
   const int layers = config.controller.placement.layers;
   for (const auto& o : observed)
     if (o.layer >= layers)
       throw config::ConfigError("--observed " + std::to_string(o.layer) + "=...: the run has " +
                                 std::to_string(layers) +
                                 " layer(s) (controller.placement.layers), numbered from 0");
-  TrialMetrics metrics(config.controller, config.scene.bar_center_xy_base_m.x());
-  const bool has_truth = reader.rows() > 0 && reader.truth(0).has_value();
-  SceneTruth scene(config);
-  ctl::ControllerOutput out;
-  for (std::size_t i = 0; i < reader.rows(); ++i) {
-    const ctl::ControllerInput in = reader.input(i);
-    out = reader.output(i);
+}
+
+void TraceMetrics::add(const ctl::ControllerInput& in, const ctl::ControllerOutput& out,
+                       const std::optional<trace::TraceTruth>& truth) {
+  // The first row says whether the trace holds the simulation's truth.
+  if (rows_ == 0) has_truth_ = truth.has_value();
+  ++rows_;
+  last_ = out;
+  metrics_.add(out, in.tcp_pose_base.head<3>(),
+               has_truth_ && truth ? *truth : scene_.next(in, out.diag));
+}
+
+TrialResult TraceMetrics::finish(const std::string& runner_stop) {
+  TrialResult result;
+  metrics_.clear_outcomes();
+  for (const auto& o : observed_) metrics_.set_observed_outcome(o.layer, o.balanced);
+  result.metrics = metrics_.finish();
+  result.layers = metrics_.layers();
+  if (!has_truth_) result.metrics.slip_rotation_deg = result.metrics.slip_translation_m = kNaN;
+
+  ctl::StepStatus last = ctl::StepStatus::kOk;
+  if (last_.diag.phase == ctl::Phase::kDone) last = ctl::StepStatus::kDone;
+  if (last_.diag.faults != 0) last = ctl::StepStatus::kFault;
+  result.status = trial_status(last, last_.diag);
+  if (!runner_stop.empty() && last == ctl::StepStatus::kOk && runner_stop != "done")
+    result.status = "stopped:" + runner_stop;
+  result.control_steps = rows_;
+  result.sim_time_s = last_.diag.time_s;
+  return result;
+}
+
+TrialResult metrics_from_trace(trace::TraceReader& reader, const TrialConfig& config,
+                               const std::vector<Observation>& observed,
+                               const std::string& runner_stop) {
+  TraceMetrics metrics(config, observed);
+  const int layers = config.controller.placement.layers;
+  while (reader.next()) {
+    const ctl::ControllerOutput out = reader.output();
     if (out.diag.layer >= layers)
-      throw config::ConfigError(reader.where() + " line " + std::to_string(i + 2) +
+      throw config::ConfigError(reader.where() + " line " + std::to_string(reader.position().line) +
                                 ", column layer: got " + std::to_string(out.diag.layer) +
                                 ", expected a layer 0 to " + std::to_string(layers - 1) +
                                 " (controller.placement.layers of its config)");
-    const trace::TraceTruth truth = has_truth ? *reader.truth(i) : scene.next(in, out.diag);
-    metrics.add(out, in.tcp_pose_base.head<3>(), truth);
+    metrics.add(reader.input(), out, reader.truth());
   }
-  metrics.clear_outcomes();
-  for (const auto& o : observed) metrics.set_observed_outcome(o.layer, o.balanced);
-  result.metrics = metrics.finish();
-  result.layers = metrics.layers();
-  if (!has_truth) result.metrics.slip_rotation_deg = result.metrics.slip_translation_m = kNaN;
-
-  ctl::StepStatus last = ctl::StepStatus::kOk;
-  if (out.diag.phase == ctl::Phase::kDone) last = ctl::StepStatus::kDone;
-  if (out.diag.faults != 0) last = ctl::StepStatus::kFault;
-  result.status = trial_status(last, out.diag);
-  if (!runner_stop.empty() && last == ctl::StepStatus::kOk && runner_stop != "done")
-    result.status = "stopped:" + runner_stop;
-  result.control_steps = static_cast<long>(reader.rows());
-  result.sim_time_s = out.diag.time_s;
-  return result;
+  return metrics.finish(runner_stop);
 }
 
 void write_trial_files(const std::string& dir, const TrialResult& result, std::uint64_t seed,

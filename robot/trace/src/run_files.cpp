@@ -11,20 +11,27 @@
 #include <fstream>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "wabench_build_info.hpp"
 
 namespace wabench::trace {
 
-std::string sha256_hex(const std::string& data) {
+namespace {
+
+using DigestContext = std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)>;
+
+DigestContext sha256_context() {
+  DigestContext ctx(EVP_MD_CTX_new(), &EVP_MD_CTX_free);
+  if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1)
+    throw std::runtime_error("SHA-256 failed");
+  return ctx;
+}
+
+std::string digest_hex(EVP_MD_CTX* ctx) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
-  const std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(),
-                                                                    &EVP_MD_CTX_free);
-  if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1 ||
-      EVP_DigestUpdate(ctx.get(), data.data(), data.size()) != 1 ||
-      EVP_DigestFinal_ex(ctx.get(), digest, &length) != 1)
-    throw std::runtime_error("SHA-256 failed");
+  if (EVP_DigestFinal_ex(ctx, digest, &length) != 1) throw std::runtime_error("SHA-256 failed");
   static const char* const kHex = "0123456789abcdef";
   std::string hex;
   for (unsigned int i = 0; i < length; ++i) {
@@ -32,6 +39,30 @@ std::string sha256_hex(const std::string& data) {
     hex += kHex[digest[i] & 0xf];
   }
   return hex;
+}
+
+}  // namespace
+
+std::string sha256_hex(const std::string& data) {
+  const DigestContext ctx = sha256_context();
+  if (EVP_DigestUpdate(ctx.get(), data.data(), data.size()) != 1)
+    throw std::runtime_error("SHA-256 failed");
+  return digest_hex(ctx.get());
+}
+
+std::string sha256_file_hex(const std::string& path) {
+  const DigestContext ctx = sha256_context();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::vector<char> block(1 << 20);
+  while (in) {
+    in.read(block.data(), static_cast<std::streamsize>(block.size()));
+    const auto n = static_cast<std::size_t>(in.gcount());
+    if (n > 0 && EVP_DigestUpdate(ctx.get(), block.data(), n) != 1)
+      throw std::runtime_error("SHA-256 failed");
+  }
+  if (in.bad()) throw std::runtime_error("cannot read " + path);
+  return digest_hex(ctx.get());
 }
 
 std::string config_hash(const nlohmann::json& config) {

@@ -6,20 +6,25 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "robot/trace/csv.hpp"
 #include "robot/trace/trace_reader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   namespace trace = wabench::trace;
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
-    const trace::CsvTable table = trace::parse_csv(text, "fuzz");
-    const trace::TraceReader reader(table, "fuzz");
-    for (std::size_t i = 0; i < reader.rows(); ++i) {
-      (void)reader.input(i);
-      (void)reader.output(i);
-      (void)reader.truth(i);
-      (void)reader.robot(i);
+    trace::TraceReader reader(text, "fuzz");
+    trace::TraceReader::Position second;
+    while (reader.next()) {
+      (void)reader.input();
+      (void)reader.output();
+      (void)reader.truth();
+      (void)reader.robot();
+      if (reader.row() == 1) second = reader.position();
+    }
+    // Read again from a row, as the twin does.
+    if (reader.rows() > 1) {
+      reader.seek(second);
+      while (reader.next()) (void)reader.input();
     }
   } catch (const std::invalid_argument&) {
     // Refused with a message: what bad input may do.

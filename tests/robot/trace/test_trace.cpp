@@ -280,11 +280,10 @@ TEST(TraceSchema, DiagnosticsReadBackThroughTheirFieldLists) {
   each_field([&fill](auto access, auto member) { fill.field(access, member); });
   std::string row;
   tr::append_trace_row(row, {&in, &out, nullptr, nullptr});
-  tr::CsvTable table;
-  table.header = tr::trace_header();
-  table.rows.push_back(tr::split_csv_line(row));
-  const tr::TraceReader reader(table, "test");
-  ctl::ControllerOutput back = reader.output(0);
+  const std::string text = tr::join_csv_line(tr::trace_header()) + "\n" + row + "\n";
+  tr::TraceReader reader(text, "test");
+  ASSERT_TRUE(reader.next());
+  ctl::ControllerOutput back = reader.output();
   back.diag.periods_this_step = out.diag.periods_this_step;  // not traced
   back.diag.missed_periods = out.diag.missed_periods;
   int fields = 0;
@@ -332,17 +331,17 @@ TEST(TraceReader, CountsGapsRefusesLongOnesAndReadsCrlf) {
   std::vector<double> stamps;
   for (int k = 1; k <= 50; ++k)
     if (k != 20 && k != 30 && k != 31) stamps.push_back(0.002 * k);  // 2 gaps, 4 and 6 ms
-  const tr::CsvTable crlf = tr::parse_csv(trace_text(stamps, "\r\n"), "crlf");
-  const tr::TraceReader reader(crlf, "crlf");
-  EXPECT_EQ(reader.rows(), stamps.size());
+  const std::string crlf = trace_text(stamps, "\r\n");
+  tr::TraceReader reader(crlf, "crlf");
+  EXPECT_EQ(reader.read_to_end(), stamps.size());
   EXPECT_EQ(reader.gaps().count, 2);
   EXPECT_NEAR(reader.gaps().largest_s, 0.006, 1e-12);
   EXPECT_EQ(reader.gaps().largest_line, 30);  // header, 28 rows, then the row after the gap
   EXPECT_NEAR(reader.gaps().period_s, 0.002, 1e-12);
   const auto refused = [&](std::vector<double> s) {
     try {
-      const tr::CsvTable t = tr::parse_csv(trace_text(s, "\n"), "t");
-      const tr::TraceReader r(t, "t");
+      const std::string text = trace_text(s, "\n");
+      tr::TraceReader(text, "t").read_to_end();
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }

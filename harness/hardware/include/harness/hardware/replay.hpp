@@ -43,16 +43,17 @@ struct ReplayResult {
   /// command (cmd_* column), where open loop begins.
   std::optional<ReplayDifference> difference;
   nlohmann::json config;  ///< the replayed config (settings applied, resolved)
-  trace::CsvTable trace;  ///< the replay's trace (rows kept when asked)
-  TrialResult metrics;    ///< of the replay's trace (when rows are kept)
+  TrialResult metrics;    ///< of the replay's trace (when asked for)
 };
 
-/// Replays `recorded` with the run's config (its config.json) and the settings. keep_trace:
-/// keep the replay's rows and compute its metrics (observations as in metrics_from_trace);
-/// otherwise an unchanged replay stops at the first difference.
-ReplayResult replay_trace(const trace::CsvTable& recorded, const std::string& where,
-                          const nlohmann::json& run_config,
-                          const std::vector<ReplaySetting>& settings, bool keep_trace,
+/// Replays the trace at `recorded` with the run's config (its config.json) and the settings,
+/// one row at a time. The recorded trace is checked whole first (std::invalid_argument naming
+/// its line). With `replay_trace_path`, the replay's trace is written there as it goes and its
+/// metrics computed (observations as in metrics_from_trace); without, an unchanged replay stops
+/// at the first difference.
+ReplayResult replay_trace(const std::string& recorded, const nlohmann::json& run_config,
+                          const std::vector<ReplaySetting>& settings,
+                          const std::string& replay_trace_path, bool with_metrics,
                           const std::string& runner_stop = "");
 
 /// The config of a replay: run_config resolved, the settings applied (ConfigError naming a bad

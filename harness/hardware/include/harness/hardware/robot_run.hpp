@@ -20,8 +20,8 @@ namespace wabench::harness {
 struct RecordedRun {
   std::string dir;
   nlohmann::json manifest;
-  nlohmann::json config;  ///< config.json as stored
-  trace::CsvTable trace;
+  nlohmann::json config;    ///< config.json as stored
+  std::string trace_path;   ///< its trace.csv, read row by row where used
   std::string kind;         ///< manifest kind: robot, robot-dry-run, sweep (wabench run), ...
   std::string runner_stop;  ///< manifest stop_reason of a robot run, else empty
   std::vector<Observation> observed;  ///< as `wabench metrics --observed` stored them

@@ -44,12 +44,35 @@ class SceneTruth {
   bool gripped_ = false;
 };
 
+/// The metrics of a trace's rows, added in order: metrics_from_trace reads them from a file,
+/// a replay adds its own as it makes them.
+class TraceMetrics {
+ public:
+  /// Observations name layers of the config (ConfigError otherwise).
+  TraceMetrics(const TrialConfig& config, const std::vector<Observation>& observed);
+  /// One row; truth none for a robot trace (the scene stands in, from the first row on).
+  void add(const controller::ControllerInput& in, const controller::ControllerOutput& out,
+           const std::optional<trace::TraceTruth>& truth);
+  /// The metrics and status after the last row (see metrics_from_trace for runner_stop).
+  TrialResult finish(const std::string& runner_stop);
+
+ private:
+  const TrialConfig& config_;
+  std::vector<Observation> observed_;
+  TrialMetrics metrics_;
+  SceneTruth scene_;
+  controller::ControllerOutput last_;
+  long rows_ = 0;
+  bool has_truth_ = false;
+};
+
 /// Metrics and status of a recorded trace. `runner_stop` is the runner's stop reason (manifest
 /// stop_reason) for a robot run, empty otherwise: a run the runner stopped short of done or a
 /// controller fault has status `stopped:<reason>`. Observations name layers of the config
 /// (ConfigError otherwise). Where the trace has no truth, slip_rotation_deg and
-/// slip_translation_m are unknown.
-TrialResult metrics_from_trace(const trace::TraceReader& trace, const TrialConfig& config,
+/// slip_translation_m are unknown. Reads the trace from its next row to the end, one row at a
+/// time (a bad row throws std::invalid_argument naming its line).
+TrialResult metrics_from_trace(trace::TraceReader& trace, const TrialConfig& config,
                                const std::vector<Observation>& observed,
                                const std::string& runner_stop = "");
 

@@ -6,6 +6,7 @@
 /// row (a phase's duration, wrench and TCP path; the estimates; the placement metrics) has a
 /// verdict against the config's twin.tolerances.
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -36,13 +37,27 @@ struct TwinReport {
   bool passed() const;
 };
 
-/// Median command round trip of a robot trace less one, in cycles (the twin's
-/// trial.command_latency_cycles); -1 if the trace has no echoed counters.
-int command_latency_from_trace(const trace::CsvTable& trace);
+/// The command round trips of a robot trace, row by row: the runner's sequence counter as the
+/// robot program echoes it. Memory: one count per distinct round trip.
+class CommandLatency {
+ public:
+  /// Row `row` (from 0) of phase `phase` with the echoed counter's text (empty: none).
+  void add(std::size_t row, const std::string& phase, const std::string& echoed_counter);
+  /// The median round trip less one, in cycles (the twin's trial.command_latency_cycles); -1
+  /// without echoed counters.
+  int cycles() const;
 
-/// Compares a recorded run's trace and metrics with its twin's.
-TwinReport compare_with_twin(const trace::CsvTable& run_trace, const TrialResult& run_metrics,
-                             const trace::CsvTable& twin_trace, const TrialResult& twin_metrics,
+ private:
+  std::map<long, long> trips_;  // round trip [cycles] -> rows
+};
+
+/// CommandLatency over the trace at the path; -1 if it has no echoed counters.
+int command_latency_from_trace(const std::string& trace_path);
+
+/// Compares a recorded run's trace and metrics with its twin's, both traces read from their
+/// files one row at a time (each phase pair read again from its first row).
+TwinReport compare_with_twin(const std::string& run_trace, const TrialResult& run_metrics,
+                             const std::string& twin_trace, const TrialResult& twin_metrics,
                              const TwinTolerances& tolerances);
 
 nlohmann::json to_json(const TwinReport& report);

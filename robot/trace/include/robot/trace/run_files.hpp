@@ -11,6 +11,8 @@ inline constexpr int kResultSchemaVersion = 4;
 
 /// SHA-256 of data, lower-case hex.
 std::string sha256_hex(const std::string& data);
+/// The same of a file's bytes, read a block at a time.
+std::string sha256_file_hex(const std::string& path);
 
 /// Hash of a resolved config: SHA-256 of its compact dump (nlohmann orders object keys, so equal
 /// configs hash equally whatever their key order in the source file).

@@ -1,11 +1,16 @@
 #pragma once
-/// Reads a trace back into what wrote it: the controller input of each row exactly (numbers are
-/// written so that they read back bit for bit), the commands and the diagnostics the trace
-/// holds, the simulation's truth and the robot status where the row has them. The inverse of
-/// trace_schema.hpp for `wabench metrics`, `replay` and `twin`.
+/// Reads a trace back into what wrote it, row by row: the controller input of each row exactly
+/// (numbers are written so that they read back bit for bit), the commands and the diagnostics
+/// the trace holds, the simulation's truth and the robot status where the row has them. The
+/// inverse of trace_schema.hpp for `wabench metrics`, `replay` and `twin`. One row is held at a
+/// time, so memory does not grow with the trace.
 
+#include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -23,7 +28,7 @@ struct TraceGaps {
   long count = 0;
   double largest_s = 0.0;
   long largest_line = 0;  ///< file line of the row after the largest gap
-  double period_s = 0.0;  ///< the median step of the timestamps
+  double period_s = 0.0;  ///< the median step of the first 1000 timestamps
 };
 /// "trace: no timestamp gaps" or "trace: 3 timestamp gaps (missed packages), the largest 0.006 s
 /// before line 812".
@@ -33,51 +38,109 @@ inline constexpr double kMaxTraceGap_s = 1.0;
 
 class TraceReader {
  public:
-  /// Binds the columns of table (a trace of this schema) and checks every cell: one header
-  /// with unique names, every row whole (a torn last line is dropped), each column's cells as
-  /// its TraceColumn rule says (a finite number in full, whole numbers in range, empty only
-  /// where the source may leave it out, a phase name), timestamps strictly increasing with no
-  /// gap above kMaxTraceGap_s. Throws std::invalid_argument naming `where`, the file line, the
-  /// column and what was expected.
-  TraceReader(const CsvTable& table, const std::string& where);
-  /// The timestamp gaps the check found.
+  /// Where a row starts, to read on from it again (the twin compares one phase at a time).
+  struct Position {
+    std::uint64_t offset = 0;  ///< byte offset of the row's line
+    long line = 2;             ///< its file line
+    std::size_t row = 0;       ///< its row index, 0 for the first
+  };
+
+  /// Opens the trace at path and checks its header: one line of unique names holding every
+  /// column of the oldest readable schema. Throws std::invalid_argument naming the path (and
+  /// std::runtime_error if it cannot be read).
+  explicit TraceReader(const std::string& path);
+  /// A trace in memory (text outlives the reader); `where` names it in errors.
+  TraceReader(std::string_view text, const std::string& where);
+  ~TraceReader();
+  TraceReader(const TraceReader&) = delete;
+  TraceReader& operator=(const TraceReader&) = delete;
+
+  /// Reads the next row and checks it: whole (a torn last line ends the trace), each column's
+  /// cells as its TraceColumn rule says (a finite number in full, whole numbers in range, empty
+  /// only where the source may leave it out, a phase name), the timestamp above the one before
+  /// with no gap above kMaxTraceGap_s. False after the last row; throws std::invalid_argument
+  /// naming the file, line, column and what was expected (and for a trace without rows).
+  bool next();
+  /// Reads every row to the end (checking each); the number of rows.
+  std::size_t read_to_end();
+  /// The current row's position; seek() to it makes next() read that row again.
+  Position position() const { return current_; }
+  void seek(const Position& at);
+
+  /// Index of the current row (0 for the first).
+  std::size_t row() const { return current_.row; }
+  /// Rows read so far: after the end, the trace's rows.
+  std::size_t rows() const { return rows_read_; }
+  /// The timestamp gaps found; complete once the end has been read.
   const TraceGaps& gaps() const { return gaps_; }
 
-  std::size_t rows() const { return table_.rows.size(); }
-
-  /// Row i's controller input, bit for bit as the controller received it.
-  controller::ControllerInput input(std::size_t i) const;
-  /// Row i's command and the diagnostics the trace holds (the rest at their defaults), every
+  /// The current row's controller input, bit for bit as the controller received it.
+  controller::ControllerInput input() const;
+  /// Its command and the diagnostics the trace holds (the rest at their defaults), every
   /// diagnostics column read back through its schema entry.
-  controller::ControllerOutput output(std::size_t i) const;
-  /// Row i's simulation truth; none where the row has none (hardware).
-  std::optional<TraceTruth> truth(std::size_t i) const;
-  /// Row i's robot status; none where the row has none (simulation).
-  std::optional<RobotStatus> robot(std::size_t i) const;
+  controller::ControllerOutput output() const;
+  /// Its simulation truth; none where the row has none (hardware).
+  std::optional<TraceTruth> truth() const;
+  /// Its robot status; none where the row has none (simulation).
+  std::optional<RobotStatus> robot() const;
+  /// The value of a column in the current row (NaN where empty).
+  double number(std::size_t column) const;
+  double number(const std::string& column) const { return number(column_index(column)); }
+  /// The raw fields of the current row.
+  const std::vector<std::string>& fields() const { return fields_; }
 
-  /// The value of a numeric column in row i (NaN where empty); throws naming a missing column.
-  double number(std::size_t i, const std::string& column) const;
-  /// The raw fields of row i.
-  const std::vector<std::string>& fields(std::size_t i) const { return table_.rows.at(i); }
-  const CsvTable& table() const { return table_; }
+  const std::vector<std::string>& header() const { return header_; }
+  /// The column's index, or none when the header lacks it.
+  std::optional<std::size_t> find_column(const std::string& name) const;
+  /// The column's index; throws std::invalid_argument naming the trace and the column.
+  std::size_t column_index(const std::string& name) const;
   /// The file the trace came from, as the errors name it.
   const std::string& where() const { return where_; }
 
  private:
-  void check_table();
-  void check_cell(std::size_t row, std::size_t c, const TraceColumn& rule) const;
+  bool read_line(std::string& line, bool& torn);
+  void check_header();
+  void check_cell(std::size_t c, const TraceColumn& rule);
   void check_time();
-  std::string at(std::size_t row, std::size_t c) const;  // "where line L, column C"
-  std::size_t col(const std::string& name) const;
-  double num(std::size_t i, std::size_t c) const;
-  long long integer(std::size_t i, std::size_t c) const;
+  void count_gap(double dt, long line);
+  void settle_period();
+  std::string at(std::size_t c) const;  // "where line L, column C"
+  double num(std::size_t c) const;
+  long long integer(std::size_t c) const;
+  std::size_t col(const std::string& name) const { return column_index(name); }
 
-  const CsvTable& table_;
   std::string where_;
-  // The diagnostics columns (their lists in controller/diagnostics.hpp): position in table_.
+  // The source: a file read in blocks, or text in memory.
+  std::FILE* file_ = nullptr;
+  std::string_view text_;
+  std::string buffer_;
+  std::size_t buffer_pos_ = 0;
+  std::uint64_t buffer_offset_ = 0;  // file offset of buffer_[0]
+  bool eof_ = false;
+
+  std::vector<std::string> header_;
+  std::unordered_map<std::string, std::size_t> index_;
+  // The diagnostics columns (their lists in controller/diagnostics.hpp): position in the row.
   std::vector<std::pair<std::size_t, const TraceColumn*>> diag_columns_;
   std::optional<std::size_t> phase_column_;  // the phase's name
-  std::vector<const TraceColumn*> rules_;    // per table column; null for an unknown one
+  std::vector<const TraceColumn*> rules_;    // per column; null for an unknown one
+  std::size_t time_column_ = 0;
+
+  // The current row: its fields, the numbers of its numeric columns (NaN where empty).
+  std::vector<std::string> fields_;
+  std::vector<double> values_;
+  std::string line_;
+  Position current_;
+  Position next_;
+  std::size_t rows_read_ = 0;
+  bool at_end_ = false;
+
+  // Time: the row before, and the first steps (the period is their median) until it is known.
+  double last_time_ = 0.0;
+  std::string last_time_text_;
+  bool counting_gaps_ = true;
+  bool period_known_ = false;
+  std::vector<std::pair<double, long>> early_steps_;  // (step, line of the row after it)
   TraceGaps gaps_;
 };
 
