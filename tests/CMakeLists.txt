@@ -49,3 +49,9 @@ add_subdirectory(cli)
 get_property(wabench_unit_tests GLOBAL PROPERTY WABENCH_UNIT_TESTS)
 add_custom_target(unit_tests)
 add_dependencies(unit_tests ${wabench_unit_tests})
+
+# `sanitized_tests`: what the sanitizer stage runs beyond the unit tests - the tools (wabench, the
+# runner) and the recorded-run and runner test programs.
+add_custom_target(sanitized_tests)
+add_dependencies(sanitized_tests wabench ur5e_rtde_runner test_recorded_runs test_runner_e2e
+                 test_runner_faults)
