@@ -207,6 +207,7 @@ check runner_scene_key "scene_key.json: unknown key scene.bogus" "$runner" scene
 check runner_sensor_type "sensor_type.json: invalid value at sensor.force_noise_std_N: got \"x\", expected" "$runner" sensor_type.json
 check runner_trial_range "trial_range.json: invalid value at trial.objects[0].mass_kg: got -1, expected a finite number > 0" "$runner" trial_range.json
 check runner_twin_key "twin_key.json: unknown key twin.tolerances.mass" "$runner" twin_key.json
+check runner_print_program_exists "--out a_file exists; --print-program writes a new file" "$runner" "$sweeps/virtual_ur5e.json" --print-program --out a_file
 check runner_port_zero "--rtde-port: Value 0 not in range 1 to 65535" "$runner" "$sweeps/virtual_ur5e.json" --rtde-port 0
 check runner_host_empty "--host: an empty host" "$runner" "$sweeps/virtual_ur5e.json" --host ''
 check runner_duration_negative "--max-duration: Value -1 not in range 0.002" "$runner" "$sweeps/virtual_ur5e.json" --max-duration -1

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <regex>
 #include <string>
@@ -35,6 +36,11 @@ const std::string kRunner = WABENCH_BIN_DIR "/ur5e_rtde_runner";
 
 void write_json(const std::string& path, const json& j) {
   std::ofstream(path) << j.dump(2) << "\n";
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 // The e2e config: ideal sensor; a runner policy loose enough that a shared CI machine stalling a
@@ -362,6 +368,18 @@ TEST(RobotRun, DryRunFolder) {
   const json manifest = config::read_json_file(dir + "/dry/manifest.json");
   EXPECT_EQ(manifest.at("kind"), "robot-dry-run");
   EXPECT_EQ(manifest.at("stop_message"), "max_duration_s reached");
+  // The folder's program is the one the virtual UR5e received, byte for byte, and the one
+  // --print-program renders without a robot.
+  const std::string program = file_text(dir + "/dry/program.script");
+  EXPECT_EQ(manifest.at("program_sha256"), trace::sha256_hex(program));
+  EXPECT_NE(serve.err().find("sha256 " + manifest.at("program_sha256").get<std::string>() + ")"),
+            std::string::npos)
+      << serve.err();
+  test::Process printer(runner_args(dir + "/serve.json", ports,
+                                    {"--print-program", "--out", dir + "/printed.script"}),
+                        dir + "/printer.err");
+  EXPECT_EQ(printer.wait(30s), 0) << printer.err();
+  EXPECT_EQ(file_text(dir + "/printed.script"), program);
   test::expect_intact_trace(dir + "/dry/trace.csv", 1.0, false);
   std::string out;
   EXPECT_EQ(wabench(dir, {"twin", dir + "/dry"}, out), 2) << out;

@@ -140,11 +140,16 @@ TEST(ParseWabenchProgram, RefusesEverythingElseWithAReason) {
   const std::string good = wabench_script();
   const Case cases[] = {
       {test::raw_wabench_script(), "unfilled placeholder {{GRIPPER_PREAMBLE}}"},
-      {"def other():\n  textmsg(\"hi\")\nend\nother()\n", "found 'def other()'"},
+      {"def other():\n  textmsg(\"hi\")\nend\n", "found 'def other()'"},
       {"movej([0,0,0,0,0,0])\n", "before any def"},
       {"", "no 'def wabench_speedl():' block"},
       {good.substr(0, good.rfind("\nend")) + "\n", "not closed"},
-      {good + "textmsg(\"extra\")\n", "unexpected top-level statement"},
+      {good + "textmsg(\"extra\")\n", "after the wabench_speedl block's end"},
+      // UR's layout: the def in column 1 first, its end last.
+      {"# a header comment\n" + good, "a comment before 'def wabench_speedl():'"},
+      {good + "wabench_speedl()\n", "'wabench_speedl()' after the wabench_speedl block's end"},
+      {good + "# a trailing comment\n", "after the wabench_speedl block's end"},
+      {"  " + good, "indented: expected it in column 1"},
       {replace_all(good, "\"stop\")", "\"explode\")"), "action 'explode'"},
       {replace_all(good, "rtde_set_watchdog(\"input_int_register_24\"",
                    "rtde_set_watchdog(\"speed_slider_mask\""),
@@ -159,6 +164,22 @@ TEST(ParseWabenchProgram, RefusesEverythingElseWithAReason) {
     EXPECT_NE(parse.error.find(c.reason), std::string::npos)
         << "expected '" << c.reason << "' in '" << parse.error << "'";
   }
+}
+
+// A call after the def's end, as older clients send it, is a program of its own: the controller
+// would run the def and then fail on the call; the virtual UR5e refuses it.
+TEST(ScriptAssembler, ACallAfterTheEndIsAProgramOfItsOwnAndRefused) {
+  const std::string program = wabench_script();
+  ScriptAssembler assembler;
+  assembler.feed(program + "wabench_speedl()\n");
+  const auto first = assembler.next_program();
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(*first, program);
+  const auto second = assembler.next_program();
+  ASSERT_TRUE(second.has_value());
+  EXPECT_EQ(*second, "wabench_speedl()\n");
+  EXPECT_NE(parse_wabench_program(*second).error.find("before any def"), std::string::npos);
+  EXPECT_FALSE(assembler.next_program().has_value());
 }
 
 TEST(ScriptAssembler, CutsAStreamFedByteByByteIntoPrograms) {
@@ -176,12 +197,16 @@ TEST(ScriptAssembler, CutsAStreamFedByteByByteIntoPrograms) {
   EXPECT_EQ(assembler.take_rest(), "");
 }
 
-TEST(ScriptAssembler, ABlockWithoutItsCallWaitsForTheConnectionToClose) {
+// As the controller takes it: a def is a program once its end has arrived, without a call; a
+// statement after it is one of its own; a block still open waits for its end.
+TEST(ScriptAssembler, ADefIsWholeAtItsEndAndAStatementAfterItIsItsOwn) {
   const std::string block = "def foo():\n  textmsg(\"x\")\nend\n";
   ScriptAssembler assembler;
-  assembler.feed(block + "textmsg(\"y\")\n");
+  assembler.feed(block + "textmsg(\"y\")\ndef bar():\n  textmsg(\"z\")\n");
+  EXPECT_EQ(assembler.next_program(), block);
+  EXPECT_EQ(assembler.next_program(), "textmsg(\"y\")\n");
   EXPECT_FALSE(assembler.next_program().has_value());
-  EXPECT_EQ(assembler.take_rest(), block + "textmsg(\"y\")\n");
+  EXPECT_EQ(assembler.take_rest(), "def bar():\n  textmsg(\"z\")\n");
 }
 
 // Drives a RegisterProgram cycle by cycle as the server does.

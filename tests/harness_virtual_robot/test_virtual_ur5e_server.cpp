@@ -462,7 +462,7 @@ TEST(VirtualUr5eServer, AnyOtherScriptIsRefusedAndStopsTheRunningOne) {
   VirtualRobot robot;
   Runner r(robot.server->rtde_port());
   start_moving(robot, r, 0.05, test::wabench_script());
-  upload(robot.server->script_port(), "def other():\n  movej([0, 0, 0, 0, 0, 0])\nend\nother()\n");
+  upload(robot.server->script_port(), "def other():\n  movej([0, 0, 0, 0, 0, 0])\nend\n");
   ASSERT_TRUE(r.run_until([&] { return has_text(r.texts, "refused"); }, 1000,
                           runner::RobotMode::kSpeedl, 0.05));
   EXPECT_TRUE(has_text(r.texts, "found 'def other()'"));

@@ -1,9 +1,10 @@
-// The virtual UR5e's script port: program text read until the connection closes or a
-// `def ... end` block is followed by its call; the runner's program is handed to the cycle,
-// anything else refused with a text message to every RTDE client.
+// The virtual UR5e's script port: program text read until the connection closes or a top-level
+// `def ... end` block (or a statement outside any def) is complete; the runner's program is
+// handed to the cycle, anything else refused with a text message to every RTDE client.
 #include <array>
 #include <string_view>
 
+#include "robot/trace/run_files.hpp"
 #include "server_impl.hpp"
 
 namespace wabench::harness {
@@ -63,7 +64,9 @@ void VirtualUr5eServer::Impl::handle_upload(const std::string& text) {
     requests_.pending_program = std::move(parse.program);
     requests_.abort_program = false;
     ++stats_.programs_started;
-    log("program wabench_speedl accepted");
+    // The bytes' SHA-256, as the runner's run folder records the program it sent.
+    log("program wabench_speedl accepted (" + std::to_string(text.size()) + " bytes, sha256 " +
+        trace::sha256_hex(text) + ")");
   } else {
     requests_.pending_program.reset();
     requests_.abort_program = true;

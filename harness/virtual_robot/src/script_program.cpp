@@ -87,15 +87,6 @@ std::string_view def_name(const Line& line) {
   return rest == "():" ? name : std::string_view{};
 }
 
-// True for the call `name()`.
-bool is_call(const Line& line, std::string_view name) {
-  if (line.kind != LineKind::kStatement || name.empty()) {
-    return false;
-  }
-  const std::string_view word = first_word(line.code);
-  return word == name && trim(line.code.substr(word.size())) == "()";
-}
-
 std::optional<double> parse_number(const std::string& text) {
   const char* begin = text.c_str();
   char* end = nullptr;
@@ -120,6 +111,9 @@ std::string code_only(std::string_view text) {
   return out;
 }
 
+// The layout UR's interface takes from a client: the first line `def <name>():` in column 1, the
+// last `end` closing it, nothing outside (a comment before the def, or a call after the end -
+// "NameError" on the controller - is refused). Blank lines are allowed anywhere.
 std::string checked_top_level(std::string_view text) {
   int depth = 0;
   int line_no = 0;
@@ -129,30 +123,35 @@ std::string checked_top_level(std::string_view text) {
   while (pos < text.size()) {
     std::size_t eol = text.find('\n', pos);
     if (eol == std::string_view::npos) eol = text.size();
-    const Line line = classify(text.substr(pos, eol - pos));
+    const std::string_view raw = text.substr(pos, eol - pos);
+    const Line line = classify(raw);
     pos = eol + 1;
     ++line_no;
-    if (line.kind == LineKind::kBlank) {
-      continue;
-    }
+    const bool empty = raw.find_first_not_of(" \t\r") == std::string_view::npos;
+    if (empty) continue;
     const std::string where = " (line " + std::to_string(line_no) + ")";
     if (depth == 0) {
-      if (!seen_def) {
-        const std::string_view name = def_name(line);
-        if (name.empty()) {
-          return "not a program: top-level statement '" + std::string(line.code) +
-                 "' before any def" + where;
-        }
-        if (name != kProgramName) {
-          return "not the wabench program: found 'def " + std::string(name) + "()'" + where;
-        }
-        seen_def = true;
-      } else if (def_done && is_call(line, kProgramName)) {
-        continue;
-      } else {
-        return "unexpected top-level statement '" + std::string(line.code) + "' after the " +
-               std::string(kProgramName) + " block" + where;
+      if (def_done) {
+        return "'" + std::string(trim(raw)) + "' after the " + std::string(kProgramName) +
+               " block's end: a program sent to the robot ends with its 'end'" + where;
       }
+      if (line.kind == LineKind::kBlank) {
+        return "a comment before 'def " + std::string(kProgramName) +
+               "():': a program sent to the robot starts with its def in column 1" + where;
+      }
+      const std::string_view name = def_name(line);
+      if (name.empty()) {
+        return "not a program: top-level statement '" + std::string(line.code) +
+               "' before any def" + where;
+      }
+      if (name != kProgramName) {
+        return "not the wabench program: found 'def " + std::string(name) + "()'" + where;
+      }
+      if (raw.front() != 'd') {
+        return "'def " + std::string(kProgramName) + "():' indented: expected it in column 1" +
+               where;
+      }
+      seen_def = true;
     }
     if (line.kind == LineKind::kOpen) {
       ++depth;
@@ -285,24 +284,25 @@ std::optional<std::string> ScriptAssembler::next_program() {
     if (line.kind == LineKind::kBlank) {
       continue;
     }
-    if (def_closed_) {
-      def_closed_ = false;
-      if (is_call(line, def_name_)) {
-        std::string program = buffer_.substr(0, scanned_);
-        buffer_.erase(0, scanned_);
-        scanned_ = 0;
-        depth_ = 0;
-        def_name_.clear();
-        return program;
-      }
-    }
+    // A statement outside any def is a program of its own, as the controller takes it (a call
+    // after a def's end among them), and the parse refuses it.
+    const bool whole = (depth_ == 0 && line.kind != LineKind::kOpen) ||
+                       (line.kind == LineKind::kEnd && depth_ == 1 && !def_name_.empty());
     if (depth_ == 0 && line.kind == LineKind::kOpen) {
       def_name_ = std::string(def_name(line));
     }
     if (line.kind == LineKind::kOpen) {
       ++depth_;
     } else if (line.kind == LineKind::kEnd && depth_ > 0) {
-      def_closed_ = --depth_ == 0 && !def_name_.empty();
+      --depth_;
+    }
+    if (whole) {
+      std::string program = buffer_.substr(0, scanned_);
+      buffer_.erase(0, scanned_);
+      scanned_ = 0;
+      depth_ = 0;
+      def_name_.clear();
+      return program;
     }
   }
 }
@@ -312,7 +312,6 @@ std::string ScriptAssembler::take_rest() {
   buffer_.clear();
   scanned_ = 0;
   depth_ = 0;
-  def_closed_ = false;
   def_name_.clear();
   return rest;
 }

@@ -8,6 +8,9 @@
 // robot-dry-run, the robot, versions, config hash, start time; the stop once it ended),
 // trace.csv and timings.csv. `wabench metrics DIR` completes it.
 //
+// With --print-program it renders the robot program exactly as it would be sent (to stdout, or to
+// --out FILE) and connects to nothing. A run folder keeps the program sent as program.script.
+//
 // With --identify-tool it runs the tool identification in place of the task (gripper empty:
 // still, lift, the CoM window's excitation, back down) and prints the controller.tool snippet
 // with its std; with --out DIR also as DIR/tool.json (manifest task "identify_tool").
@@ -22,6 +25,7 @@
 #include "robot/config/controller_config.hpp"
 #include "robot/config/tool_identification.hpp"
 #include "robot/rtde/error.hpp"
+#include "robot/runner/robot_program.hpp"
 #include "robot/runner/runner.hpp"
 #include "robot/trace/run_files.hpp"
 #include "robot/trace/trace_schema.hpp"
@@ -52,7 +56,8 @@ std::string utc_now() {
 class RobotRunFolder {
  public:
   RobotRunFolder(const std::string& dir, const nlohmann::json& config, bool dry_run,
-                 const wabench::runner::RunnerParams& runner, const char* task)
+                 const wabench::runner::RunnerParams& runner, const char* task,
+                 const std::string& program)
       : dir_(dir) {
     namespace fs = std::filesystem;
     if (fs::exists(dir) && (!fs::is_directory(dir) || !fs::is_empty(dir)))
@@ -63,24 +68,32 @@ class RobotRunFolder {
     lock_.emplace(dir);
     const auto& build = wabench::trace::build_info();
     wabench::trace::write_json_atomic(dir + "/config.json", config);
-    manifest_ = {{"schema_version", wabench::trace::kResultSchemaVersion},
-                 {"kind", dry_run ? "robot-dry-run" : "robot"},
-                 {"task", task},
-                 {"config_hash", wabench::trace::config_hash(config)},
-                 // What ran: metrics, replay and twin refuse a config.json whose controller or
-                 // runner section is not this (a corrected scene is allowed).
-                 {"controller_hash", wabench::trace::config_hash(config.at("controller"))},
-                 {"runner_hash", wabench::trace::config_hash(config.at("runner"))},
-                 {"runner_version", build.version},
-                 {"program_version", build.version},
-                 {"build_type", build.build_type},
-                 {"compiler", build.compiler},
-                 {"trace_schema_version", wabench::trace::kTraceSchemaVersion},
-                 {"robot_host", runner.robot_host},
-                 {"rtde_port", runner.rtde_port},
-                 {"script_port", runner.script_port},
-                 {"start_time", utc_now()},
-                 {"completed", false}};
+    // The program the runner sends, byte for byte (render_robot_program of the same section).
+    wabench::trace::write_text_atomic(dir + "/program.script", program);
+    const auto& preamble = runner.gripper.urcap_preamble_file;
+    const bool urcap = runner.gripper.interface == wabench::runner::GripperInterface::kRobotiqUrcap;
+    manifest_ = {
+        {"schema_version", wabench::trace::kResultSchemaVersion},
+        {"kind", dry_run ? "robot-dry-run" : "robot"},
+        {"task", task},
+        {"config_hash", wabench::trace::config_hash(config)},
+        // What ran: metrics, replay and twin refuse a config.json whose controller or
+        // runner section is not this (a corrected scene is allowed).
+        {"controller_hash", wabench::trace::config_hash(config.at("controller"))},
+        {"runner_hash", wabench::trace::config_hash(config.at("runner"))},
+        {"runner_version", build.version},
+        {"program_version", build.version},
+        {"build_type", build.build_type},
+        {"compiler", build.compiler},
+        {"trace_schema_version", wabench::trace::kTraceSchemaVersion},
+        {"robot_host", runner.robot_host},
+        {"rtde_port", runner.rtde_port},
+        {"script_port", runner.script_port},
+        {"program_sha256", wabench::trace::sha256_hex(program)},
+        {"urcap_preamble_sha256",
+         urcap ? nlohmann::json(wabench::trace::sha256_file_hex(preamble)) : nlohmann::json()},
+        {"start_time", utc_now()},
+        {"completed", false}};
     write();
   }
   std::string trace_path() const { return dir_ + "/trace.csv"; }
@@ -132,6 +145,19 @@ bool report_tool(const wabench::controller::ToolIdentifier& identifier,
   return true;
 }
 
+// --print-program: the program to stdout, or to a new file (an existing one is never replaced).
+int print_program(const std::string& program, const std::string& out_file) {
+  if (out_file.empty()) {
+    std::cout << program;
+    return 0;
+  }
+  if (std::filesystem::exists(out_file))
+    throw std::invalid_argument("--out " + out_file +
+                                " exists; --print-program writes a new file: choose another");
+  wabench::trace::write_text_atomic(out_file, program);
+  return 0;
+}
+
 // The command line, checked as it is parsed (each value in its range, exit 2 naming it).
 struct CommandLine {
   std::string config_path;
@@ -139,6 +165,7 @@ struct CommandLine {
   int rtde_port = 0;
   int script_port = 0;
   std::string out_dir;
+  bool print_program = false;
   bool identify_tool = false;
   wabench::controller::ToolIdentificationParams tool_id;
   wabench::runner::RunnerOptions options;
@@ -159,10 +186,14 @@ void add_options(CLI::App& app, CommandLine& c) {
   auto* trace_option =
       app.add_option("--trace", c.options.trace_path, "trace.csv to write as it goes");
   app.add_option("--out", c.out_dir,
-                 "run folder to write (config.json, manifest.json, trace.csv, timings.csv); "
-                 "complete it with `wabench metrics DIR`")
+                 "run folder to write (config.json, manifest.json, program.script, trace.csv, "
+                 "timings.csv); complete it with `wabench metrics DIR`. With --print-program: "
+                 "the file to write the program to")
       ->excludes(trace_option);
   app.add_flag("--dry-run", c.options.dry_run, "read and compute, but command zero");
+  app.add_flag("--print-program", c.print_program,
+               "print the robot program exactly as it would be sent (to --out FILE if given) and "
+               "connect to nothing");
   app.add_flag("--identify-tool", c.identify_tool,
                "identify the tool (controller.tool mass and CoM), gripper empty, in place of the "
                "task: still, lift, the CoM window's excitation, back down");
@@ -210,13 +241,15 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--trace " + cli.options.trace_path +
                                   " exists; a recorded trace is never overwritten: choose another");
     if (cli.identify_tool) cli.tool_id.validate(controller);
+    const std::string program = wabench::runner::render_robot_program(runner);
+    if (cli.print_program) return print_program(program, cli.out_dir);
     if (!cli.out_dir.empty()) {
       // The config as run: what a replay or a twin needs to repeat it.
       nlohmann::json as_run = j;
       as_run["controller"] = wabench::config::to_json(controller);
       as_run["runner"] = wabench::runner::to_json(runner);
       folder.emplace(cli.out_dir, as_run, cli.options.dry_run, runner,
-                     cli.identify_tool ? "identify_tool" : "pick_place");
+                     cli.identify_tool ? "identify_tool" : "pick_place", program);
       cli.options.trace_path = folder->trace_path();
       cli.options.timings_path = folder->timings_path();
     }

@@ -194,6 +194,35 @@ int items(const std::string& list) {
 }
 }  // namespace
 
+// The layout UR's primary/secondary interface takes, line by line, for every gripper interface:
+// the first line `def wabench_speedl():` in column 1, the last `end`, every line between blank or
+// indented (comments and the URCap preamble inside the def), nothing after the end.
+TEST(RobotProgram, EveryInterfaceRendersOneDefInUrsLayout) {
+  for (const auto interface :
+       {rn::GripperInterface::kRobotiqUrcap, rn::GripperInterface::kRobotiqSocket,
+        rn::GripperInterface::kToolDigitalOutput}) {
+    rn::RunnerParams p;
+    p.gripper.interface = interface;
+    p.gripper.urcap_preamble_file = kVirtualPreamble;
+    const std::string program = rn::render_robot_program(p);
+    ASSERT_FALSE(program.empty());
+    EXPECT_EQ(program.back(), '\n');
+    std::vector<std::string> lines;
+    std::istringstream in(program);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    ASSERT_GE(lines.size(), 3U);
+    EXPECT_EQ(lines.front(), rn::kProgramSignature);
+    EXPECT_EQ(lines.back(), "end");
+    for (std::size_t i = 1; i + 1 < lines.size(); ++i)
+      EXPECT_TRUE(lines[i].find_first_not_of(' ') != 0)
+          << "line " << i + 1 << " outside the def: '" << lines[i] << "'";
+    if (interface == rn::GripperInterface::kRobotiqUrcap) {
+      // The preamble's own definitions sit inside the program's.
+      EXPECT_NE(program.find("\n  def rq_activate_and_wait("), std::string::npos);
+    }
+  }
+}
+
 // A static check that would fail on the robot only: every rq_ function the rendered program
 // calls outside its definitions is defined by the shipped stand-in for the URCap preamble,
 // with a parameter list that takes the call's arguments.

@@ -3,7 +3,8 @@
 /// robot/runner/include/robot/runner/register_map.hpp), executed by the virtual UR5e.
 ///
 /// - ScriptAssembler cuts a secondary-interface byte stream into programs: a `def name(): ...
-///   end` block followed by the call `name()`.
+///   end` block, which the controller runs once its end has arrived (UR's layout: the def in
+///   column 1 first, nothing after the end; a call after it is a program of its own, refused).
 /// - parse_wabench_program() recognises the runner's program and reads the values the runner
 ///   filled in (watchdog rate and action, stale-cycle limit, stopl deceleration); anything else
 ///   is refused with a reason, as a controller refuses a script that does not compile.
@@ -67,7 +68,8 @@ class ScriptAssembler {
  public:
   /// Appends received text.
   void feed(std::string_view chunk);
-  /// Pops the next complete program (through its call line), or nullopt if none is complete.
+  /// Pops the next complete program, or nullopt if none is complete: a top-level def through
+  /// its closing end (with what came before it), or a statement outside any def on its own.
   std::optional<std::string> next_program();
   /// The connection closed: returns (and clears) whatever text is left, possibly empty.
   std::string take_rest();
@@ -76,7 +78,6 @@ class ScriptAssembler {
   std::string buffer_;
   std::size_t scanned_ = 0;  // complete lines of buffer_ already classified
   int depth_ = 0;            // block depth after the scanned lines
-  bool def_closed_ = false;  // a top-level def block ended at scanned_
   std::string def_name_;     // name of the top-level def being read
 };
 
