@@ -10,35 +10,36 @@
 namespace wabench::config {
 namespace {
 
-// valijson's context {"<root>", "[scene]", "[payload]", "[0]"} as scene.payload[0].
-std::string path_of(const std::vector<std::string>& context) {
+// valijson's context {"<root>", "[scene]", "[payload]", "[0]"} as the steps scene, payload, 0.
+std::vector<std::string> steps_of(const std::vector<std::string>& context) {
+  std::vector<std::string> steps;
+  for (const auto& part : context)
+    if (part.size() >= 2 && part.front() == '[' && part.back() == ']')
+      steps.push_back(part.substr(1, part.size() - 2));
+  return steps;
+}
+
+bool is_index(const std::string& step) {
+  return !step.empty() && step.find_first_not_of("0123456789") == std::string::npos;
+}
+
+// The steps as the readers name a path: scene.payload[0].
+std::string path_of(const std::vector<std::string>& steps) {
   std::string path;
-  for (const auto& part : context) {
-    if (part.size() < 2 || part.front() != '[' || part.back() != ']') continue;
-    const std::string name = part.substr(1, part.size() - 2);
-    const bool index = !name.empty() && name.find_first_not_of("0123456789") == std::string::npos;
-    if (index) {
-      path += part;
-    } else {
-      path += (path.empty() ? "" : ".") + name;
-    }
-  }
+  for (const auto& step : steps)
+    path += is_index(step) ? "[" + step + "]" : (path.empty() ? "" : ".") + step;
   return path.empty() ? "the document" : path;
 }
 
-// The value at a valijson context, for the message.
+// The value at the steps, for the message.
 const nlohmann::json* value_at(const nlohmann::json& document,
-                               const std::vector<std::string>& context) {
+                               const std::vector<std::string>& steps) {
   const nlohmann::json* node = &document;
-  for (const auto& part : context) {
-    if (part.size() < 2 || part.front() != '[') continue;
-    const std::string name = part.substr(1, part.size() - 2);
-    if (node->is_array()) {
-      const std::size_t i = std::stoul(name);
-      if (i >= node->size()) return nullptr;
-      node = &(*node)[i];
-    } else if (node->is_object() && node->contains(name)) {
-      node = &node->at(name);
+  for (const auto& step : steps) {
+    if (node->is_array() && is_index(step) && std::stoul(step) < node->size()) {
+      node = &(*node)[std::stoul(step)];
+    } else if (node->is_object() && node->contains(step)) {
+      node = &node->at(step);
     } else {
       return nullptr;
     }
@@ -46,18 +47,16 @@ const nlohmann::json* value_at(const nlohmann::json& document,
   return node;
 }
 
-// The subschema at a valijson context (through properties, items and an optional's anyOf).
+// The subschema at the steps (through properties, items and an optional's anyOf).
 const nlohmann::json* schema_at(const nlohmann::json& schema,
-                                const std::vector<std::string>& context) {
+                                const std::vector<std::string>& steps) {
   const nlohmann::json* node = &schema;
-  for (const auto& part : context) {
-    if (part.size() < 2 || part.front() != '[') continue;
+  for (const auto& step : steps) {
     if (node->contains("anyOf")) node = &node->at("anyOf").at(0);
-    const std::string name = part.substr(1, part.size() - 2);
     if (node->contains("items")) {
       node = &node->at("items");
-    } else if (node->contains("properties") && node->at("properties").contains(name)) {
-      node = &node->at("properties").at(name);
+    } else if (node->contains("properties") && node->at("properties").contains(step)) {
+      node = &node->at("properties").at(step);
     } else {
       return nullptr;
     }
@@ -115,19 +114,19 @@ void check_against_schema(const nlohmann::json& document, const nlohmann::json& 
     if (first || error.context.size() > deepest.context.size()) deepest = error;
     first = false;
   }
+  const std::vector<std::string> steps = steps_of(deepest.context);
   const std::string unknown_mark = "constraints: '";
   const auto mark = deepest.description.find(unknown_mark);
   if (mark != std::string::npos) {
     const std::string key = deepest.description.substr(
         mark + unknown_mark.size(),
         deepest.description.size() - mark - unknown_mark.size() - 2);  // drop "'."
-    const std::string parent = path_of(deepest.context);
     throw ConfigError(where + ": unknown key " +
-                      (parent == "the document" ? key : parent + "." + key));
+                      (steps.empty() ? key : path_of(steps) + "." + key));
   }
-  const nlohmann::json* value = value_at(document, deepest.context);
-  const nlohmann::json* expected = schema_at(schema, deepest.context);
-  throw ConfigError(where + ": invalid value at " + path_of(deepest.context) +
+  const nlohmann::json* value = value_at(document, steps);
+  const nlohmann::json* expected = schema_at(schema, steps);
+  throw ConfigError(where + ": invalid value at " + path_of(steps) +
                     (value != nullptr ? ": got " + value->dump() : std::string()) + ", expected " +
                     (expected != nullptr ? expected_of(*expected) : deepest.description));
 }
