@@ -28,23 +28,6 @@ json new_manifest(const char* kind, const json& config) {
           {"completed", false}};
 }
 
-// A new run folder: absent or empty, never overwritten.
-// A new run folder, locked before it is checked: of two writers one gets it, the other is
-// refused (RunFolderBusy, or the first one's files).
-std::unique_ptr<trace::RunFolderLock> claim_folder(const std::string& dir,
-                                                   const std::string& option) {
-  if (fs::exists(dir) && !fs::is_directory(dir))
-    throw ConfigError(option + " " + dir + " exists and is not an empty folder; choose another " +
-                      option);
-  fs::create_directories(dir);
-  auto lock = std::make_unique<trace::RunFolderLock>(dir);
-  for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.path().filename() != ".lock")
-      throw ConfigError(option + " " + dir + " exists and is not an empty folder; choose another " +
-                        option);
-  return lock;
-}
-
 // Nothing half-written stays: a folder claimed for a failed command goes (its contents, if it
 // was there before).
 void discard_folder(const std::string& dir, bool existed) {
@@ -204,7 +187,7 @@ TrialResult run_folder_from_trace(const std::string& trace_path, const std::stri
   const TrialConfig config = trial_config_from_json(resolved);
   trace::TraceReader reader(trace_path);
   const TrialResult result = metrics_from_trace(reader, config, observed);
-  const auto lock = claim_folder(out_dir, "--out");
+  const auto lock = trace::claim_run_folder(out_dir, "--out");
   trace::write_json_atomic(out_dir + "/config.json", resolved);
   json manifest = new_manifest("trace", resolved);
   manifest["source_trace"] = fs::absolute(trace_path).lexically_normal().string();
@@ -224,7 +207,7 @@ ReplayResult replay_run_folder(const std::string& dir, const std::vector<ReplayS
   if (out_dir.empty())
     return replay_trace(run.trace_path, run.config, settings, "", false, run.runner_stop);
   const bool existed = fs::exists(out_dir);
-  const auto lock = claim_folder(out_dir, "--out");
+  const auto lock = trace::claim_run_folder(out_dir, "--out");
   try {
     // The replay's trace is written as it is replayed; the folder is complete when the
     // manifest says so.
@@ -280,7 +263,7 @@ TwinReport twin_run_folder(const std::string& dir, const std::string& out_dir,
   const int latency = command_latency_from_trace(run.trace_path);
   if (latency >= 0) config.trial.command_latency_cycles = latency;
   const bool existed = fs::exists(out_dir);
-  const auto lock = claim_folder(out_dir, out_option);
+  const auto lock = trace::claim_run_folder(out_dir, out_option);
   try {
     const json twin_config = to_json(config);
     trace::write_json_atomic(out_dir + "/config.json", twin_config);

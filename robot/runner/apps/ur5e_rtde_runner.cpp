@@ -19,6 +19,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
 
 #include "controller/tool_identification.hpp"
@@ -59,16 +60,10 @@ class RobotRunFolder {
                  const wabench::runner::RunnerParams& runner, const char* task,
                  const std::string& program)
       : dir_(dir) {
-    namespace fs = std::filesystem;
-    if (fs::exists(dir) && (!fs::is_directory(dir) || !fs::is_empty(dir)))
-      throw std::invalid_argument("--out " + dir +
-                                  " exists and is not an empty folder; a robot run is never "
-                                  "overwritten: choose another --out");
-    fs::create_directories(dir);
-    lock_.emplace(dir);
+    lock_ = wabench::trace::claim_run_folder(dir, "--out", "a robot run is never overwritten");
     const auto& build = wabench::trace::build_info();
     wabench::trace::write_json_atomic(dir + "/config.json", config);
-    // The program the runner sends, byte for byte (render_robot_program of the same section).
+    // The program the runner sends, byte for byte.
     wabench::trace::write_text_atomic(dir + "/program.script", program);
     const auto& preamble = runner.gripper.urcap_preamble_file;
     const bool urcap = runner.gripper.interface == wabench::runner::GripperInterface::kRobotiqUrcap;
@@ -127,7 +122,7 @@ class RobotRunFolder {
   }
   void write() { wabench::trace::write_json_atomic(dir_ + "/manifest.json", manifest_); }
   std::string dir_;
-  std::optional<wabench::trace::RunFolderLock> lock_;
+  std::unique_ptr<wabench::trace::RunFolderLock> lock_;
   nlohmann::json manifest_;
 };
 // The identification's snippet to stdout and into the folder's tool.json; false without one.
@@ -241,7 +236,9 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--trace " + cli.options.trace_path +
                                   " exists; a recorded trace is never overwritten: choose another");
     if (cli.identify_tool) cli.tool_id.validate(controller);
-    const std::string program = wabench::runner::render_robot_program(runner);
+    // Rendered once: what --print-program prints, the folder keeps and the link sends.
+    cli.options.program = wabench::runner::render_robot_program(runner);
+    const std::string& program = cli.options.program;
     if (cli.print_program) return print_program(program, cli.out_dir);
     if (!cli.out_dir.empty()) {
       // The config as run: what a replay or a twin needs to repeat it.

@@ -61,7 +61,8 @@ void open_robot_link(RobotLink& link, const RunnerParams& params, const RunnerOp
       link.trace = std::make_unique<trace::TraceRecorder>(
           options.trace_path, options.trace_buffer_rows, std::chrono::milliseconds(10),
           options.timings_path);
-    const std::string program = render_robot_program(params);
+    const std::string program =
+        options.program.empty() ? render_robot_program(params) : options.program;
     if (const std::string why = set_realtime_priority(options.realtime_priority); !why.empty())
       log("warning: " + why + "; the loop runs with normal scheduling");
     link.client.set_log_callback([sink = &log](const rtde::TextMessage& m) {

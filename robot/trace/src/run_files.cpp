@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <stdexcept>
@@ -121,6 +122,19 @@ RunFolderLock::RunFolderLock(const std::string& folder) {
 
 RunFolderLock::~RunFolderLock() {
   if (fd_ >= 0) ::close(fd_);  // closing releases the lock
+}
+
+std::unique_ptr<RunFolderLock> claim_run_folder(const std::string& dir, const std::string& option,
+                                                const std::string& why) {
+  namespace fs = std::filesystem;
+  const std::string refused = option + " " + dir + " exists and is not an empty folder; " +
+                              (why.empty() ? "" : why + ": ") + "choose another " + option;
+  if (fs::exists(dir) && !fs::is_directory(dir)) throw std::invalid_argument(refused);
+  fs::create_directories(dir);
+  auto lock = std::make_unique<RunFolderLock>(dir);
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().filename() != ".lock") throw std::invalid_argument(refused);
+  return lock;
 }
 
 }  // namespace wabench::trace

@@ -75,6 +75,9 @@ struct RunnerOptions {
   /// SCHED_FIFO priority (1-99) for the thread calling run(); 0 keeps its scheduling. If the
   /// system refuses, a warning is logged and the run goes on.
   int realtime_priority = 0;
+  /// The robot program to send, as render_robot_program() made it (the run folder keeps these
+  /// bytes); empty: rendered from the runner params when the link opens.
+  std::string program;
   /// Called once per received package after its command went out (from run()'s thread); must
   /// be quick. Empty: none.
   std::function<void(const CycleTiming&)> on_cycle;

@@ -1,6 +1,7 @@
 #pragma once
 /// Files of a run folder: JSON written atomically, the config hash, the program's build identity.
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -46,6 +47,13 @@ class RunFolderBusy : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
 };
+
+/// A new run folder, created if absent and locked before it is checked: of two writers one gets
+/// it, the other is refused (RunFolderBusy, or std::invalid_argument once the first one's files
+/// are there). A file, or a folder holding anything but the lock, is refused: "<option> <dir>
+/// exists and is not an empty folder; [<why>: ]choose another <option>".
+std::unique_ptr<RunFolderLock> claim_run_folder(const std::string& dir, const std::string& option,
+                                                const std::string& why = "");
 
 /// What built this program.
 struct BuildInfo {
