@@ -15,6 +15,23 @@ RATIO_LIMIT = 1.2
 TIME_COLUMNS = ("timestamp_s", "time_s")
 
 
+def time_columns_and_span(trace):
+    """The time columns' positions, the rows and the time they span (one period past the last)."""
+    with open(trace) as f:
+        names = f.readline().rstrip("\n").split(",")
+        cols = [names.index(c) for c in TIME_COLUMNS]
+        first = last = None
+        period = 0.0
+        n = 0
+        for line in f:
+            t = float(line.split(",", cols[0] + 1)[cols[0]])
+            first = t if first is None else first
+            period = t - last if last is not None else period
+            last = t
+            n += 1
+    return cols, n, last - first + period
+
+
 def stretched(source, dest, copies):
     """A copy of the run folder whose trace holds its rows `copies` times, time moving on. Read
     a line at a time: this process stays small, and its children start from its size."""
@@ -22,23 +39,13 @@ def stretched(source, dest, copies):
     for name in ("config.json", "manifest.json"):
         shutil.copy(os.path.join(source, name), dest)
     trace = os.path.join(source, "trace.csv")
-    with open(trace) as f:
-        header = f.readline()
-        cols = [header.rstrip("\n").split(",").index(c) for c in TIME_COLUMNS]
-        first = last = None
-        n = 0
-        for line in f:
-            t = float(line.split(",", cols[0] + 1)[cols[0]])
-            first = t if first is None else first
-            period = t - last if last is not None else 0.0
-            last = t
-            n += 1
-    span = last - first + period
+    cols, n, span = time_columns_and_span(trace)
     with open(os.path.join(dest, "trace.csv"), "w") as out:
-        out.write(header)
         for k in range(copies):
             with open(trace) as f:
-                f.readline()
+                header = f.readline()
+                if k == 0:
+                    out.write(header)
                 for line in f:
                     r = line.rstrip("\n").split(",")
                     for c in cols:
@@ -64,10 +71,8 @@ def main():
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
     rows = {}
+    _, _, span = time_columns_and_span(os.path.join(run, "trace.csv"))
     for label, minutes in (("short", 1), ("long", 10)):
-        probe = os.path.join(work, "probe")
-        _, span = stretched(run, probe, 1)
-        shutil.rmtree(probe)
         copies = max(1, round(60.0 * minutes / span))
         rows[label] = stretched(run, os.path.join(work, label), copies)
     failed = 0

@@ -81,8 +81,6 @@ ReplayResult replay_trace(const std::string& recorded, const nlohmann::json& run
   result.variant = !settings.empty();
   result.config = replay_config(run_config, settings);
   const TrialConfig config = trial_config_from_json(result.config);
-  // The whole recording is checked before the replay writes anything.
-  trace::TraceReader(recorded).read_to_end();
   trace::TraceReader reader(recorded);
   const bool write_trace = !replay_trace_path.empty();
   const bool whole = write_trace || with_metrics;  // else it may stop at the first difference
@@ -137,6 +135,8 @@ ReplayResult replay_trace(const std::string& recorded, const nlohmann::json& run
       block.clear();
     }
   }
+  // A replay that stopped at its first difference still checks the rest of the recording.
+  reader.read_to_end();
   if (write_trace) replayed->write_lines(block);
   if (with_metrics) result.metrics = metrics.finish(runner_stop);
   return result;

@@ -79,8 +79,7 @@ trace::TraceTruth SceneTruth::next(const ctl::ControllerInput& in,
 }
 
 TraceMetrics::TraceMetrics(const TrialConfig& config, const std::vector<Observation>& observed)
-    : config_(config),
-      observed_(observed),
+    : observed_(observed),
       metrics_(config.controller, config.scene.bar_center_xy_base_m.x()),
       scene_(config) {
   const int layers = config.controller.placement.layers;

@@ -7,7 +7,6 @@
 #include <map>
 
 #include "controller/number_text.hpp"
-#include "harness/results/stats.hpp"
 #include "robot/trace/trace_reader.hpp"
 
 namespace wabench::harness {

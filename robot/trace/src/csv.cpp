@@ -224,30 +224,17 @@ std::size_t CsvTable::column(const std::string& name) const {
   throw std::runtime_error("no column " + name);
 }
 
-CsvTable read_csv(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "r");
-  if (f == nullptr) throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
-  std::string text;
-  char buf[65536];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
-  const bool failed = std::ferror(f) != 0;
-  std::fclose(f);
-  if (failed) throw std::runtime_error("cannot read " + path + " (a folder, or a read error)");
-  return parse_csv(text, path);
-}
+namespace {
 
+// read_csv's parse of the file's text; `where` names it in errors.
 CsvTable parse_csv(std::string_view text, const std::string& where) {
   CsvTable table;
   std::size_t start = 0;
-  long line_number = 0;
   bool first = true;
   while (start < text.size()) {
     const std::size_t end = text.find('\n', start);
-    ++line_number;
     if (end == std::string::npos) {  // torn last line
       ++table.dropped_rows;
-      table.torn_last_line = true;
       break;
     }
     std::size_t stop = end;
@@ -262,7 +249,6 @@ CsvTable parse_csv(std::string_view text, const std::string& where) {
     auto fields = split_csv_line(line);
     if (fields.size() != table.header.size()) {
       ++table.dropped_rows;
-      if (table.first_bad_line == 0) table.first_bad_line = line_number;
       continue;
     }
     table.rows.push_back(std::move(fields));
@@ -270,6 +256,21 @@ CsvTable parse_csv(std::string_view text, const std::string& where) {
   if (first)
     throw std::invalid_argument(where + " has no header line: expected a CSV file with a header");
   return table;
+}
+
+}  // namespace
+
+CsvTable read_csv(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  if (f == nullptr) throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
+  std::string text;
+  char buf[65536];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed) throw std::runtime_error("cannot read " + path + " (a folder, or a read error)");
+  return parse_csv(text, path);
 }
 
 }  // namespace wabench::trace

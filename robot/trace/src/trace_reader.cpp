@@ -20,9 +20,8 @@ const char* const kTwist[] = {"vx_m_per_s",   "vy_m_per_s",   "vz_m_per_s",
                               "wx_rad_per_s", "wy_rad_per_s", "wz_rad_per_s"};
 const char* const kWrench[] = {"fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"};
 
-}  // namespace
-
-namespace {
+// A trace is read in blocks of this many bytes: memory stays flat however long the run.
+constexpr std::size_t kReadBlock = 1 << 20;
 
 // A finite decimal number in full; false for anything else (the caller names the cell).
 bool parse_finite(const std::string& text, double& v) {
@@ -51,11 +50,6 @@ std::string trace_gaps_text(const TraceGaps& gaps) {
   return text;
 }
 
-namespace {
-// A trace is read in blocks of this many bytes: memory stays flat however long the run.
-constexpr std::size_t kReadBlock = 1 << 20;
-}  // namespace
-
 TraceReader::TraceReader(const std::string& path) : where_(path) {
   file_ = std::fopen(path.c_str(), "rb");
   if (file_ == nullptr)
@@ -73,9 +67,8 @@ TraceReader::~TraceReader() {
 }
 
 // The next line (without its end, CRLF read as LF) and where it starts; false at the end. A
-// last line without its newline (a write torn by a kill) is no line: torn says so.
-bool TraceReader::read_line(std::string& line, bool& torn) {
-  torn = false;
+// last line without its newline (a write torn by a kill) is no line.
+bool TraceReader::read_line(std::string& line) {
   while (true) {
     const std::string_view data = file_ != nullptr ? std::string_view(buffer_) : text_;
     const std::size_t newline = data.find('\n', buffer_pos_);
@@ -87,10 +80,7 @@ bool TraceReader::read_line(std::string& line, bool& torn) {
       buffer_pos_ = newline + 1;
       return true;
     }
-    if (file_ == nullptr || eof_) {
-      torn = buffer_pos_ < data.size();
-      return false;
-    }
+    if (file_ == nullptr || eof_) return false;
     // Keep the unread part, read the next block.
     buffer_.erase(0, buffer_pos_);
     buffer_offset_ += buffer_pos_;
@@ -131,8 +121,7 @@ std::string TraceReader::at(std::size_t c) const {
 }
 
 void TraceReader::check_header() {
-  bool torn = false;
-  if (!read_line(line_, torn))
+  if (!read_line(line_))
     throw std::invalid_argument(where_ + " has no header line: expected a CSV file with a header");
   header_ = split_csv_line(line_);
   rules_.assign(header_.size(), nullptr);
@@ -165,8 +154,7 @@ void TraceReader::check_header() {
 
 bool TraceReader::next() {
   if (at_end_) return false;
-  bool torn = false;
-  if (!read_line(line_, torn)) {
+  if (!read_line(line_)) {
     at_end_ = true;
     if (rows_read_ == 0) throw std::invalid_argument(where_ + ": holds no rows");
     if (counting_gaps_ && !period_known_) settle_period();

@@ -47,10 +47,11 @@ struct ReplayResult {
 };
 
 /// Replays the trace at `recorded` with the run's config (its config.json) and the settings,
-/// one row at a time. The recorded trace is checked whole first (std::invalid_argument naming
-/// its line). With `replay_trace_path`, the replay's trace is written there as it goes and its
-/// metrics computed (observations as in metrics_from_trace); without, an unchanged replay stops
-/// at the first difference.
+/// one row at a time. Every row of the recorded trace is checked, to its end also where the
+/// replay stops early (std::invalid_argument naming the line; a trace written so far stays
+/// behind, for the caller to remove). With `replay_trace_path`, the replay's trace is written there
+/// as it goes and its metrics computed (observations as in metrics_from_trace); without, an
+/// unchanged replay stops at the first difference.
 ReplayResult replay_trace(const std::string& recorded, const nlohmann::json& run_config,
                           const std::vector<ReplaySetting>& settings,
                           const std::string& replay_trace_path, bool with_metrics,

@@ -57,7 +57,6 @@ class TraceMetrics {
   TrialResult finish(const std::string& runner_stop);
 
  private:
-  const TrialConfig& config_;
   std::vector<Observation> observed_;
   TrialMetrics metrics_;
   SceneTruth scene_;

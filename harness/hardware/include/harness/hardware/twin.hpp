@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "harness/trial/trial.hpp"
-#include "robot/trace/csv.hpp"
 #include "robot/trace/trace_reader.hpp"
 
 namespace wabench::harness {

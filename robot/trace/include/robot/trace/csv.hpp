@@ -58,10 +58,6 @@ struct CsvTable {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
   int dropped_rows = 0;
-  /// File line (1-based) of the first row dropped for its field count, 0 for none; a torn last
-  /// line is counted in dropped_rows and flagged here instead.
-  long first_bad_line = 0;
-  bool torn_last_line = false;
 
   /// Column position of name, or throws std::runtime_error naming it.
   std::size_t column(const std::string& name) const;
@@ -69,8 +65,6 @@ struct CsvTable {
   std::optional<std::size_t> find_column(const std::string& name) const;
 };
 CsvTable read_csv(const std::string& path);
-/// The same from text in memory; `where` names it in errors.
-CsvTable parse_csv(std::string_view text, const std::string& where);
 
 /// Splits one CSV line (RFC 4180 quoting) into fields.
 std::vector<std::string> split_csv_line(const std::string& line);

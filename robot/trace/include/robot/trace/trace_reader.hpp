@@ -98,7 +98,7 @@ class TraceReader {
   const std::string& where() const { return where_; }
 
  private:
-  bool read_line(std::string& line, bool& torn);
+  bool read_line(std::string& line);
   void check_header();
   void check_cell(std::size_t c, const TraceColumn& rule);
   void check_time();
